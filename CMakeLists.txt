@@ -1,0 +1,96 @@
+# slbalance: balance augmentation with wearable supernumerary robotic limbs.
+# One library target per layer; dependencies point one way:
+#   common <- model <- estimation <- planning <- mpc <- control <- drivers/sim/comm <- protocol <- apps
+#   analysis depends on model and store, never on control.
+cmake_minimum_required(VERSION 3.25)
+project(slbalance VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SLB_WERROR "Treat warnings as errors (on in CI)" OFF)
+option(SLB_NATIVE "Optimise for the build machine (-march=native)" ON)
+option(SLB_BUILD_TESTS "Build the test suite" ON)
+option(SLB_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+if(SLB_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(SLB_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# Where the data files live at run time unless SLB_DATA_DIR overrides it.
+set(SLB_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(SLB_SOURCE_PROTOCOLS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/protocols")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS iostreams program_options filesystem system)
+
+# LCM ships no CMake config: find the header, library and code generator directly.
+find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)
+find_library(LCM_LIBRARY lcm REQUIRED)
+find_program(LCM_GEN lcm-gen REQUIRED)
+add_library(lcm::lcm UNKNOWN IMPORTED)
+set_target_properties(lcm::lcm PROPERTIES IMPORTED_LOCATION "${LCM_LIBRARY}"
+                                          INTERFACE_INCLUDE_DIRECTORIES "${LCM_INCLUDE_DIR}")
+
+if(SLB_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(SLB_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# slb_add_library(NAME name SOURCES ... DEPS ...): one library per layer, headers under lib/ or
+# analysis/ included as "model/gen3.h", "analysis/stats/friedman.h", ...
+function(slb_add_library)
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  add_library(${ARG_NAME} STATIC ${ARG_SOURCES})
+  target_include_directories(${ARG_NAME} PUBLIC ${PROJECT_SOURCE_DIR}/lib ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS})
+endfunction()
+
+# slb_add_test(NAME name SOURCES ... DEPS ...): a GoogleTest executable registered with ctest.
+function(slb_add_test)
+  if(NOT SLB_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main Threads::Threads)
+  target_compile_definitions(${ARG_NAME} PRIVATE
+    SLB_TEST_DATA_DIR="${SLB_SOURCE_DATA_DIR}" SLB_TEST_PROTOCOLS_DIR="${SLB_SOURCE_PROTOCOLS_DIR}"
+    SLB_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${ARG_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+# slb_add_benchmark(NAME name SOURCES ... DEPS ...): a Google Benchmark executable (not a test).
+function(slb_add_benchmark)
+  if(NOT SLB_BUILD_BENCHMARKS)
+    return()
+  endif()
+  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS" ${ARGN})
+  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} benchmark::benchmark Threads::Threads)
+endfunction()
+
+add_subdirectory(protocols)
+add_subdirectory(lib)
+add_subdirectory(analysis)
+add_subdirectory(apps)
+if(SLB_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

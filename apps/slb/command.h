@@ -1,0 +1,30 @@
+// The `slb` CLI: one binary, one sub-command per file (cmd_<name>.cc), each registering itself.
+// A command parses its arguments, calls the libraries and prints; it holds no logic of its own.
+// Errors: throw slb::Error (bad input, exit 2 with the message) or return a non-zero exit code.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace slb::cli {
+
+struct Command {
+  std::string name;     // "stats", "session", "bench", ...
+  std::string summary;  // one line for `slb --help`
+  // args excludes "slb" and the command name.
+  std::function<int(const std::vector<std::string>& args)> run;
+};
+
+/// Registers a command at static-initialisation time; use one `static const Registrar` per file.
+struct Registrar {
+  explicit Registrar(Command command);
+};
+
+const std::vector<Command>& Commands();
+
+/// Splits `args` into a sub-command word and the rest (for two-level commands like
+/// `slb stats friedman FILE`); prints `usage` and returns false when args is empty or asks for help.
+bool SplitSubcommand(const std::vector<std::string>& args, std::string* sub, std::vector<std::string>* rest);
+
+}  // namespace slb::cli

@@ -1,0 +1,6 @@
+# The layers, in dependency order. A layer is built once its folder has a CMakeLists.txt.
+foreach(layer common model estimation planning mpc control drivers sim comm store protocol)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()
