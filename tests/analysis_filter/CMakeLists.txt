@@ -1,0 +1,1 @@
+slb_add_test(NAME analysis_filter_test SOURCES butterworth_test.cc DEPS slb_analysis_filter LABELS analysis)
