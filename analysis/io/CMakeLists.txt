@@ -1,0 +1,1 @@
+slb_add_library(NAME slb_analysis_io SOURCES csv.cc DEPS slb_common)

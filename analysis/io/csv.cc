@@ -1,0 +1,253 @@
+#include "analysis/io/csv.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "common/error.h"
+
+namespace slb::analysis {
+
+namespace {
+
+std::string Trim(const std::string& s) {
+  size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t')) --e;
+  return s.substr(b, e - b);
+}
+
+std::string Where(const std::string& source, int line) { return source + ":" + std::to_string(line); }
+// "file:line:column" with the 1-based column number.
+std::string Where(const std::string& source, int line, int column) {
+  return Where(source, line) + ":" + std::to_string(column);
+}
+
+// Splits the text into records of fields. Quoted fields may hold commas, quotes ("") and line
+// breaks; `record_lines` gets the line on which each record starts.
+void SplitRecords(const std::string& text, const std::string& source,
+                  std::vector<std::vector<std::string>>* records, std::vector<int>* record_lines) {
+  size_t i = 0;
+  if (text.size() >= 3 && text.compare(0, 3, "\xEF\xBB\xBF") == 0) i = 3;
+  int line = 1;
+  std::vector<std::string> fields;
+  std::string field;
+  bool quoted_field = false;  // the current field was quoted (do not trim its content)
+  bool any_char = false;      // the current record has any character
+  int record_line = 1;
+  auto end_field = [&] {
+    fields.push_back(quoted_field ? field : Trim(field));
+    field.clear();
+    quoted_field = false;
+  };
+  auto end_record = [&] {
+    end_field();
+    const bool blank = fields.size() == 1 && fields[0].empty() && !any_char;
+    if (!blank) {
+      records->push_back(std::move(fields));
+      record_lines->push_back(record_line);
+    }
+    fields.clear();
+    any_char = false;
+  };
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c == '"' && Trim(field).empty() && !quoted_field) {
+      // Quoted field: read up to the closing quote.
+      const int start_line = line;
+      field.clear();
+      quoted_field = true;
+      any_char = true;
+      ++i;
+      bool closed = false;
+      while (i < text.size()) {
+        if (text[i] == '"') {
+          if (i + 1 < text.size() && text[i + 1] == '"') {
+            field.push_back('"');
+            i += 2;
+            continue;
+          }
+          ++i;
+          closed = true;
+          break;
+        }
+        if (text[i] == '\n') ++line;
+        field.push_back(text[i++]);
+      }
+      if (!closed)
+        throw Error(Where(source, start_line, static_cast<int>(fields.size()) + 1) + ": unterminated quoted field");
+      // Only spaces may follow the closing quote before the separator.
+      while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+      if (i < text.size() && text[i] != ',' && text[i] != '\n' && text[i] != '\r')
+        throw Error(Where(source, line, static_cast<int>(fields.size()) + 1) + ": unexpected text after a closing quote");
+      continue;
+    }
+    if (c == ',') {
+      end_field();
+      any_char = true;
+      ++i;
+    } else if (c == '\r' || c == '\n') {
+      end_record();
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      ++i;
+      ++line;
+      record_line = line;
+    } else {
+      if (quoted_field) throw Error(Where(source, line, static_cast<int>(fields.size()) + 1) + ": unexpected text after a closing quote");
+      if (c != ' ' && c != '\t') any_char = true;
+      field.push_back(c);
+      ++i;
+    }
+  }
+  if (any_char || !field.empty() || !fields.empty()) end_record();
+}
+
+}  // namespace
+
+bool ParseNumber(const std::string& cell, double* value) {
+  if (cell.empty()) return false;
+  const char* begin = cell.data();
+  const char* end = begin + cell.size();
+  if (*begin == '+') {  // from_chars rejects a leading '+'; accept it once, before a digit or '.'
+    ++begin;
+    if (begin == end || *begin == '-' || *begin == '+') return false;
+  }
+  double v = 0.0;
+  const auto [ptr, ec] = std::from_chars(begin, end, v);
+  if (ec != std::errc() || ptr != end || !std::isfinite(v)) return false;
+  *value = v;
+  return true;
+}
+
+std::string FormatNumber(double value) {
+  char buf[64];
+  const auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), value);
+  SLB_DEMAND(ec == std::errc(), "to_chars buffer too small");
+  return std::string(buf, ptr);
+}
+
+CsvTable CsvTable::Parse(const std::string& text, const std::string& source) {
+  CsvTable t;
+  t.source_ = source;
+  std::vector<std::vector<std::string>> records;
+  std::vector<int> lines;
+  SplitRecords(text, source, &records, &lines);
+  if (records.empty()) throw Error(source + ": empty file (expected a header row of column names)");
+  t.names_ = records[0];
+  std::set<std::string> seen;
+  for (size_t c = 0; c < t.names_.size(); ++c) {
+    const std::string& name = t.names_[c];
+    const int col = static_cast<int>(c) + 1;
+    if (name.empty()) throw Error(Where(source, lines[0], col) + ": header column " + std::to_string(col) + " has no name");
+    if (!seen.insert(name).second) throw Error(Where(source, lines[0], col) + ": duplicate column name '" + name + "'");
+  }
+  for (size_t r = 1; r < records.size(); ++r) {
+    if (records[r].size() != t.names_.size())
+      throw Error(Where(source, lines[r], static_cast<int>(std::min(records[r].size(), t.names_.size())) + 1) +
+                  ": row has " + std::to_string(records[r].size()) +
+                  " fields but the header has " + std::to_string(t.names_.size()) +
+                  " (ragged row; every row needs one cell per column)");
+    t.rows_.push_back(std::move(records[r]));
+    t.lines_.push_back(lines[r]);
+  }
+  return t;
+}
+
+CsvTable CsvTable::Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot open file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return Parse(ss.str(), path);
+}
+
+int CsvTable::ColumnIndex(const std::string& name) const {
+  for (int c = 0; c < num_columns(); ++c)
+    if (names_[c] == name) return c;
+  std::string list;
+  for (const auto& n : names_) list += (list.empty() ? "" : ", ") + n;
+  throw Error(source_ + ": no column named '" + name + "' (columns: " + list + ")");
+}
+
+void CsvTable::RequireRows(int min_rows, const std::string& purpose) const {
+  if (num_rows() < min_rows)
+    throw Error(source_ + ": " + std::to_string(num_rows()) + " data row" + (num_rows() == 1 ? "" : "s") +
+                " after the header; " + purpose + " needs at least " + std::to_string(min_rows));
+}
+
+bool CsvTable::HasColumn(const std::string& name) const {
+  for (const auto& n : names_)
+    if (n == name) return true;
+  return false;
+}
+
+bool CsvTable::IsNumeric(int column) const {
+  double v;
+  for (const auto& row : rows_)
+    if (!ParseNumber(row[column], &v)) return false;
+  return true;
+}
+
+bool CsvTable::IsText(int column) const {
+  double v;
+  for (const auto& row : rows_)
+    if (ParseNumber(row[column], &v)) return false;
+  return true;
+}
+
+std::vector<double> CsvTable::Numeric(int column) const {
+  SLB_DEMAND(column >= 0 && column < num_columns(), "column index out of range");
+  std::vector<double> out(rows_.size());
+  for (size_t r = 0; r < rows_.size(); ++r) {
+    const std::string& cell = rows_[r][column];
+    if (cell.empty())
+      throw Error(Where(source_, lines_[r], column + 1) + ": column '" + names_[column] +
+                  "': empty cell (columns must have equal length; missing values are not supported)");
+    if (!ParseNumber(cell, &out[r]))
+      throw Error(Where(source_, lines_[r], column + 1) + ": column '" + names_[column] + "': '" + cell +
+                  "' is not a finite number");
+  }
+  return out;
+}
+
+CsvWriter::CsvWriter(std::vector<std::string> names) : names_(std::move(names)) {}
+
+void CsvWriter::AddNumeric(std::vector<double> values) {
+  std::vector<std::string> text(values.size());
+  for (size_t i = 0; i < values.size(); ++i) text[i] = FormatNumber(values[i]);
+  AddText(std::move(text));
+}
+
+void CsvWriter::AddText(std::vector<std::string> values) {
+  SLB_DEMAND(columns_.size() < names_.size(), "more columns added than names given");
+  SLB_DEMAND(columns_.empty() || values.size() == columns_[0].size(), "CSV columns of unequal length");
+  columns_.push_back(std::move(values));
+}
+
+std::string QuoteField(const std::string& field) {
+  if (field.find_first_of(",\"\r\n") == std::string::npos && Trim(field) == field) return field;
+  std::string q = "\"";
+  for (char c : field) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+std::string CsvWriter::ToString() const {
+  SLB_DEMAND(columns_.size() == names_.size(), "CSV writer: not every column was added");
+  std::string out;
+  for (size_t c = 0; c < names_.size(); ++c) out += (c ? "," : "") + QuoteField(names_[c]);
+  out += '\n';
+  const size_t rows = columns_.empty() ? 0 : columns_[0].size();
+  for (size_t r = 0; r < rows; ++r) {
+    for (size_t c = 0; c < columns_.size(); ++c) out += (c ? "," : "") + QuoteField(columns_[c][r]);
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace slb::analysis

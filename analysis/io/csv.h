@@ -1,0 +1,83 @@
+// Wide CSV tables for the analysis tools: a header row of column names, then one row per record
+// (for the statistics: rows = participants, columns = conditions). Cells are kept as text; a
+// column is converted to numbers on request, and every error names the place as
+// "file:line:column: what" (line 1-based, the header is line 1; column 1-based).
+//
+// Accepted syntax: comma separators, optional double-quoted fields ("a,b" and "" for a quote),
+// LF or CRLF line ends, an optional UTF-8 byte-order mark, blank lines ignored, spaces around a
+// cell trimmed. Numbers are parsed with std::from_chars (C locale, e.g. 12.5, -3e-4); NaN, Inf,
+// empty cells and any other text are not numbers.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace slb::analysis {
+
+class CsvTable {
+ public:
+  /// Parses CSV text; `source` names the file (or "<stdin>") in error messages. Throws slb::Error
+  /// for an empty input, a header without columns, an empty or duplicate column name, an
+  /// unterminated quote, or a row whose number of fields differs from the header's (ragged).
+  static CsvTable Parse(const std::string& text, const std::string& source);
+  /// Reads and parses a file; throws slb::Error if it cannot be opened.
+  static CsvTable Read(const std::string& path);
+
+  const std::string& source() const { return source_; }
+  const std::vector<std::string>& names() const { return names_; }
+  int num_columns() const { return static_cast<int>(names_.size()); }
+  int num_rows() const { return static_cast<int>(rows_.size()); }
+
+  /// Index of the column called `name`; throws slb::Error listing the available columns if absent.
+  int ColumnIndex(const std::string& name) const;
+  bool HasColumn(const std::string& name) const;
+  /// Throws slb::Error "file: N data rows after the header; <purpose> needs at least M" when the
+  /// table has fewer than `min_rows` data rows.
+  void RequireRows(int min_rows, const std::string& purpose) const;
+  /// Raw text of cell (row, column), rows 0-based after the header.
+  const std::string& Cell(int row, int column) const { return rows_[row][column]; }
+  /// 1-based line number of data row `row` in the source.
+  int LineOf(int row) const { return lines_[row]; }
+
+  /// True when every cell of the column parses as a finite number.
+  bool IsNumeric(int column) const;
+  /// True when no cell of the column parses as a finite number (a label column).
+  bool IsText(int column) const;
+  /// The column as numbers; throws slb::Error naming file, line and column at the first cell that
+  /// is empty or not a finite number.
+  std::vector<double> Numeric(int column) const;
+  std::vector<double> Numeric(const std::string& name) const { return Numeric(ColumnIndex(name)); }
+
+ private:
+  std::string source_;
+  std::vector<std::string> names_;
+  std::vector<std::vector<std::string>> rows_;
+  std::vector<int> lines_;
+};
+
+/// Parses a whole cell as a finite double (leading/trailing spaces already trimmed); false if not.
+bool ParseNumber(const std::string& cell, double* value);
+
+/// Formats a double with the shortest text that reads back to the same value (std::to_chars).
+std::string FormatNumber(double value);
+
+/// Writes CSV: a header row, then `columns` (column-major, all the same length; text cells are
+/// quoted when they contain a comma, a quote or a line break).
+class CsvWriter {
+ public:
+  explicit CsvWriter(std::vector<std::string> names);
+  /// Adds a column of numbers or of text; all columns must have the same length.
+  void AddNumeric(std::vector<double> values);
+  void AddText(std::vector<std::string> values);
+  /// The CSV text (header + rows, LF line ends).
+  std::string ToString() const;
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<std::vector<std::string>> columns_;
+};
+
+/// Quotes a CSV field if needed.
+std::string QuoteField(const std::string& field);
+
+}  // namespace slb::analysis

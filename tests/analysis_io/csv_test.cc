@@ -1,0 +1,138 @@
+// Tests of analysis/io/csv: parsing, numeric conversion, the "file:line:column: what" errors and a
+// write -> read round trip that must reproduce every double exactly.
+#include "analysis/io/csv.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "common/error.h"
+
+namespace slb::analysis {
+namespace {
+
+// The message of the slb::Error thrown by f, or "" when none is thrown.
+template <typename F>
+std::string ErrorOf(F f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CsvTest, ParsesHeaderAndNumbers) {
+  const CsvTable t = CsvTable::Parse("c1,c2,c3\n12.1,14.3,15.2\n10.4, 11.9 ,-1e-3\n", "ref.csv");
+  EXPECT_EQ(t.num_columns(), 3);
+  EXPECT_EQ(t.num_rows(), 2);
+  EXPECT_EQ(t.names()[2], "c3");
+  EXPECT_EQ(t.ColumnIndex("c2"), 1);
+  EXPECT_TRUE(t.HasColumn("c1"));
+  EXPECT_FALSE(t.HasColumn("c4"));
+  const std::vector<double> c2 = t.Numeric("c2");
+  EXPECT_EQ(c2, (std::vector<double>{14.3, 11.9}));
+  EXPECT_EQ(t.Numeric(2)[1], -1e-3);
+  EXPECT_EQ(t.LineOf(1), 3);
+}
+
+TEST(CsvTest, AcceptsQuotesCrlfBomAndBlankLines) {
+  const CsvTable t = CsvTable::Parse("\xEF\xBB\xBF\"name, with comma\",x\r\n\r\n\"a \"\"b\"\"\",+2.5\r\n\n", "q.csv");
+  EXPECT_EQ(t.names()[0], "name, with comma");
+  ASSERT_EQ(t.num_rows(), 1);
+  EXPECT_EQ(t.Cell(0, 0), "a \"b\"");
+  EXPECT_EQ(t.Numeric("x")[0], 2.5);
+  EXPECT_TRUE(t.IsText(0));
+  EXPECT_TRUE(t.IsNumeric(1));
+  EXPECT_EQ(t.LineOf(0), 3);
+}
+
+TEST(CsvTest, NonNumericCellNamesFileLineAndColumn) {
+  const CsvTable t = CsvTable::Parse("a,b\n1,2\n3,abc\n", "data.csv");
+  EXPECT_EQ(t.Numeric("a"), (std::vector<double>{1, 3}));
+  const std::string msg = ErrorOf([&] { t.Numeric("b"); });
+  EXPECT_EQ(msg.rfind("data.csv:3:2: column 'b': 'abc' is not a finite number", 0), 0u) << msg;
+  for (const char* bad : {"nan", "inf", "-inf", "1.5.2", "0x10", "1e999", "+-1", "--1", "1,0"}) {
+    double v;
+    EXPECT_FALSE(ParseNumber(bad, &v)) << bad;
+  }
+  double v = 0;
+  EXPECT_TRUE(ParseNumber("-.5", &v));
+  EXPECT_EQ(v, -0.5);
+}
+
+TEST(CsvTest, EmptyCellIsAnError) {
+  const CsvTable t = CsvTable::Parse("a,b\n1,2\n3,\n", "gap.csv");
+  const std::string msg = ErrorOf([&] { t.Numeric("b"); });
+  EXPECT_EQ(msg.rfind("gap.csv:3:2: column 'b': empty cell", 0), 0u) << msg;
+}
+
+TEST(CsvTest, RaggedRowNamesLineAndColumn) {
+  std::string msg = ErrorOf([] { CsvTable::Parse("a,b,c\n1,2,3\n4,5\n", "r.csv"); });
+  EXPECT_EQ(msg.rfind("r.csv:3:3: row has 2 fields but the header has 3", 0), 0u) << msg;
+  msg = ErrorOf([] { CsvTable::Parse("a,b\n1,2,3\n", "r.csv"); });
+  EXPECT_EQ(msg.rfind("r.csv:2:3: row has 3 fields but the header has 2", 0), 0u) << msg;
+}
+
+TEST(CsvTest, HeaderProblems) {
+  EXPECT_NE(ErrorOf([] { CsvTable::Parse("", "e.csv"); }).find("e.csv: empty file"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { CsvTable::Parse("\n\n", "e.csv"); }).find("empty file"), std::string::npos);
+  EXPECT_EQ(ErrorOf([] { CsvTable::Parse("a,,c\n", "h.csv"); }).rfind("h.csv:1:2: header column 2 has no name", 0), 0u);
+  EXPECT_EQ(ErrorOf([] { CsvTable::Parse("a,b,a\n", "h.csv"); }).rfind("h.csv:1:3: duplicate column name 'a'", 0), 0u);
+  EXPECT_EQ(ErrorOf([] { CsvTable::Parse("a,\"b\n1,2\n", "h.csv"); }).rfind("h.csv:1:2: unterminated", 0), 0u);
+  EXPECT_EQ(ErrorOf([] { CsvTable::Parse("a,\"b\"x\n", "h.csv"); }).rfind("h.csv:1:2: unexpected text", 0), 0u);
+}
+
+TEST(CsvTest, MissingColumnListsTheColumns) {
+  const CsvTable t = CsvTable::Parse("c1,c2\n1,2\n", "m.csv");
+  const std::string msg = ErrorOf([&] { t.ColumnIndex("c3"); });
+  EXPECT_EQ(msg, "m.csv: no column named 'c3' (columns: c1, c2)");
+}
+
+TEST(CsvTest, TooFewRows) {
+  const CsvTable t = CsvTable::Parse("c1,c2\n1,2\n2,3\n", "few.csv");
+  EXPECT_NO_THROW(t.RequireRows(2, "x"));
+  const std::string msg = ErrorOf([&] { t.RequireRows(3, "the Shapiro-Wilk test"); });
+  EXPECT_EQ(msg, "few.csv: 2 data rows after the header; the Shapiro-Wilk test needs at least 3");
+}
+
+TEST(CsvTest, ReadsFilesAndReportsUnopenable) {
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / "slb_csv_test_read.csv";
+  {
+    std::ofstream out(path);
+    out << "x,y\n1,2\n";
+  }
+  const CsvTable t = CsvTable::Read(path.string());
+  EXPECT_EQ(t.source(), path.string());
+  EXPECT_EQ(t.Numeric("y")[0], 2.0);
+  std::filesystem::remove(path);
+  EXPECT_NE(ErrorOf([&] { CsvTable::Read(path.string()); }).find("cannot open"), std::string::npos);
+}
+
+TEST(CsvTest, WriterRoundTripsDoublesExactly) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1e6, 1e6);
+  std::vector<double> x(200), y(200);
+  for (size_t i = 0; i < x.size(); ++i) {
+    x[i] = u(rng);
+    y[i] = std::ldexp(u(rng), -60);  // tiny values need the exponent form
+  }
+  x[0] = 0.1 + 0.2;
+  CsvWriter w({"label", "x", "y,odd"});
+  std::vector<std::string> labels(x.size(), "a \"q\", b");
+  w.AddText(labels);
+  w.AddNumeric(x);
+  w.AddNumeric(y);
+  const CsvTable t = CsvTable::Parse(w.ToString(), "<mem>");
+  EXPECT_EQ(t.names()[2], "y,odd");
+  EXPECT_EQ(t.Cell(5, 0), labels[5]);
+  EXPECT_EQ(t.Numeric(1), x);  // bit-exact
+  EXPECT_EQ(t.Numeric(2), y);
+  EXPECT_EQ(FormatNumber(0.1), "0.1");
+}
+
+}  // namespace
+}  // namespace slb::analysis
