@@ -1,0 +1,87 @@
+// `slb model`: the human + SL model of one participant, as the controller and the analysis see it.
+#include <boost/program_options.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "command.h"
+#include "common/data_file.h"
+#include "common/error.h"
+#include "model/system_model.h"
+
+namespace po = boost::program_options;
+
+namespace slb::cli {
+namespace {
+
+int RunModel(const std::vector<std::string>& args) {
+  double height = 1.74, mass = 73.7, pitch_deg = 0.0;
+  int arms = 2;
+  std::string posture = "home";
+  po::options_description opts("slb model [options]: masses, HCoM, CoM and arm points of a participant");
+  opts.add_options()("help,h", "this help")
+      ("height", po::value(&height)->default_value(1.74), "participant height, m")
+      ("mass", po::value(&mass)->default_value(73.7), "participant mass, kg")
+      ("arms", po::value(&arms)->default_value(2), "arms on the backpack (0 = no backpack, HOnly)")
+      ("pitch", po::value(&pitch_deg)->default_value(0.0), "trunk pitch (frontal bow), deg")
+      ("posture", po::value(&posture)->default_value("home"), "arm posture: home or zero");
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(args).options(opts).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw Error(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << opts;
+    return 0;
+  }
+  if (posture != "home" && posture != "zero") throw Error("--posture: expected home or zero, got '" + posture + "'");
+  const auto dir = DataDir();
+  const model::AnthropometricTable table = model::LoadAnthropometricTable(dir / "anthropometrics/winter.toml");
+  model::SystemModel sys{model::ComputeHumanSegments(table, height, mass), std::nullopt,
+                         model::HumanComMode::kTrunkAndLegs};
+  if (arms < 0 || arms > model::kMaxArms) throw Error("--arms: expected 0 to 4");
+  if (arms > 0) sys.backpack = model::LoadBackpack(dir / "backpack.toml", arms);
+
+  std::array<model::FullJoints, model::kMaxArms> q{};
+  for (int a = 0; a < model::kMaxArms; ++a) {
+    q[a].setZero();
+    if (posture == "home" && a < sys.num_arms()) {
+      for (int j = 0; j < model::kArmJoints; ++j) q[a][j] = sys.backpack->arms[a].home_rad[j];
+    }
+  }
+  const double hip_h = sys.human.leg_length_m;
+  const double half_width = 0.5 * sys.human.hip_width_m;
+  const model::Pose trunk = model::MakePose(model::Vec3(0, 0, hip_h), model::Vec3(0, pitch_deg * M_PI / 180, 0));
+  model::SystemData d;
+  model::ComputeSystem(sys, model::Vec3(0, half_width, hip_h), model::Vec3(0, -half_width, hip_h), trunk, q, &d);
+
+  std::printf("participant: %.3f m, %.1f kg; trunk %.3f m, legs %.3f m\n", height, mass, sys.human.trunk_length_m,
+              sys.human.leg_length_m);
+  std::printf("masses (kg): trunk %.2f, legs 2 x %.2f, backpack fixed %.2f, arms moving %.2f; system %.2f\n",
+              sys.human.trunk_mass_kg, sys.human.leg_mass_kg, sys.backpack ? sys.backpack->fixed_mass_kg : 0.0,
+              d.total_mass_kg - d.human_mass_kg, d.total_mass_kg);
+  std::printf("trunk pitch %.1f deg, SUP (0.000, 0.000) m\n", pitch_deg);
+  std::printf("HCoM  (% .4f, % .4f, % .4f) m\n", d.hcom.x(), d.hcom.y(), d.hcom.z());
+  std::printf("CoM   (% .4f, % .4f, % .4f) m, CoM-SUP %.4f m\n", d.com.x(), d.com.y(), d.com.z(),
+              model::Horizontal(d.com).norm());
+  for (int a = 0; a < sys.num_arms(); ++a) {
+    const auto& ad = d.arms[a];
+    std::printf("arm %d (%s): shoulder (% .3f, % .3f, % .3f) elbow (% .3f, % .3f, % .3f) wrist (% .3f, % .3f, % .3f) "
+                "CoM (% .3f, % .3f, % .3f)\n",
+                a, sys.backpack->arms[a].mount_name.c_str(), ad.shoulder.x(), ad.shoulder.y(), ad.shoulder.z(),
+                ad.elbow.x(), ad.elbow.y(), ad.elbow.z(), ad.wrist.x(), ad.wrist.y(), ad.wrist.z(), ad.com.x(),
+                ad.com.y(), ad.com.z());
+    std::printf("  dCoM_xy/dq (m/rad):");
+    for (int j = 0; j < model::kActiveJoints; ++j) {
+      std::printf(" J%d (% .4f, % .4f)", j + 1, d.jac_com_xy(0, 4 * a + j), d.jac_com_xy(1, 4 * a + j));
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
+const Registrar kRegistrar({"model", "the human + SL model of a participant (masses, HCoM, CoM, arm points)", RunModel});
+
+}  // namespace
+}  // namespace slb::cli

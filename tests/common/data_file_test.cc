@@ -1,0 +1,81 @@
+// The TOML reader: SI conversion and messages "<file>:<line>: <field>: <what>".
+#include "common/data_file.h"
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+
+namespace slb {
+namespace {
+
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+constexpr const char* kText = R"([units]
+length = "mm"
+angle = "deg"
+
+[arm]
+reach = 900
+tilt = 90
+count = 3
+name = "left"
+offsets = [1, 2, 3]
+bad = "x"
+inf = inf
+
+[[mount]]
+xyz = [10, 20, 30]
+[[mount]]
+xyz = [1, 2]
+)";
+
+TEST(DataFile, ConvertsToSi) {
+  const DataFile f = DataFile::FromString(kText, "cfg.toml");
+  const TableView arm = f.root().Table("arm");
+  EXPECT_DOUBLE_EQ(arm.Quantity("reach", Dimension::kLength), 0.9);
+  EXPECT_DOUBLE_EQ(arm.Quantity("tilt", Dimension::kAngle), 1.5707963267948966);
+  EXPECT_EQ(arm.Integer("count"), 3);
+  EXPECT_EQ(arm.String("name"), "left");
+  EXPECT_DOUBLE_EQ(arm.QuantityOr("absent", Dimension::kLength, 0.25), 0.25);
+  EXPECT_DOUBLE_EQ(f.root().TableArray("mount")[0].Vector3("xyz", Dimension::kLength).z(), 0.03);
+  EXPECT_EQ(arm.Numbers("offsets", Dimension::kLength).size(), 3u);
+}
+
+TEST(DataFile, ErrorsNameFileLineAndField) {
+  const DataFile f = DataFile::FromString(kText, "cfg.toml");
+  const TableView arm = f.root().Table("arm");
+  EXPECT_EQ(ErrorOf([&] { arm.Number("missing"); }).find("cfg.toml:"), 0u);
+  EXPECT_NE(ErrorOf([&] { arm.Number("missing"); }).find("arm.missing: missing field"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { arm.Number("bad"); }).find("cfg.toml:11: arm.bad"), std::string::npos)
+      << ErrorOf([&] { arm.Number("bad"); });
+  EXPECT_NE(ErrorOf([&] { arm.Number("inf"); }).find("arm.inf"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { arm.Quantity("reach", Dimension::kMass); }).find("units.mass"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { f.root().TableArray("mount")[1].Vector3("xyz", Dimension::kLength); }).find("mount[1].xyz"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { arm.Integer("name"); }).find("arm.name"), std::string::npos);
+}
+
+TEST(DataFile, SyntaxErrorsAndMissingFiles) {
+  const std::string syntax = ErrorOf([] { DataFile::FromString("a = [1, 2\nb = 3\n", "broken.toml"); });
+  EXPECT_EQ(syntax.find("broken.toml:"), 0u) << syntax;
+  const std::string missing = ErrorOf([] { DataFile::Load("/no/such/file.toml"); });
+  EXPECT_NE(missing.find("/no/such/file.toml"), std::string::npos) << missing;
+}
+
+TEST(DataFile, WrongDimensionUnit) {
+  const DataFile f = DataFile::FromString("[units]\nlength = \"kg\"\n[a]\nx = 1\n", "u.toml");
+  const std::string msg = ErrorOf([&] { f.root().Table("a").Quantity("x", Dimension::kLength); });
+  EXPECT_NE(msg.find("u.toml"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("units.length"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace slb

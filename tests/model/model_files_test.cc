@@ -1,0 +1,132 @@
+// Bad data files are rejected with a message naming the file and the field.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "common/error.h"
+#include "model/anthropometrics.h"
+#include "model/arm_model.h"
+#include "model/backpack.h"
+#include "model/marker_set.h"
+#include "test_paths.h"
+
+namespace slb::model {
+namespace {
+
+std::string Read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  return text.replace(pos, from.size(), to);
+}
+
+// Writes `text` to a temporary file named `name` and returns its path.
+std::filesystem::path Write(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "slb_model_files_test";
+  std::filesystem::create_directories(dir);
+  const auto p = dir / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+template <typename F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+void ExpectNames(const std::string& message, const std::filesystem::path& file, const std::string& field) {
+  EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+  EXPECT_NE(message.find(field), std::string::npos) << message;
+}
+
+class BadRobotFile : public ::testing::Test {
+ protected:
+  std::string good_ = Read(test::Data("robots/gen3.toml"));
+};
+
+TEST_F(BadRobotFile, MissingField) {
+  const auto p = Write("missing.toml", Replace(good_, "child_mass = 1.1636\nchild_com = [-4.4e-5, -0.09958", "child_com = [-4.4e-5, -0.09958"));
+  const std::string msg = ErrorOf([&] { LoadArmModel(p); });
+  ExpectNames(msg, p, "joint[1].child_mass");
+  EXPECT_NE(msg.find("missing"), std::string::npos) << msg;
+}
+
+TEST_F(BadRobotFile, WrongUnit) {
+  const auto p = Write("unit.toml", Replace(good_, "length = \"m\"", "length = \"kg\""));
+  ExpectNames(ErrorOf([&] { LoadArmModel(p); }), p, "units.length");
+}
+
+TEST_F(BadRobotFile, UnknownUnit) {
+  const auto p = Write("unit2.toml", Replace(good_, "length = \"m\"", "length = \"furlong\""));
+  ExpectNames(ErrorOf([&] { LoadArmModel(p); }), p, "units.length");
+}
+
+TEST_F(BadRobotFile, NonNumericValue) {
+  const auto p = Write("text.toml", Replace(good_, "child_mass = 0.9302", "child_mass = \"heavy\""));
+  const std::string msg = ErrorOf([&] { LoadArmModel(p); });
+  ExpectNames(msg, p, "joint[3].child_mass");
+}
+
+TEST_F(BadRobotFile, NegativeMassAndWrongLimits) {
+  auto p = Write("neg.toml", Replace(good_, "child_mass = 0.9302", "child_mass = -0.9302"));
+  ExpectNames(ErrorOf([&] { LoadArmModel(p); }), p, "joint[3].child_mass");
+  p = Write("lim.toml", Replace(good_, "lower = -2.66", "lower = 2.7"));
+  ExpectNames(ErrorOf([&] { LoadArmModel(p); }), p, "joint[3].upper");
+  p = Write("vec.toml", Replace(good_, "origin_xyz = [0.0, 0.0, 0.15643]", "origin_xyz = [0.0, 0.15643]"));
+  ExpectNames(ErrorOf([&] { LoadArmModel(p); }), p, "joint[0].origin_xyz");
+}
+
+TEST_F(BadRobotFile, MillimetresAreConverted) {
+  std::string mm = Replace(good_, "length = \"m\"", "length = \"mm\"");
+  mm = Replace(mm, "origin_xyz = [0.0, 0.0, 0.15643]", "origin_xyz = [0.0, 0.0, 156.43]");
+  const ArmModel m = LoadArmModel(Write("mm.toml", mm));
+  EXPECT_NEAR(m.joint_origin[0].translation().z(), 0.15643, 1e-12);
+  EXPECT_NEAR(m.joint_origin[1].translation().z(), -0.12838e-3, 1e-15) << "the other lengths are now mm too";
+}
+
+TEST(BadDataFiles, WinterTableThatDoesNotSumToOne) {
+  const std::string good = Read(test::Data("anthropometrics/winter.toml"));
+  const auto p = Write("winter.toml", Replace(good, "mass_fraction = 0.497", "mass_fraction = 0.597"));
+  ExpectNames(ErrorOf([&] { LoadAnthropometricTable(p); }), p, "segment");
+}
+
+TEST(BadDataFiles, MarkerSetWithoutHips) {
+  const std::string good = Read(test::Data("markersets/muve.toml"));
+  const auto p = Write("markers.toml", Replace(good, "role = \"hip_left\"", "role = \"hip_lft\""));
+  ExpectNames(ErrorOf([&] { LoadMarkerSet(p); }), p, "marker[0].role");
+}
+
+TEST(BadDataFiles, MissingFileIsNamed) {
+  const std::filesystem::path p = "/nonexistent/robot.toml";
+  EXPECT_NE(ErrorOf([&] { LoadArmModel(p); }).find(p.string()), std::string::npos);
+}
+
+TEST(BadDataFiles, BackpackWithTooManyArms) {
+  std::string text = Read(test::Data("backpack.toml"));
+  const auto mount = text.substr(text.find("\n[[mount]]"));
+  for (int i = 0; i < 2; ++i) text += "\n" + mount;  // 6 mounts
+  const auto p = Write("backpack_too_many.toml", text);
+  std::filesystem::create_directories(p.parent_path() / "robots");
+  std::filesystem::copy_file(test::Data("robots/gen3.toml"), p.parent_path() / "robots/gen3.toml",
+                             std::filesystem::copy_options::overwrite_existing);
+  const std::string msg = ErrorOf([&] { LoadBackpack(p); });
+  ExpectNames(msg, p, "mount");
+  EXPECT_EQ(LoadBackpack(test::Data("backpack.toml"), 1).arms.size(), 1u);
+  EXPECT_THROW(LoadBackpack(test::Data("backpack.toml"), 3), Error);
+  EXPECT_NE(msg.find("mount"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace slb::model
