@@ -1,0 +1,46 @@
+#include "analysis/stats/ellipse.h"
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "common/error.h"
+
+namespace slb::analysis {
+
+double ChiSquared2Quantile(double level) {
+  if (!(level > 0.0 && level < 1.0)) throw Error("ellipse coverage level must be in (0, 1)");
+  return -2.0 * std::log1p(-level);
+}
+
+PredictionEllipse FitPredictionEllipse(const std::vector<Eigen::Vector2d>& points, double level) {
+  const int n = static_cast<int>(points.size());
+  if (n < 3) throw Error("prediction ellipse needs at least 3 points, got " + std::to_string(n));
+  PredictionEllipse e;
+  e.chi2 = ChiSquared2Quantile(level);
+  for (int i = 0; i < n; ++i) {
+    if (!points[i].allFinite()) throw Error("prediction ellipse: point " + std::to_string(i + 1) + " is not finite");
+    e.mean += points[i];
+  }
+  e.mean /= n;
+  for (const Eigen::Vector2d& p : points) e.covariance += (p - e.mean) * (p - e.mean).transpose();
+  e.covariance /= (n - 1);
+  // Eigen-decomposition of the symmetric 2x2 [[sxx, sxy], [sxy, syy]] in closed form:
+  // l = (sxx + syy)/2 +- sqrt(((sxx - syy)/2)^2 + sxy^2); major axis at 0.5 atan2(2 sxy, sxx - syy).
+  const double sxx = e.covariance(0, 0), syy = e.covariance(1, 1), sxy = e.covariance(0, 1);
+  const double mid = 0.5 * (sxx + syy);
+  const double rad = std::hypot(0.5 * (sxx - syy), sxy);
+  const double l1 = mid + rad;
+  const double l2 = (sxx * syy - sxy * sxy) / l1;  // det / l1: no cancellation in mid - rad
+  if (!(l2 > 1e-12 * l1))
+    throw Error("prediction ellipse: the points are collinear or identical (covariance rank < 2)");
+  e.semi_major = std::sqrt(e.chi2 * l1);
+  e.semi_minor = std::sqrt(e.chi2 * l2);
+  e.area = std::numbers::pi * e.chi2 * std::sqrt(l1 * l2);
+  double angle = 0.5 * std::atan2(2.0 * sxy, sxx - syy);  // in [-pi/2, pi/2]
+  if (angle <= -std::numbers::pi / 2) angle += std::numbers::pi;
+  e.orientation_rad = angle;
+  return e;
+}
+
+}  // namespace slb::analysis

@@ -1,0 +1,82 @@
+// Tests of analysis/stats/ellipse: FACTS.md section 5 reference points, the chi-square quantile
+// against Boost.Math, the eigen-equation of the axes and rotation invariance.
+#include "analysis/stats/ellipse.h"
+
+#include <gtest/gtest.h>
+
+#include <boost/math/distributions/chi_squared.hpp>
+#include <cmath>
+#include <numbers>
+
+#include "common/error.h"
+
+namespace slb::analysis {
+namespace {
+
+std::vector<Eigen::Vector2d> FactsPoints() {
+  const double xy[12][2] = {{30, 2},   {21, 19},   {1, 25}, {-18, 17}, {-26, -1}, {-19, -16},
+                            {0, -22},  {22, -15},  {5, 3},  {-4, 6},   {8, -7},   {-6, -5}};
+  std::vector<Eigen::Vector2d> p;
+  for (const auto& v : xy) p.emplace_back(v[0], v[1]);
+  return p;
+}
+
+TEST(EllipseTest, ChiSquareQuantile) {
+  EXPECT_NEAR(ChiSquared2Quantile(0.95), 5.991464547107979, 1e-14);
+  for (const double level : {0.5, 0.9, 0.99})
+    EXPECT_NEAR(ChiSquared2Quantile(level),
+                boost::math::quantile(boost::math::chi_squared_distribution<double>(2.0), level), 1e-12);
+  EXPECT_THROW(ChiSquared2Quantile(1.0), Error);
+}
+
+TEST(EllipseTest, FactsReference) {
+  const PredictionEllipse e = FitPredictionEllipse(FactsPoints());
+  EXPECT_NEAR(e.mean.x(), 1.16667, 5e-6);
+  EXPECT_NEAR(e.mean.y(), 0.5, 1e-12);
+  EXPECT_NEAR(e.covariance(0, 0), 301.0606, 5e-5);
+  EXPECT_NEAR(e.covariance(0, 1), 12.3636, 5e-5);
+  EXPECT_NEAR(e.covariance(1, 0), 12.3636, 5e-5);
+  EXPECT_NEAR(e.covariance(1, 1), 214.6364, 5e-5);
+  EXPECT_NEAR(e.area, 4779.1119, 5e-5);
+  EXPECT_NEAR(e.semi_major, 42.5932, 5e-5);
+  EXPECT_NEAR(e.semi_minor, 35.7155, 5e-5);
+}
+
+TEST(EllipseTest, AxesAreEigenvectors) {
+  const PredictionEllipse e = FitPredictionEllipse(FactsPoints());
+  const Eigen::Vector2d v1(std::cos(e.orientation_rad), std::sin(e.orientation_rad));
+  const Eigen::Vector2d v2(-v1.y(), v1.x());
+  const double l1 = e.semi_major * e.semi_major / e.chi2, l2 = e.semi_minor * e.semi_minor / e.chi2;
+  EXPECT_NEAR((e.covariance * v1 - l1 * v1).norm(), 0.0, 1e-10);
+  EXPECT_NEAR((e.covariance * v2 - l2 * v2).norm(), 0.0, 1e-10);
+  EXPECT_NEAR(l1 + l2, e.covariance.trace(), 1e-10);
+  const Eigen::Matrix2d& s = e.covariance;
+  EXPECT_NEAR(l1 * l2, s(0, 0) * s(1, 1) - s(0, 1) * s(1, 0), 1e-8);
+}
+
+TEST(EllipseTest, RotatingThePointsRotatesTheEllipse) {
+  const double angle = 1.1;
+  const Eigen::Matrix2d rot = (Eigen::Matrix2d() << std::cos(angle), -std::sin(angle), std::sin(angle), std::cos(angle)).finished();
+  std::vector<Eigen::Vector2d> pts = FactsPoints();
+  const PredictionEllipse a = FitPredictionEllipse(pts);
+  for (auto& p : pts) p = rot * p + Eigen::Vector2d(3.0, -4.0);
+  const PredictionEllipse b = FitPredictionEllipse(pts);
+  EXPECT_NEAR(b.area, a.area, 1e-8);
+  EXPECT_NEAR(b.semi_major, a.semi_major, 1e-10);
+  EXPECT_NEAR(b.semi_minor, a.semi_minor, 1e-10);
+  double diff = b.orientation_rad - a.orientation_rad - angle;
+  diff = std::remainder(diff, std::numbers::pi);  // axes are lines: modulo pi
+  EXPECT_NEAR(diff, 0.0, 1e-10);
+  EXPECT_GT(b.orientation_rad, -std::numbers::pi / 2);
+  EXPECT_LE(b.orientation_rad, std::numbers::pi / 2);
+}
+
+TEST(EllipseTest, RejectsBadInput) {
+  EXPECT_THROW(FitPredictionEllipse({{0, 0}, {1, 1}}), Error);
+  EXPECT_THROW(FitPredictionEllipse({{0, 0}, {1, 1}, {2, 2}, {3, 3}}), Error);  // collinear
+  EXPECT_THROW(FitPredictionEllipse({{0, 0}, {1, 0}, {0, std::nan("")}}), Error);
+  EXPECT_THROW(FitPredictionEllipse(FactsPoints(), 0.0), Error);
+}
+
+}  // namespace
+}  // namespace slb::analysis
