@@ -1,0 +1,421 @@
+#include "store/database.h"
+
+#include <sqlite3.h>
+
+#include <cmath>
+#include <utility>
+
+#include "common/error.h"
+
+namespace slb::store {
+
+namespace {
+
+// Resets a statement when the scope ends, so no SELECT keeps a read transaction open.
+class ResetOnExit {
+ public:
+  explicit ResetOnExit(Statement* s) : s_(s) {}
+  ResetOnExit(const ResetOnExit&) = delete;
+  ResetOnExit& operator=(const ResetOnExit&) = delete;
+  ~ResetOnExit() { s_->Reset(); }
+
+ private:
+  Statement* s_;
+};
+
+constexpr const char* kSelectParticipant =
+    "SELECT id, height_m, mass_kg, age_y, sex, created_utc FROM participants WHERE id = ?";
+constexpr const char* kListParticipants =
+    "SELECT id, height_m, mass_kg, age_y, sex, created_utc FROM participants ORDER BY id";
+
+Participant ReadParticipant(const Statement& s) {
+  Participant p;
+  p.id = s.ColumnText(0);
+  p.height_m = s.ColumnDouble(1);
+  p.mass_kg = s.ColumnDouble(2);
+  p.age_y = s.ColumnOptionalDouble(3);
+  p.sex = s.ColumnOptionalText(4);
+  p.created_utc = s.ColumnText(5);
+  return p;
+}
+
+constexpr const char* kSelectSession =
+    "SELECT id, participant_id, protocol_name, protocol_toml, software_version, lab_backend, seed, "
+    "started_utc, ended_utc FROM sessions WHERE id = ?";
+constexpr const char* kListSessions =
+    "SELECT id, participant_id, protocol_name, protocol_toml, software_version, lab_backend, seed, "
+    "started_utc, ended_utc FROM sessions WHERE participant_id = ? ORDER BY id";
+
+Session ReadSession(const Statement& s) {
+  Session session;
+  session.id = s.ColumnInt64(0);
+  session.info.participant_id = s.ColumnText(1);
+  session.info.protocol_name = s.ColumnText(2);
+  session.info.protocol_toml = s.ColumnText(3);
+  session.info.software_version = s.ColumnText(4);
+  session.info.lab_backend = s.ColumnText(5);
+  session.info.seed = s.ColumnOptionalInt64(6);
+  session.started_utc = s.ColumnText(7);
+  session.ended_utc = s.ColumnOptionalText(8);
+  return session;
+}
+
+constexpr const char* kSelectTrial =
+    "SELECT id, session_id, idx, task, condition, repetition, attempt, status, stop_reason, "
+    "duration_s, started_utc, ended_utc, start_utime FROM trials WHERE id = ?";
+constexpr const char* kListTrials =
+    "SELECT id, session_id, idx, task, condition, repetition, attempt, status, stop_reason, "
+    "duration_s, started_utc, ended_utc, start_utime FROM trials WHERE session_id = ? "
+    "ORDER BY idx, attempt";
+
+Trial ReadTrialRow(const Statement& s, const std::string& path) {
+  Trial t;
+  t.id = s.ColumnInt64(0);
+  t.spec.session_id = s.ColumnInt64(1);
+  t.spec.idx = s.ColumnInt(2);
+  t.spec.task = s.ColumnText(3);
+  t.spec.condition = s.ColumnText(4);
+  t.spec.repetition = s.ColumnInt(5);
+  t.spec.attempt = s.ColumnInt(6);
+  const std::string where = path + ": trials.id " + std::to_string(t.id);
+  t.status = ParseTrialStatus(s.ColumnText(7), where + " status");
+  if (const auto reason = s.ColumnOptionalText(8)) {
+    t.stop_reason = ParseStopReason(*reason, where + " stop_reason");
+  }
+  t.duration_s = s.ColumnOptionalDouble(9);
+  t.started_utc = s.ColumnText(10);
+  t.ended_utc = s.ColumnOptionalText(11);
+  t.spec.start_utime = s.ColumnOptionalInt64(12);
+  return t;
+}
+
+void ValidateTrialSpec(const std::string& path, const TrialSpec& spec) {
+  const std::string where = path + ": trial " + std::to_string(spec.idx) + ": ";
+  if (spec.idx < 0) throw Error(where + "idx must be >= 0");
+  if (spec.task.empty()) throw Error(where + "task is empty");
+  if (spec.condition.empty()) throw Error(where + "condition is empty");
+  if (spec.repetition < 1) throw Error(where + "repetition must be >= 1");
+  if (spec.attempt < 1) throw Error(where + "attempt must be >= 1");
+}
+
+}  // namespace
+
+Database::Database(const std::string& path, const OpenOptions& options) : options_(options) {
+  SLB_DEMAND(!options.secondary, "Database is the primary connection; use OpenDatabase");
+  connection_ = OpenDatabase(path, options, &lock_);
+}
+
+Database::~Database() = default;
+
+Statement& Database::Prepared(const char* sql) {
+  auto& slot = statements_[sql];
+  if (!slot) slot = std::make_unique<Statement>(connection_.get(), sql);
+  slot->Reset();
+  return *slot;
+}
+
+void Database::RequireWritable(const char* what) const {
+  if (options_.read_only) {
+    throw Error(connection_->path() + ": " + what + ": the database was opened read-only");
+  }
+}
+
+void Database::AddParticipant(const Participant& participant) {
+  RequireWritable("add participant");
+  ValidateParticipant(participant);
+  Statement& s = Prepared(
+      "INSERT INTO participants(id, height_m, mass_kg, age_y, sex, created_utc) "
+      "VALUES (?, ?, ?, ?, ?, ?)");
+  s.Bind(1, participant.id);
+  s.Bind(2, participant.height_m);
+  s.Bind(3, participant.mass_kg);
+  s.Bind(4, participant.age_y);
+  s.Bind(5, participant.sex);
+  s.Bind(6, participant.created_utc.empty() ? UtcNow() : participant.created_utc);
+  const int rc = s.RunAllowingConstraint();
+  if (rc == SQLITE_CONSTRAINT_PRIMARYKEY || rc == SQLITE_CONSTRAINT_UNIQUE) {
+    throw Error(path() + ": participant '" + participant.id + "' already exists");
+  }
+  if (rc != SQLITE_OK) {
+    throw Error(path() + ": participant '" + participant.id + "' rejected by the schema (" +
+                sqlite3_errstr(rc) + ")");
+  }
+}
+
+std::optional<Participant> Database::GetParticipant(const std::string& id) {
+  Statement& s = Prepared(kSelectParticipant);
+  ResetOnExit reset(&s);
+  s.Bind(1, id);
+  if (!s.Step()) return std::nullopt;
+  return ReadParticipant(s);
+}
+
+std::vector<Participant> Database::ListParticipants() {
+  Statement& s = Prepared(kListParticipants);
+  ResetOnExit reset(&s);
+  std::vector<Participant> out;
+  while (s.Step()) out.push_back(ReadParticipant(s));
+  return out;
+}
+
+int64_t Database::CreateSession(const SessionInfo& info) {
+  RequireWritable("create session");
+  if (info.protocol_name.empty()) throw Error(path() + ": session: protocol_name is empty");
+  if (info.lab_backend.empty()) throw Error(path() + ": session: lab_backend is empty");
+  if (!GetParticipant(info.participant_id)) {
+    throw Error(path() + ": session: no participant '" + info.participant_id +
+                "' (add it with `slb participant add`)");
+  }
+  Statement& s = Prepared(
+      "INSERT INTO sessions(participant_id, protocol_name, protocol_toml, software_version, "
+      "lab_backend, seed, started_utc) VALUES (?, ?, ?, ?, ?, ?, ?)");
+  s.Bind(1, info.participant_id);
+  s.Bind(2, info.protocol_name);
+  s.Bind(3, info.protocol_toml);
+  s.Bind(4, info.software_version);
+  s.Bind(5, info.lab_backend);
+  s.Bind(6, info.seed);
+  s.Bind(7, UtcNow());
+  s.Run();
+  return connection_->LastInsertRowId();
+}
+
+Session Database::GetSession(int64_t session_id) {
+  Statement& s = Prepared(kSelectSession);
+  ResetOnExit reset(&s);
+  s.Bind(1, session_id);
+  if (!s.Step()) throw Error(path() + ": no session with id " + std::to_string(session_id));
+  return ReadSession(s);
+}
+
+std::vector<Session> Database::ListSessions(const std::string& participant_id) {
+  Statement& s = Prepared(kListSessions);
+  ResetOnExit reset(&s);
+  s.Bind(1, participant_id);
+  std::vector<Session> out;
+  while (s.Step()) out.push_back(ReadSession(s));
+  return out;
+}
+
+void Database::EndSession(int64_t session_id) {
+  RequireWritable("end session");
+  Statement& s = Prepared("UPDATE sessions SET ended_utc = ? WHERE id = ? AND ended_utc IS NULL");
+  s.Bind(1, UtcNow());
+  s.Bind(2, session_id);
+  s.Run();
+  if (connection_->Changes() != 1) {
+    throw Error(path() + ": end session " + std::to_string(session_id) +
+                ": no such open session");
+  }
+}
+
+int64_t Database::StartTrial(const TrialSpec& spec) {
+  RequireWritable("start trial");
+  ValidateTrialSpec(path(), spec);
+  GetSession(spec.session_id);  // throws for an unknown session
+  Statement& s = Prepared(
+      "INSERT INTO trials(session_id, idx, task, condition, repetition, attempt, status, "
+      "started_utc, start_utime) VALUES (?, ?, ?, ?, ?, ?, 'running', ?, ?)");
+  s.Bind(1, spec.session_id);
+  s.Bind(2, spec.idx);
+  s.Bind(3, spec.task);
+  s.Bind(4, spec.condition);
+  s.Bind(5, spec.repetition);
+  s.Bind(6, spec.attempt);
+  s.Bind(7, UtcNow());
+  s.Bind(8, spec.start_utime);
+  const int rc = s.RunAllowingConstraint();
+  if (rc != SQLITE_OK) {
+    throw Error(path() + ": start trial idx " + std::to_string(spec.idx) + " attempt " +
+                std::to_string(spec.attempt) + " of session " + std::to_string(spec.session_id) +
+                ": refused (another trial of the session is running, or this attempt exists)");
+  }
+  return connection_->LastInsertRowId();
+}
+
+void Database::FinishTrial(int64_t trial_id, TrialStatus status,
+                           std::optional<StopReason> stop_reason, std::optional<double> duration_s) {
+  RequireWritable("finish trial");
+  const std::string where = path() + ": finish trial " + std::to_string(trial_id) + ": ";
+  if (status == TrialStatus::kRunning) throw Error(where + "the new status must not be 'running'");
+  if (duration_s && (!std::isfinite(*duration_s) || *duration_s < 0)) {
+    throw Error(where + "duration_s must be finite and >= 0");
+  }
+  Statement& s = Prepared(
+      "UPDATE trials SET status = ?, stop_reason = ?, duration_s = ?, ended_utc = ? "
+      "WHERE id = ? AND status = 'running'");
+  s.Bind(1, ToString(status));
+  if (stop_reason) {
+    s.Bind(2, ToString(*stop_reason));
+  } else {
+    s.BindNull(2);
+  }
+  s.Bind(3, duration_s);
+  s.Bind(4, UtcNow());
+  s.Bind(5, trial_id);
+  s.Run();
+  if (connection_->Changes() != 1) throw Error(where + "no such running trial");
+}
+
+int64_t Database::AddSkippedTrial(const TrialSpec& spec) {
+  RequireWritable("add skipped trial");
+  ValidateTrialSpec(path(), spec);
+  GetSession(spec.session_id);
+  Statement& s = Prepared(
+      "INSERT INTO trials(session_id, idx, task, condition, repetition, attempt, status, "
+      "started_utc, ended_utc, start_utime) VALUES (?, ?, ?, ?, ?, ?, 'skipped', ?, ?, ?)");
+  const std::string now = UtcNow();
+  s.Bind(1, spec.session_id);
+  s.Bind(2, spec.idx);
+  s.Bind(3, spec.task);
+  s.Bind(4, spec.condition);
+  s.Bind(5, spec.repetition);
+  s.Bind(6, spec.attempt);
+  s.Bind(7, now);
+  s.Bind(8, now);
+  s.Bind(9, spec.start_utime);
+  if (s.RunAllowingConstraint() != SQLITE_OK) {
+    throw Error(path() + ": skip trial idx " + std::to_string(spec.idx) + " attempt " +
+                std::to_string(spec.attempt) + ": this attempt exists already");
+  }
+  return connection_->LastInsertRowId();
+}
+
+Trial Database::GetTrial(int64_t trial_id) {
+  Statement& s = Prepared(kSelectTrial);
+  ResetOnExit reset(&s);
+  s.Bind(1, trial_id);
+  if (!s.Step()) throw Error(path() + ": no trial with id " + std::to_string(trial_id));
+  return ReadTrialRow(s, path());
+}
+
+std::vector<Trial> Database::ListTrials(int64_t session_id) {
+  Statement& s = Prepared(kListTrials);
+  ResetOnExit reset(&s);
+  s.Bind(1, session_id);
+  std::vector<Trial> out;
+  while (s.Step()) out.push_back(ReadTrialRow(s, path()));
+  return out;
+}
+
+int Database::RecoverInterruptedTrials() {
+  RequireWritable("recover interrupted trials");
+  Transaction tx(connection_.get());
+  const std::string now = UtcNow();
+  connection_->Exec(
+      "INSERT INTO events(session_id, trial_id, utime, kind, detail) "
+      "SELECT session_id, id, coalesce(start_utime, 0), 'recovered_incomplete', "
+      "'trial was running when its process ended; marked incomplete on reopen' "
+      "FROM trials WHERE status = 'running'",
+      "log recovered trials");
+  Statement& s = Prepared("UPDATE trials SET status = 'incomplete', ended_utc = ? WHERE status = 'running'");
+  s.Bind(1, now);
+  s.Run();
+  const int changed = static_cast<int>(connection_->Changes());
+  tx.Commit();
+  return changed;
+}
+
+int64_t Database::MarkerId(const std::string& name) {
+  if (name.empty()) throw Error(path() + ": marker name is empty");
+  {
+    Statement& find = Prepared("SELECT id FROM markers WHERE name = ?");
+    ResetOnExit reset(&find);
+    find.Bind(1, name);
+    if (find.Step()) return find.ColumnInt64(0);
+  }
+  RequireWritable("add marker");
+  Statement& add = Prepared("INSERT INTO markers(name) VALUES (?)");
+  add.Bind(1, name);
+  add.Run();
+  return connection_->LastInsertRowId();
+}
+
+void Database::AddEvent(int64_t session_id, std::optional<int64_t> trial_id, int64_t utime,
+                        const std::string& kind, const std::string& detail) {
+  RequireWritable("add event");
+  if (kind.empty()) throw Error(path() + ": event kind is empty");
+  Statement& s =
+      Prepared("INSERT INTO events(session_id, trial_id, utime, kind, detail) VALUES (?, ?, ?, ?, ?)");
+  s.Bind(1, session_id);
+  s.Bind(2, trial_id);
+  s.Bind(3, utime);
+  s.Bind(4, kind);
+  s.Bind(5, detail);
+  if (s.RunAllowingConstraint() != SQLITE_OK) {
+    throw Error(path() + ": event '" + kind + "': unknown session or trial");
+  }
+}
+
+int64_t Database::CreateAnalysis(const std::string& params_json, const std::string& software_version) {
+  RequireWritable("create analysis");
+  Statement& s = Prepared(
+      "INSERT INTO analyses(created_utc, params_json, software_version) VALUES (?, ?, ?)");
+  s.Bind(1, UtcNow());
+  s.Bind(2, params_json);
+  s.Bind(3, software_version);
+  if (s.RunAllowingConstraint() != SQLITE_OK) {
+    throw Error(path() + ": analysis parameters are not valid JSON: " + params_json.substr(0, 80));
+  }
+  return connection_->LastInsertRowId();
+}
+
+void Database::AddAnalysisResults(const std::vector<AnalysisResult>& results) {
+  RequireWritable("add analysis results");
+  Transaction tx(connection_.get());
+  Statement& s = Prepared(
+      "INSERT INTO analysis_results(analysis_id, trial_id, participant_id, task, condition, "
+      "metric, value) VALUES (?, ?, ?, ?, ?, ?, ?)");
+  for (const auto& r : results) {
+    s.Bind(1, r.analysis_id);
+    s.Bind(2, r.trial_id);
+    s.Bind(3, r.participant_id);
+    s.Bind(4, r.task);
+    s.Bind(5, r.condition);
+    s.Bind(6, r.metric);
+    if (r.value && std::isfinite(*r.value)) {
+      s.Bind(7, *r.value);
+    } else {
+      s.BindNull(7);
+    }
+    if (s.RunAllowingConstraint() != SQLITE_OK) {
+      throw Error(path() + ": analysis result '" + r.metric + "' of analysis " +
+                  std::to_string(r.analysis_id) +
+                  " refused (unknown analysis/trial/participant, no key, or a duplicate)");
+    }
+  }
+  tx.Commit();
+}
+
+std::vector<AnalysisResult> Database::ReadAnalysisResults(int64_t analysis_id) {
+  Statement& s = Prepared(
+      "SELECT analysis_id, trial_id, participant_id, task, condition, metric, value "
+      "FROM analysis_results WHERE analysis_id = ? ORDER BY rowid");
+  ResetOnExit reset(&s);
+  s.Bind(1, analysis_id);
+  std::vector<AnalysisResult> out;
+  while (s.Step()) {
+    AnalysisResult r;
+    r.analysis_id = s.ColumnInt64(0);
+    r.trial_id = s.ColumnOptionalInt64(1);
+    r.participant_id = s.ColumnOptionalText(2);
+    r.task = s.ColumnOptionalText(3);
+    r.condition = s.ColumnOptionalText(4);
+    r.metric = s.ColumnText(5);
+    r.value = s.ColumnOptionalDouble(6);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::string Database::IntegrityCheck() {
+  Statement s(connection_.get(), "PRAGMA integrity_check");
+  std::string result;
+  while (s.Step()) {
+    if (!result.empty()) result += "; ";
+    result += s.ColumnText(0);
+  }
+  return result;
+}
+
+}  // namespace slb::store

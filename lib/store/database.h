@@ -1,0 +1,88 @@
+// slb::store::Database: the one writer of an slbalance database (participants, sessions, trials,
+// events, markers, analyses). Holds the file's writer lock (FileLock) for its lifetime, so a
+// second writer process is refused at open; the Recorder (recorder.h) writes the sample streams
+// on its own connection under this same lock. Single-threaded: use it from one thread.
+// Statements are prepared on first use and reused (bind -> step -> reset).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "store/file_lock.h"
+#include "store/records.h"
+#include "store/schema.h"
+#include "store/sqlite.h"
+
+namespace slb::store {
+
+class Database {
+ public:
+  /// Opens or creates `path` (see OpenDatabase for what is refused). Read-write opens take the
+  /// writer lock "<path>.lock".
+  explicit Database(const std::string& path, const OpenOptions& options = {});
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+  ~Database();
+
+  const std::string& path() const { return connection_->path(); }
+  bool read_only() const { return options_.read_only; }
+  /// For the stream readers of sample_io.h and plain SQL.
+  Connection* connection() { return connection_.get(); }
+
+  // Participants. AddParticipant validates (ValidateParticipant) and refuses a duplicate id.
+  void AddParticipant(const Participant& participant);
+  std::optional<Participant> GetParticipant(const std::string& id);
+  std::vector<Participant> ListParticipants();  // ordered by id
+
+  // Sessions.
+  int64_t CreateSession(const SessionInfo& info);
+  Session GetSession(int64_t session_id);
+  std::vector<Session> ListSessions(const std::string& participant_id);
+  void EndSession(int64_t session_id);
+
+  // Trials. A session has at most one running trial; StartTrial refuses a second.
+  int64_t StartTrial(const TrialSpec& spec);
+  /// Ends a running trial with `status` (not kRunning); duration_s >= 0 when given.
+  void FinishTrial(int64_t trial_id, TrialStatus status, std::optional<StopReason> stop_reason,
+                   std::optional<double> duration_s);
+  /// Records a trial the protocol skipped (status skipped, never ran).
+  int64_t AddSkippedTrial(const TrialSpec& spec);
+  Trial GetTrial(int64_t trial_id);
+  std::vector<Trial> ListTrials(int64_t session_id);  // ordered by idx, attempt
+  /// Crash recovery: every trial still 'running' (its process died before FinishTrial) becomes
+  /// 'incomplete' with ended_utc = now, and an 'recovered_incomplete' event is logged. Returns
+  /// how many. Safe only because this Database holds the writer lock (no live writer exists).
+  int RecoverInterruptedTrials();
+
+  /// The id of marker `name` in the markers table, inserted on first use.
+  int64_t MarkerId(const std::string& name);
+
+  /// Appends one event (kind non-empty); trial_id may be absent for session-level events.
+  void AddEvent(int64_t session_id, std::optional<int64_t> trial_id, int64_t utime,
+                const std::string& kind, const std::string& detail);
+
+  // Analyses: one row per run of the analysis with its parameters, results keyed by trial or by
+  // (participant, task, condition).
+  int64_t CreateAnalysis(const std::string& params_json, const std::string& software_version);
+  void AddAnalysisResults(const std::vector<AnalysisResult>& results);  // one transaction
+  std::vector<AnalysisResult> ReadAnalysisResults(int64_t analysis_id);
+
+  /// PRAGMA integrity_check: "ok" for a sound file, SQLite's first problem otherwise.
+  std::string IntegrityCheck();
+
+ private:
+  /// The statement for `sql`, prepared once and reset before it is handed out.
+  Statement& Prepared(const char* sql);
+  void RequireWritable(const char* what) const;
+
+  OpenOptions options_;
+  FileLock lock_;  // declared before connection_: released after the connection closes
+  std::unique_ptr<Connection> connection_;
+  std::map<const char*, std::unique_ptr<Statement>> statements_;
+};
+
+}  // namespace slb::store

@@ -1,0 +1,54 @@
+#include "store/file_lock.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <utility>
+
+#include "common/error.h"
+
+namespace slb::store {
+
+std::string LockPathFor(const std::string& database_path) { return database_path + ".lock"; }
+
+FileLock::FileLock(FileLock&& other) noexcept
+    : fd_(std::exchange(other.fd_, -1)), lock_path_(std::move(other.lock_path_)) {}
+
+FileLock& FileLock::operator=(FileLock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+    lock_path_ = std::move(other.lock_path_);
+  }
+  return *this;
+}
+
+FileLock::~FileLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the descriptor releases the flock
+}
+
+FileLock FileLock::Acquire(const std::string& database_path, const std::string& lock_path) {
+  const int fd = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    throw Error(database_path + ": cannot open the writer lock file " + lock_path + ": " +
+                std::strerror(errno));
+  }
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd);
+    if (err == EWOULDBLOCK) {
+      throw Error(database_path + ": the database is locked by another writer (the lock file " +
+                  lock_path + " is held by another slbalance process or connection); close it first");
+    }
+    throw Error(database_path + ": cannot lock " + lock_path + ": " + std::strerror(err));
+  }
+  FileLock lock;
+  lock.fd_ = fd;
+  lock.lock_path_ = lock_path;
+  return lock;
+}
+
+}  // namespace slb::store

@@ -1,0 +1,35 @@
+// An exclusive, non-blocking advisory lock on "<database>.lock" (flock(2)), held by the one process
+// that writes a database. The kernel releases it when the process exits, however it exits
+// (kill -9 included), so a stale lock cannot outlive a crash. The lock file is left in place on
+// close: deleting it would race with another process that has just opened it.
+#pragma once
+
+#include <string>
+
+namespace slb::store {
+
+class FileLock {
+ public:
+  FileLock() = default;
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+  FileLock(FileLock&& other) noexcept;
+  FileLock& operator=(FileLock&& other) noexcept;
+  ~FileLock();
+
+  /// Takes the lock on `lock_path` for `database_path` or throws slb::Error naming the database
+  /// and saying that another writer holds it.
+  static FileLock Acquire(const std::string& database_path, const std::string& lock_path);
+
+  bool held() const { return fd_ >= 0; }
+  const std::string& path() const { return lock_path_; }
+
+ private:
+  int fd_{-1};
+  std::string lock_path_;
+};
+
+/// "<database_path>.lock".
+std::string LockPathFor(const std::string& database_path);
+
+}  // namespace slb::store

@@ -1,0 +1,50 @@
+// The on-disk format of an slbalance database: SQLite, identified by PRAGMA application_id =
+// kApplicationId, versioned by PRAGMA user_version = kSchemaVersion. The tables are documented
+// column by column (with units and frames) in lib/store/SCHEMA.md.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "store/file_lock.h"
+#include "store/sqlite.h"
+
+namespace slb::store {
+
+/// "SLBA" in ASCII, stored big-endian at offset 68 of the database header.
+inline constexpr int32_t kApplicationId = 0x534C4241;
+/// The schema this software writes and reads. A database with a larger user_version is refused.
+inline constexpr int kSchemaVersion = 1;
+
+struct OpenOptions {
+  /// Open without write access (analysis, report); the file must exist and be an slbalance
+  /// database of a supported version.
+  bool read_only{false};
+  /// How long a statement waits for a lock held by another connection before failing, ms.
+  /// Small so that a database held by another writer is reported promptly.
+  int busy_timeout_ms{250};
+  /// A second connection of a process that already holds this database's writer lock (the
+  /// Recorder's writer thread): the file is known to be ours, so no header check and no lock.
+  bool secondary{false};
+};
+
+/// Opens (and in read-write mode creates, if the file is new or empty) an slbalance database:
+/// WAL journal, synchronous=NORMAL, foreign_keys=ON, the busy timeout of `options`.
+/// Throws slb::Error naming the file, and leaves the file as it was, when it is not an SQLite
+/// database, is another application's database, has a newer schema version, or is locked by
+/// another writer. Locking is checked two ways, in this order:
+///  1. when `lock` is given (read-write, not ":memory:"), the exclusive flock of FileLock on
+///     "<path>.lock", held in *lock for as long as the caller writes (another slbalance writer);
+///  2. a `BEGIN IMMEDIATE` probe, which fails after busy_timeout_ms when any other connection
+///     (e.g. the sqlite3 shell) holds the write lock.
+std::unique_ptr<Connection> OpenDatabase(const std::string& path, const OpenOptions& options = {},
+                                         FileLock* lock = nullptr);
+
+/// The SQL of schema version kSchemaVersion (tables, indexes and views), as executed on creation.
+const char* SchemaSql();
+
+/// Current UTC time as ISO 8601 with milliseconds, "2026-12-13T08:00:00.123Z".
+std::string UtcNow();
+
+}  // namespace slb::store

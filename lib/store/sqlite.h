@@ -1,0 +1,121 @@
+// Thin RAII layer over the SQLite C API (in the style of SQLiteCpp, our own code):
+//  - Connection: owns the sqlite3* (unique_ptr with a deleter), knows its file name for messages.
+//  - Statement: prepared once, then bind -> step -> reset as often as needed; typed column getters.
+//  - Transaction: BEGIN on construction, ROLLBACK in the destructor unless Commit() was called.
+// Every failure throws slb::Error naming the database file, what was attempted and SQLite's reason.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace slb::store {
+
+/// An open SQLite connection. Not copyable, not movable (statements keep a reference to it).
+class Connection {
+ public:
+  /// Opens `path` with the sqlite3_open_v2 `flags` (SQLITE_OPEN_*). Throws slb::Error on failure.
+  Connection(const std::string& path, int flags);
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+
+  sqlite3* handle() const { return db_.get(); }
+  const std::string& path() const { return path_; }
+
+  /// Runs one or more SQL statements that return no rows of interest. `what` names the step in
+  /// the error message ("create schema", "set WAL mode", ...).
+  void Exec(std::string_view sql, std::string_view what);
+
+  /// Throws slb::Error "<path>: <what> failed: <sqlite message> (<code name>)" for result `rc`.
+  [[noreturn]] void Fail(std::string_view what, int rc) const;
+
+  int64_t LastInsertRowId() const;
+  /// Rows changed by the last INSERT/UPDATE/DELETE.
+  int64_t Changes() const;
+
+ private:
+  struct Closer {
+    void operator()(sqlite3* db) const;
+  };
+  std::string path_;
+  std::unique_ptr<sqlite3, Closer> db_;
+};
+
+/// A prepared statement. Parameter indices are 1-based, column indices 0-based (as in SQLite).
+class Statement {
+ public:
+  Statement(Connection* connection, std::string_view sql);
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  void Bind(int index, int64_t value);
+  void Bind(int index, int value) { Bind(index, static_cast<int64_t>(value)); }
+  void Bind(int index, bool value) { Bind(index, static_cast<int64_t>(value ? 1 : 0)); }
+  /// A non-finite double is stored as NULL by SQLite; callers that care bind NULL explicitly.
+  void Bind(int index, double value);
+  void Bind(int index, std::string_view value);
+  void Bind(int index, const char* value) { Bind(index, std::string_view(value)); }
+  void Bind(int index, const std::string& value) { Bind(index, std::string_view(value)); }
+  void BindNull(int index);
+  template <typename T>
+  void Bind(int index, const std::optional<T>& value) {
+    if (value) {
+      Bind(index, *value);
+    } else {
+      BindNull(index);
+    }
+  }
+
+  /// Advances: true if a row is available, false when the statement is done. Throws on error.
+  bool Step();
+  /// Steps a statement that returns no rows, then resets it.
+  void Run();
+  /// Like Step() but returns the SQLite result code instead of throwing for constraint
+  /// violations (SQLITE_CONSTRAINT*); other errors still throw. Resets the statement.
+  int RunAllowingConstraint();
+  /// Resets the statement for the next execution and clears its bindings.
+  void Reset();
+
+  bool IsNull(int column) const;
+  int64_t ColumnInt64(int column) const;
+  int ColumnInt(int column) const { return static_cast<int>(ColumnInt64(column)); }
+  /// NULL reads as NaN (used for occluded marker coordinates).
+  double ColumnDouble(int column) const;
+  std::string ColumnText(int column) const;
+  std::optional<int64_t> ColumnOptionalInt64(int column) const;
+  std::optional<double> ColumnOptionalDouble(int column) const;
+  std::optional<std::string> ColumnOptionalText(int column) const;
+
+  const std::string& sql() const { return sql_; }
+
+ private:
+  struct Finalizer {
+    void operator()(sqlite3_stmt* stmt) const;
+  };
+  void Check(int rc, std::string_view what) const;
+  Connection* connection_;
+  std::string sql_;
+  std::unique_ptr<sqlite3_stmt, Finalizer> stmt_;
+};
+
+/// BEGIN IMMEDIATE (takes the write lock now, so a busy database fails here, not halfway through)
+/// on construction; ROLLBACK in the destructor unless Commit() succeeded.
+class Transaction {
+ public:
+  explicit Transaction(Connection* connection);
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  ~Transaction();
+  void Commit();
+
+ private:
+  Connection* connection_;
+  bool open_{false};
+};
+
+}  // namespace slb::store

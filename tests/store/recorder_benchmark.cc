@@ -1,0 +1,115 @@
+// Recorder throughput: samples per second from Push to committed rows (Push all, then Close),
+// for the 1 kHz arm-status rows (24 columns) and for a session-like mix of all streams.
+// Run: store_benchmark --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <string>
+
+#include "store/database.h"
+#include "store/recorder.h"
+
+namespace slb::store {
+namespace {
+
+struct Fixture {
+  explicit Fixture(const std::string& name)
+      : path((std::filesystem::temp_directory_path() / name).string()) {
+    Remove();
+    db = std::make_unique<Database>(path);
+    db->AddParticipant({"P01", 1.74, 73.7, std::nullopt, std::nullopt, ""});
+    const int64_t session =
+        db->CreateSession({"P01", "bench", "", "0.1.0", "virtual", std::nullopt});
+    TrialSpec spec;
+    spec.session_id = session;
+    spec.task = "frontal_bow";
+    spec.condition = "Comp";
+    trial = db->StartTrial(spec);
+    marker = db->MarkerId("LASI");
+  }
+  ~Fixture() {
+    db.reset();
+    Remove();
+  }
+  void Remove() const {
+    for (const char* suffix : {"", "-wal", "-shm", ".lock"}) std::filesystem::remove(path + suffix);
+  }
+  std::string path;
+  std::unique_ptr<Database> db;
+  int64_t trial{0};
+  int64_t marker{0};
+};
+
+void BM_RecorderArmStatus(benchmark::State& state) {
+  Fixture f("slb_store_bench_arm.db");
+  const auto n = static_cast<int64_t>(state.range(0));
+  int64_t written = 0, dropped = 0;
+  for (auto _ : state) {
+    RecorderOptions options;
+    options.queue_capacity = static_cast<std::size_t>(n);
+    Recorder recorder(f.db.get(), options);
+    ArmStatusSample s{f.trial, 0, 0, {}, {}, {}};
+    for (int64_t i = 0; i < n; ++i) {
+      s.utime = i;
+      s.q_rad[0] = 1e-3 * static_cast<double>(i);
+      recorder.Push(s);
+    }
+    recorder.Close();
+    const auto st = recorder.GetStats();
+    written += st.written[static_cast<std::size_t>(Stream::kArmStatus)];
+    dropped += st.dropped[static_cast<std::size_t>(Stream::kArmStatus)];
+  }
+  state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(written), benchmark::Counter::kIsRate);
+  state.counters["dropped"] = static_cast<double>(dropped);
+}
+BENCHMARK(BM_RecorderArmStatus)->Arg(100'000)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One second of a session: 1 kHz x (2 arm status + 2 arm commands + 1 controller) and
+// 100 Hz x (40 markers + 2 plates + treadmill + button) = 9400 rows.
+void BM_RecorderSessionSecond(benchmark::State& state) {
+  Fixture f("slb_store_bench_mix.db");
+  int64_t rows = 0;
+  for (auto _ : state) {
+    Recorder recorder(f.db.get());
+    for (int tick = 0; tick < 1000; ++tick) {
+      const int64_t utime = 1000LL * tick;
+      for (int arm = 0; arm < 2; ++arm) {
+        recorder.Push(ArmStatusSample{f.trial, utime, arm, {}, {}, {}});
+        recorder.Push(ArmCommandSample{f.trial, utime, arm, {}, {}, {}, 0});
+      }
+      ControllerSample c;
+      c.trial_id = f.trial;
+      c.utime = utime;
+      recorder.Push(c);
+      if (tick % 10 == 0) {
+        for (int m = 0; m < 40; ++m) recorder.Push(MocapSample{f.trial, utime, tick, f.marker, {0.1, 0.2, 0.3}, false});
+        for (int p = 0; p < 2; ++p) recorder.Push(ForcePlateSample{f.trial, utime, p, {0, 0, 700}, {}, {}});
+        recorder.Push(TreadmillSample{f.trial, utime, -0.04, -0.04});
+        recorder.Push(ButtonSample{f.trial, utime, true});
+      }
+    }
+    recorder.Close();
+    for (const int64_t w : recorder.GetStats().written) rows += w;
+  }
+  state.counters["samples_per_s"] = benchmark::Counter(static_cast<double>(rows), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RecorderSessionSecond)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The producer's cost: one Push into a queue with room (the writer drains it concurrently).
+void BM_Push(benchmark::State& state) {
+  Fixture f("slb_store_bench_push.db");
+  Recorder recorder(f.db.get());
+  ArmStatusSample s{f.trial, 0, 0, {}, {}, {}};
+  for (auto _ : state) {
+    ++s.utime;
+    benchmark::DoNotOptimize(recorder.Push(s));
+  }
+  recorder.Close();
+  state.counters["dropped"] = static_cast<double>(recorder.GetStats().dropped[4]);
+}
+BENCHMARK(BM_Push);
+
+}  // namespace
+}  // namespace slb::store
+
+BENCHMARK_MAIN();

@@ -1,0 +1,231 @@
+// Round trip of every sample stream, written through the Recorder (the production path) and read
+// back with the Read* functions: every field, bit-exact, in time order.
+#include "store/sample_io.h"
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "store/database.h"
+#include "store/recorder.h"
+#include "tests/store/test_util.h"
+
+namespace slb::store {
+namespace {
+
+class SampleIoTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    db_ = std::make_unique<Database>(dir_.File("io.db"));
+    db_->AddParticipant({"P01", 1.74, 73.7, 30.0, "M", ""});
+    session_ = db_->CreateSession({"P01", "balance_study", "", "0.1.0", "virtual", std::nullopt});
+    TrialSpec spec;
+    spec.session_id = session_;
+    spec.task = "frontal_bow";
+    spec.condition = "Comp";
+    trial_ = db_->StartTrial(spec);
+  }
+  double R() { return dist_(rng_); }
+
+  testing::TempDir dir_;
+  std::unique_ptr<Database> db_;
+  int64_t session_{0};
+  int64_t trial_{0};
+  std::mt19937_64 rng_{7};
+  std::uniform_real_distribution<double> dist_{-3.0, 3.0};
+};
+
+template <std::size_t N>
+void ExpectSame(const std::array<double, N>& a, const std::array<double, N>& b) {
+  for (std::size_t i = 0; i < N; ++i) EXPECT_EQ(a[i], b[i]) << "element " << i;
+}
+
+TEST_F(SampleIoTest, EveryStreamRoundTripsThroughTheRecorder) {
+  const int64_t lasi = db_->MarkerId("LASI");
+  const int64_t rasi = db_->MarkerId("RASI");
+  std::vector<MocapSample> mocap;
+  std::vector<ForcePlateSample> plates;
+  std::vector<TreadmillSample> belts;
+  std::vector<ButtonSample> buttons;
+  std::vector<ArmStatusSample> status;
+  std::vector<ArmCommandSample> commands;
+  std::vector<ControllerSample> controller;
+  for (int i = 0; i < 200; ++i) {
+    const int64_t utime = 1'000'000 + 10'000 * i;
+    for (const int64_t marker : {lasi, rasi}) {
+      MocapSample m{trial_, utime, i, marker, {R(), R(), R()}, false};
+      if (marker == rasi && i % 7 == 3) {  // occluded: no position
+        m.occluded = true;
+        m.position_m = {std::nan(""), std::nan(""), std::nan("")};
+      }
+      mocap.push_back(m);
+    }
+    for (int plate = 0; plate < 2; ++plate) {
+      plates.push_back({trial_, utime, plate, {R(), R(), 700 + R()}, {R(), R(), R()}, {0.3 * plate, 0, 0}});
+    }
+    belts.push_back({trial_, utime, -0.04, -0.04 + 1e-3 * R()});
+    buttons.push_back({trial_, utime, i < 150});
+    for (int arm = 0; arm < 2; ++arm) {
+      ArmStatusSample s{trial_, utime, arm, {}, {}, {}};
+      ArmCommandSample c{trial_, utime, arm, {}, {}, {}, i % 3};
+      for (auto& v : s.q_rad) v = R();
+      for (auto& v : s.qd_rad_s) v = R();
+      for (auto& v : s.tau_nm) v = 10 * R();
+      for (auto& v : c.q_rad) v = R();
+      for (auto& v : c.qd_rad_s) v = R();
+      for (auto& v : c.qdd_rad_s2) v = R();
+      status.push_back(s);
+      commands.push_back(c);
+    }
+    ControllerSample c;
+    c.trial_id = trial_;
+    c.utime = utime;
+    c.mode = 2;
+    c.flags = i % 16;
+    c.k_f = std::abs(R());
+    c.com_m = {R(), R()};
+    c.sup_m = {R(), R()};
+    c.hcom_m = {R(), R()};
+    c.solve_us = 20 + R();
+    c.iterations = i % 9;
+    c.kkt_residual = 1e-9 * std::abs(R());
+    c.overruns = i / 50;
+    controller.push_back(c);
+  }
+  {
+    Recorder recorder(db_.get());
+    // Interleave the streams as the producers would.
+    for (const auto& s : mocap) ASSERT_TRUE(recorder.Push(s));
+    for (const auto& s : plates) ASSERT_TRUE(recorder.Push(s));
+    for (const auto& s : belts) ASSERT_TRUE(recorder.Push(s));
+    for (const auto& s : buttons) ASSERT_TRUE(recorder.Push(s));
+    for (const auto& s : status) ASSERT_TRUE(recorder.Push(s));
+    for (const auto& s : commands) ASSERT_TRUE(recorder.Push(s));
+    for (const auto& s : controller) ASSERT_TRUE(recorder.Push(s));
+    recorder.Close();
+    const auto stats = recorder.GetStats();
+    for (std::size_t k = 0; k < kNumStreams; ++k) {
+      EXPECT_EQ(stats.written[k], stats.accepted[k]) << StreamTable(static_cast<Stream>(k));
+      EXPECT_EQ(stats.dropped[k], 0);
+      EXPECT_EQ(stats.rejected[k], 0);
+    }
+  }
+  Connection* c = db_->connection();
+
+  const auto m = ReadMocap(c, trial_);
+  ASSERT_EQ(m.size(), mocap.size());
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    EXPECT_EQ(m[i].utime, mocap[i].utime);
+    EXPECT_EQ(m[i].frame, mocap[i].frame);
+    EXPECT_EQ(m[i].marker_id, mocap[i].marker_id);
+    EXPECT_EQ(m[i].occluded, mocap[i].occluded);
+    if (mocap[i].occluded) {
+      EXPECT_TRUE(std::isnan(m[i].position_m[0]) && std::isnan(m[i].position_m[2]));
+    } else {
+      ExpectSame(m[i].position_m, mocap[i].position_m);
+    }
+  }
+  const auto frames = ReadMocapFrames(c, trial_);
+  ASSERT_EQ(frames.size(), 200u);
+  EXPECT_EQ(frames[3].markers.size(), 2u);
+  EXPECT_EQ(frames[3].markers[0].name, "LASI");
+  EXPECT_EQ(frames[3].markers[1].name, "RASI");
+  EXPECT_TRUE(frames[3].markers[1].occluded);
+  EXPECT_TRUE(std::isnan(frames[3].markers[1].position_m[1]));
+  ExpectSame(frames[4].markers[1].position_m, mocap[9].position_m);
+
+  const auto f = ReadForcePlate(c, trial_);
+  ASSERT_EQ(f.size(), plates.size());
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    EXPECT_EQ(f[i].utime, plates[i].utime);
+    EXPECT_EQ(f[i].plate, plates[i].plate);
+    ExpectSame(f[i].force_n, plates[i].force_n);
+    ExpectSame(f[i].moment_nm, plates[i].moment_nm);
+    ExpectSame(f[i].origin_m, plates[i].origin_m);
+  }
+  const auto t = ReadTreadmill(c, trial_);
+  ASSERT_EQ(t.size(), belts.size());
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    EXPECT_EQ(t[i].utime, belts[i].utime);
+    EXPECT_EQ(t[i].commanded_mps, belts[i].commanded_mps);
+    EXPECT_EQ(t[i].measured_mps, belts[i].measured_mps);
+  }
+  const auto b = ReadButton(c, trial_);
+  ASSERT_EQ(b.size(), buttons.size());
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    EXPECT_EQ(b[i].utime, buttons[i].utime);
+    EXPECT_EQ(b[i].pressed, buttons[i].pressed);
+  }
+  const auto s = ReadArmStatus(c, trial_);
+  ASSERT_EQ(s.size(), status.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    EXPECT_EQ(s[i].utime, status[i].utime);
+    EXPECT_EQ(s[i].arm, status[i].arm);
+    ExpectSame(s[i].q_rad, status[i].q_rad);
+    ExpectSame(s[i].qd_rad_s, status[i].qd_rad_s);
+    ExpectSame(s[i].tau_nm, status[i].tau_nm);
+  }
+  const auto a = ReadArmCommand(c, trial_);
+  ASSERT_EQ(a.size(), commands.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].utime, commands[i].utime);
+    EXPECT_EQ(a[i].arm, commands[i].arm);
+    ExpectSame(a[i].q_rad, commands[i].q_rad);
+    ExpectSame(a[i].qd_rad_s, commands[i].qd_rad_s);
+    ExpectSame(a[i].qdd_rad_s2, commands[i].qdd_rad_s2);
+    EXPECT_EQ(a[i].flags, commands[i].flags);
+  }
+  const auto k = ReadController(c, trial_);
+  ASSERT_EQ(k.size(), controller.size());
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    EXPECT_EQ(k[i].utime, controller[i].utime);
+    EXPECT_EQ(k[i].mode, controller[i].mode);
+    EXPECT_EQ(k[i].flags, controller[i].flags);
+    EXPECT_EQ(k[i].k_f, controller[i].k_f);
+    ExpectSame(k[i].com_m, controller[i].com_m);
+    ExpectSame(k[i].sup_m, controller[i].sup_m);
+    ExpectSame(k[i].hcom_m, controller[i].hcom_m);
+    EXPECT_EQ(k[i].solve_us, controller[i].solve_us);
+    EXPECT_EQ(k[i].iterations, controller[i].iterations);
+    EXPECT_EQ(k[i].kkt_residual, controller[i].kkt_residual);
+    EXPECT_EQ(k[i].overruns, controller[i].overruns);
+  }
+  for (std::size_t i = 0; i < kNumStreams; ++i) {
+    const auto stream = static_cast<Stream>(i);
+    EXPECT_GT(CountSamples(c, stream, trial_), 0) << StreamTable(stream);
+    EXPECT_EQ(CountSamples(c, stream, trial_ + 1), 0);
+  }
+}
+
+TEST_F(SampleIoTest, NonFiniteMarkerIsStoredAsOccluded) {
+  SampleInserter inserter(db_->connection());
+  const int64_t marker = db_->MarkerId("C7");
+  EXPECT_TRUE(inserter.Insert(MocapSample{trial_, 5, 0, marker,
+                                          {1.0, std::numeric_limits<double>::infinity(), 2.0}, false}));
+  const auto back = ReadMocap(db_->connection(), trial_);
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_TRUE(back[0].occluded);
+  EXPECT_TRUE(std::isnan(back[0].position_m[0]));
+}
+
+TEST_F(SampleIoTest, RowsOfUnknownTrialsOrMarkersAreRejected) {
+  SampleInserter inserter(db_->connection());
+  EXPECT_FALSE(inserter.Insert(TreadmillSample{trial_ + 100, 0, 0.0, 0.0}));
+  EXPECT_FALSE(inserter.Insert(MocapSample{trial_, 0, 0, 12345, {0, 0, 0}, false}));
+  EXPECT_TRUE(inserter.Insert(TreadmillSample{trial_, 0, -0.04, -0.04}));
+  EXPECT_EQ(CountSamples(db_->connection(), Stream::kTreadmill, trial_), 1);
+
+  Recorder recorder(db_.get());
+  EXPECT_TRUE(recorder.Push(ButtonSample{trial_ + 100, 0, true}));
+  EXPECT_TRUE(recorder.Push(ButtonSample{trial_, 0, true}));
+  recorder.Flush();
+  const auto stats = recorder.GetStats();
+  EXPECT_EQ(stats.rejected[static_cast<int>(Stream::kButton)], 1);
+  EXPECT_EQ(stats.written[static_cast<int>(Stream::kButton)], 1);
+}
+
+}  // namespace
+}  // namespace slb::store
