@@ -21,6 +21,7 @@ Recorder::Recorder(Database* database, const RecorderOptions& options)
   if (path_ == ":memory:") throw Error("the Recorder needs a database file, not :memory:");
   OpenOptions open;
   open.busy_timeout_ms = options.busy_timeout_ms;
+  open.operation_busy_timeout_ms = options.busy_timeout_ms;
   open.secondary = true;
   connection_ = OpenDatabase(path_, open);
   inserter_ = std::make_unique<SampleInserter>(connection_.get());

@@ -298,7 +298,10 @@ std::unique_ptr<Connection> OpenDatabase(const std::string& path, const OpenOpti
   // left exactly as it was.
   const Identity identity = ReadIdentity(db.get());
   Classify(path, identity, !options.read_only);
-  if (options.read_only) return db;
+  if (options.read_only) {
+    sqlite3_busy_timeout(db->handle(), options.operation_busy_timeout_ms);
+    return db;
+  }
 
   if (IsNew(identity)) {
     if (!memory) {
@@ -349,6 +352,7 @@ std::unique_ptr<Connection> OpenDatabase(const std::string& path, const OpenOpti
     }
     db->Exec("PRAGMA synchronous = NORMAL", "set synchronous=NORMAL");
   }
+  sqlite3_busy_timeout(db->handle(), options.operation_busy_timeout_ms);
   return db;
 }
 

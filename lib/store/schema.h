@@ -24,6 +24,10 @@ struct OpenOptions {
   /// How long a statement waits for a lock held by another connection before failing, ms.
   /// Small so that a database held by another writer is reported promptly.
   int busy_timeout_ms{250};
+  /// Once open, how long a statement waits for a lock held by another connection, ms: the
+  /// Recorder's batch commits (a few ms) and readers' checkpoints. Not small: a StartTrial must
+  /// not fail because a batch was being committed.
+  int operation_busy_timeout_ms{5000};
   /// A second connection of a process that already holds this database's writer lock (the
   /// Recorder's writer thread): the file is known to be ours, so no header check and no lock.
   bool secondary{false};

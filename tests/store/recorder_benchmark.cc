@@ -95,8 +95,10 @@ void BM_RecorderSessionSecond(benchmark::State& state) {
 }
 BENCHMARK(BM_RecorderSessionSecond)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The producer's cost: one Push into a queue with room (the writer drains it concurrently).
-void BM_Push(benchmark::State& state) {
+// The producer's cost of one Push while the writer drains concurrently. Pushing in a tight loop
+// outruns SQLite, so most of these pushes find the queue full: this is the cost of the drop path
+// as much as of an enqueue (see BM_QueuePushPop for the enqueue itself).
+void BM_PushTightLoop(benchmark::State& state) {
   Fixture f("slb_store_bench_push.db");
   Recorder recorder(f.db.get());
   ArmStatusSample s{f.trial, 0, 0, {}, {}, {}};
@@ -105,9 +107,24 @@ void BM_Push(benchmark::State& state) {
     benchmark::DoNotOptimize(recorder.Push(s));
   }
   recorder.Close();
-  state.counters["dropped"] = static_cast<double>(recorder.GetStats().dropped[4]);
+  const auto st = recorder.GetStats();
+  const auto k = static_cast<std::size_t>(Stream::kArmStatus);
+  state.counters["accepted"] = static_cast<double>(st.accepted[k]);
+  state.counters["dropped"] = static_cast<double>(st.dropped[k]);
 }
-BENCHMARK(BM_Push);
+BENCHMARK(BM_PushTightLoop);
+
+// One enqueue + one dequeue of the largest sample (AnySample, one thread): the queue's own cost.
+void BM_QueuePushPop(benchmark::State& state) {
+  BoundedQueue<AnySample> queue(1024);
+  AnySample in = ArmStatusSample{};
+  AnySample out;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(queue.TryPush(in));
+    benchmark::DoNotOptimize(queue.TryPop(&out));
+  }
+}
+BENCHMARK(BM_QueuePushPop);
 
 }  // namespace
 }  // namespace slb::store
