@@ -3,7 +3,11 @@
 // Run: store_benchmark --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <thread>
+#include <vector>
 #include <string>
 
 #include "store/database.h"
@@ -125,6 +129,50 @@ void BM_QueuePushPop(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_QueuePushPop);
+
+// The 1 kHz producer's view: 2 s of a session pushed on a steady 1 ms schedule (9.4k rows/s)
+// while the writer commits batches; counters give the per-tick Push latency (all pushes of one
+// tick) in µs: median, p99, max, and the drops (should be 0).
+void BM_PacedSessionPushLatency(benchmark::State& state) {
+  Fixture f("slb_store_bench_paced.db");
+  std::vector<double> tick_us;
+  tick_us.reserve(2000);
+  int64_t dropped = 0;
+  for (auto _ : state) {
+    Recorder recorder(f.db.get());
+    auto next = std::chrono::steady_clock::now();
+    for (int tick = 0; tick < 2000; ++tick) {
+      next += std::chrono::milliseconds(1);
+      std::this_thread::sleep_until(next);
+      const int64_t utime = 1000LL * tick;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int arm = 0; arm < 2; ++arm) {
+        recorder.Push(ArmStatusSample{f.trial, utime, arm, {}, {}, {}});
+        recorder.Push(ArmCommandSample{f.trial, utime, arm, {}, {}, {}, 0});
+      }
+      ControllerSample c;
+      c.trial_id = f.trial;
+      c.utime = utime;
+      recorder.Push(c);
+      if (tick % 10 == 0) {
+        for (int m = 0; m < 40; ++m) recorder.Push(MocapSample{f.trial, utime, tick, f.marker, {0.1, 0.2, 0.3}, false});
+        for (int p = 0; p < 2; ++p) recorder.Push(ForcePlateSample{f.trial, utime, p, {0, 0, 700}, {}, {}});
+        recorder.Push(TreadmillSample{f.trial, utime, -0.04, -0.04});
+        recorder.Push(ButtonSample{f.trial, utime, true});
+      }
+      tick_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    }
+    recorder.Close();
+    for (const int64_t d : recorder.GetStats().dropped) dropped += d;
+  }
+  std::sort(tick_us.begin(), tick_us.end());
+  const auto at = [&](double q) { return tick_us[static_cast<std::size_t>(q * static_cast<double>(tick_us.size() - 1))]; };
+  state.counters["tick_push_us_p50"] = at(0.5);
+  state.counters["tick_push_us_p99"] = at(0.99);
+  state.counters["tick_push_us_max"] = tick_us.back();
+  state.counters["dropped"] = static_cast<double>(dropped);
+}
+BENCHMARK(BM_PacedSessionPushLatency)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace slb::store
