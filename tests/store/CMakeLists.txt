@@ -6,3 +6,13 @@ if(TARGET store_test)
   target_compile_definitions(store_test PRIVATE SLB_STORE_SCHEMA_MD="${PROJECT_SOURCE_DIR}/lib/store/SCHEMA.md")
 endif()
 slb_add_benchmark(NAME store_benchmark SOURCES recorder_benchmark.cc DEPS slb_store)
+
+# Runs the built `slb` binary (the `participant` command) on temporary databases.
+if(TARGET slb)
+  slb_add_test(NAME participant_cli_test SOURCES participant_cli_test.cc
+    DEPS slb_store nlohmann_json::nlohmann_json LABELS store)
+  if(TARGET participant_cli_test)
+    target_compile_definitions(participant_cli_test PRIVATE SLB_CLI_PATH="$<TARGET_FILE:slb>")
+    add_dependencies(participant_cli_test slb)
+  endif()
+endif()
