@@ -2,6 +2,7 @@
 #include <boost/program_options.hpp>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
 #include "command.h"
 #include "common/data_file.h"
@@ -23,7 +24,8 @@ int RunModel(const std::vector<std::string>& args) {
       ("mass", po::value(&mass)->default_value(73.7), "participant mass, kg")
       ("arms", po::value(&arms)->default_value(2), "arms on the backpack (0 = no backpack, HOnly)")
       ("pitch", po::value(&pitch_deg)->default_value(0.0), "trunk pitch (frontal bow), deg")
-      ("posture", po::value(&posture)->default_value("home"), "arm posture: home or zero");
+      ("posture", po::value(&posture)->default_value("home"), "arm posture: home or zero")
+      ("joints", po::value<std::string>(), "J1..J7 of every arm, deg, comma separated (overrides --posture)");
   po::variables_map vm;
   try {
     po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -49,6 +51,21 @@ int RunModel(const std::vector<std::string>& args) {
     if (posture == "home" && a < sys.num_arms()) {
       for (int j = 0; j < model::kArmJoints; ++j) q[a][j] = sys.backpack->arms[a].home_rad[j];
     }
+  }
+  if (vm.count("joints")) {
+    std::vector<double> deg;
+    std::stringstream ss(vm["joints"].as<std::string>());
+    std::string item;
+    while (std::getline(ss, item, ',')) {
+      try {
+        deg.push_back(std::stod(item));
+      } catch (const std::exception&) {
+        throw Error("--joints: '" + item + "' is not a number");
+      }
+    }
+    if (deg.size() != model::kArmJoints) throw Error("--joints: expected 7 comma-separated angles in deg");
+    for (auto& qa : q)
+      for (int j = 0; j < model::kArmJoints; ++j) qa[j] = deg[j] * M_PI / 180.0;
   }
   const double hip_h = sys.human.leg_length_m;
   const double half_width = 0.5 * sys.human.hip_width_m;
