@@ -95,24 +95,23 @@ WilcoxonResult WilcoxonSignedRank(const std::vector<double>& a, const std::vecto
     scale = std::max({scale, std::abs(a[i]), std::abs(b[i])});
   }
   const double tol = options.tie_rel_tol * scale;
-  std::vector<double> all(a.size()), nonzero;
+  std::vector<double> nonzero;
+  nonzero.reserve(a.size());
   for (size_t i = 0; i < a.size(); ++i) {
-    double d = a[i] - b[i];
+    const double d = a[i] - b[i];
     if (std::abs(d) <= tol) {
-      d = 0.0;
       ++r.n_zero;
     } else {
       nonzero.push_back(d);
     }
-    all[i] = d;
   }
   if (nonzero.empty())
     throw Error("Wilcoxon signed-rank test: all " + std::to_string(r.n) + " differences are zero");
 
   const bool scipy = options.convention == WilcoxonConvention::kScipy;
-  // Which path: R decides after dropping zeros; SciPy on the full length.
-  const bool exact = scipy ? (r.n <= 50 && r.n_zero == 0) : false;  // R's decision needs ties, below
-  // SciPy's exact path ranks all differences (there are no zeros on it); otherwise zeros dropped.
+  // Both conventions rank the non-zero differences only (on SciPy's exact path there are no
+  // zeros). SciPy chooses the exact path on the full length n; R after dropping zeros, below.
+  const bool scipy_exact = scipy && r.n <= 50 && r.n_zero == 0;
   const Ranked ranked = RankAbs(nonzero, tol);
   r.n_used = static_cast<int>(nonzero.size());
   r.ties = !ranked.tie_sizes.empty();
@@ -145,7 +144,7 @@ WilcoxonResult WilcoxonSignedRank(const std::vector<double>& a, const std::vecto
     }
     return r;
   }
-  if (exact) {
+  if (scipy_exact) {
     r.method = "exact";
     const long rp = static_cast<long>(r.v);  // int(r_plus): truncates a half-integer statistic
     const long max_sum = static_cast<long>(n) * (n + 1) / 2;
