@@ -1,0 +1,10 @@
+slb_add_test(NAME planning_test
+  SOURCES planner_config_test.cc com_planner_test.cc reference_generator_test.cc
+          ${CMAKE_SOURCE_DIR}/tests/estimation/alloc_counter.cc
+  DEPS slb_planning
+  LABELS planning)
+# Dense reference solves use Eigen's GEMM kernels, where GCC 12 with -march=native (AVX-512)
+# reports a false -Wmaybe-uninitialized inside avx512fintrin.h (GCC PR 105593).
+if(TARGET planning_test AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(planning_test PRIVATE -Wno-maybe-uninitialized)
+endif()
