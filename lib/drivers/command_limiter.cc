@@ -1,0 +1,64 @@
+#include "drivers/command_limiter.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace slb::drivers {
+
+CommandLimiter::CommandLimiter(const model::ArmModel& model, const LimiterConfig& config)
+    : limits_(model.limits), config_(config) {
+  for (int j = 0; j < model::kArmJoints; ++j) {
+    lo_[j] = limits_[j].continuous() ? -1e9 : limits_[j].lower_rad + config.margin_rad;
+    hi_[j] = limits_[j].continuous() ? 1e9 : limits_[j].upper_rad - config.margin_rad;
+  }
+}
+
+ArmCommand CommandLimiter::Hold(std::int64_t now_us, const ArmState& measured) const {
+  ArmCommand c;
+  c.utime_us = now_us;
+  for (int j = 0; j < model::kArmJoints; ++j) {
+    const double a = limits_[j].acceleration_radps2;
+    const double v = measured.qd[j];
+    // Stop at constant deceleration a: the target is where the joint comes to rest.
+    const double stop = std::copysign(v * v / (2.0 * a), v);
+    c.q[j] = std::clamp(measured.q[j] + stop, lo_[j], hi_[j]);
+    c.qd[j] = 0.0;
+    c.qdd[j] = 0.0;
+  }
+  return c;
+}
+
+ArmCommand CommandLimiter::Apply(std::int64_t now_us, const ArmCommand& requested, const ArmState& measured,
+                                 std::uint32_t* flags) {
+  *flags = kLimiterOk;
+  const bool finite = requested.q.allFinite() && requested.qd.allFinite() && requested.qdd.allFinite();
+  const bool stale = now_us - requested.utime_us > static_cast<std::int64_t>(config_.stale_after_s * 1e6) ||
+                     requested.utime_us > now_us + 1000;
+  if (!finite || stale) {
+    *flags = kLimiterHold | (finite ? 0u : static_cast<std::uint32_t>(kLimiterInvalid));
+    ++holds_;
+    return Hold(now_us, measured);
+  }
+  ArmCommand c = requested;
+  bool changed = false;
+  for (int j = 0; j < model::kArmJoints; ++j) {
+    const model::JointLimits& l = limits_[j];
+    const double q = std::clamp(c.q[j], lo_[j], hi_[j]);
+    const double a = l.acceleration_radps2;
+    const double v_hi = std::sqrt(2.0 * a * std::max(0.0, hi_[j] - measured.q[j]));
+    const double v_lo = -std::sqrt(2.0 * a * std::max(0.0, measured.q[j] - lo_[j]));
+    const double qd = std::clamp(std::clamp(c.qd[j], -l.velocity_radps, l.velocity_radps), v_lo, v_hi);
+    const double qdd = std::clamp(c.qdd[j], -a, a);
+    changed |= q != c.q[j] || qd != c.qd[j] || qdd != c.qdd[j];
+    c.q[j] = q;
+    c.qd[j] = qd;
+    c.qdd[j] = qdd;
+  }
+  if (changed) {
+    *flags |= kLimiterClamped;
+    ++clamped_;
+  }
+  return c;
+}
+
+}  // namespace slb::drivers

@@ -1,0 +1,97 @@
+// One trial in the virtual lab, on a simulated clock of 1 ms steps: the participant's body, the
+// treadmill, the button, motion capture (100 Hz), the force plates (100 Hz) and the Gen3 arms
+// (1 kHz). The lab does not decide when a trial stops or what the arms do: the protocol runner
+// reads the devices and commands the treadmill, and the arms take their commands from whoever
+// drives them (the hold posture in NoComp, the controller in Comp).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "model/anthropometrics.h"
+#include "model/marker_set.h"
+#include "sim/body.h"
+#include "sim/force_plates.h"
+#include "sim/gen3_arm.h"
+#include "sim/mocap.h"
+#include "sim/treadmill.h"
+
+namespace slb::sim {
+
+/// What every trial of a study shares: tables and models read once.
+struct LabResources {
+  model::AnthropometricTable anthropometrics;
+  model::BackpackModel backpack;  // as worn in NoComp and Comp
+  model::MarkerSet markers;
+  LabConfig config;
+
+  /// Reads the default files under `data_dir` (anthropometrics/winter.toml, backpack.toml,
+  /// markersets/muve.toml, sim/lab.toml).
+  static LabResources Load(const std::filesystem::path& data_dir);
+};
+
+struct LabTrial {
+  Task task{Task::kFrontalBow};
+  Condition condition{Condition::kHOnly};
+  ParticipantTraits participant;
+  TrialBehaviour behaviour;
+  std::uint64_t seed{1};  // device noise and occlusions
+};
+
+struct PlateSample {
+  std::int64_t utime_us{0};
+  std::array<model::PlateReading, kNumPlates> plates;
+};
+
+class VirtualLab {
+ public:
+  static constexpr double kDt = 1e-3;
+  static constexpr std::int64_t kDtUs = 1000;
+
+  VirtualLab(const LabResources& resources, const LabTrial& trial);
+  VirtualLab(const VirtualLab&) = delete;
+  VirtualLab& operator=(const VirtualLab&) = delete;
+
+  /// Advances the whole lab by 1 ms.
+  void Step();
+
+  std::int64_t now_us() const { return now_us_; }
+  const LabTrial& trial() const { return trial_; }
+  int num_arms() const { return static_cast<int>(arms_.size()); }
+  Treadmill& treadmill() { return treadmill_; }
+  Gen3Arm& arm(int i) { return *arms_[i]; }
+  const BodyState& body() const { return body_->state(); }
+  const model::SystemModel& physics() const { return physics_; }
+  const model::MarkerSet& markers() const { return resources_.markers; }
+  bool button_pressed() const { return body_->state().button_pressed && !body_->state().button_released; }
+  /// Backpack (marker cluster) frame in the trunk, as the markers are placed.
+  const model::Pose& cluster_in_trunk() const { return resources_.backpack.in_trunk; }
+
+  /// Delivered motion-capture frame, if one arrived by now.
+  bool PollMocap(model::MarkerFrame* out) { return mocap_.Poll(now_us_, out); }
+  /// Force-plate sample, if one was taken in the last step (100 Hz).
+  bool PollPlates(PlateSample* out);
+  /// The measured belt speed (encoder with noise).
+  double MeasuredBeltSpeed() { return treadmill_.MeasuredSpeed(); }
+
+ private:
+  const LabResources& resources_;
+  LabTrial trial_;
+  model::SystemModel physics_;
+  Rng rng_;
+  Treadmill treadmill_;
+  std::unique_ptr<VirtualBody> body_;
+  Mocap mocap_;
+  ForcePlates plates_;
+  std::vector<std::unique_ptr<Gen3Arm>> arms_;
+  BodyInputs inputs_;
+  std::int64_t now_us_{0};
+  std::int64_t plate_period_us_, next_plate_us_{0};
+  bool plate_ready_{false};
+  PlateSample plate_sample_;
+};
+
+}  // namespace slb::sim
