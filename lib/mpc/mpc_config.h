@@ -1,0 +1,56 @@
+// Configuration of the MPC of paper section II-C (eqs. 2-4), loaded from data/mpc.toml.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <string_view>
+
+namespace slb {
+class TableView;
+}
+
+namespace slb::mpc {
+
+inline constexpr int kJoints = 4;   // active joints J1-J4 per arm
+inline constexpr int kOutputs = 12;  // y = [p_elbow, v_elbow, p_wrist, v_wrist]
+inline constexpr int kMaxArms = 4;
+
+using Vector4 = Eigen::Matrix<double, kJoints, 1>;
+using Vector12 = Eigen::Matrix<double, kOutputs, 1>;
+
+/// Acceptance tolerances and iteration cap of the QP solver (see lib/mpc/README.md, KKT check).
+struct SolverSettings {
+  double primal_tolerance_abs{1e-9};  // constraint units (rad, rad/s, rad/s^2)
+  double dual_tolerance_rel{1e-8};    // relative to max(|P x|, |q|, |A'y|)
+  double dual_tolerance_abs{1e-9};    // cost-gradient units
+  int max_iterations{400};            // active-set changes per solve
+};
+
+/// Per-arm weights and limits of eqs. 3-4 (all SI).
+struct MpcConfig {
+  int horizon{20};              // N stages
+  double stage_dt_s{0.02};      // dt of each stage (zero-order hold on u)
+  Vector12 q0_diag{Vector12::Ones()};  // Q_r0 diagonal in y order [pe, ve, pw, vw]
+  Vector4 r0_diag{Vector4::Constant(0.01)};  // R_r0 diagonal, s^4/rad^2
+  Vector4 w_diag{Vector4::Constant(1e-5)};   // W diagonal on jerk, s^6/rad^2
+  double k0{4.0};               // K_0 of eq. 4
+  double tracking_floor{0.05};  // lower clamp of (1 - K_F/K_0), > 0
+  Vector4 q_min_rad{-6.2832, -2.41, -6.2832, -2.66};
+  Vector4 q_max_rad{6.2832, 2.41, 6.2832, 2.66};
+  Vector4 qd_max_rad_s{Vector4::Constant(1.3963)};
+  Vector4 u_max_rad_s2{Vector4::Constant(1.56)};
+  double brake_time_s{0.2};     // safe command u = clamp(-qd / brake_time)
+  SolverSettings solver;
+};
+
+/// Reads and validates an MPC configuration; bad values are slb::Error naming file, line, field.
+MpcConfig LoadMpcConfig(const std::filesystem::path& file);
+MpcConfig ParseMpcConfig(std::string_view toml_text, std::string_view name);
+MpcConfig MpcConfigFromTable(const TableView& root);
+
+/// Eq. 4 with the floor: the factor multiplying Q_r0 and the one multiplying R_r0 for K_F >= 0.
+double TrackingFactor(const MpcConfig& config, double k_f);
+double EffortFactor(const MpcConfig& config, double k_f);
+
+}  // namespace slb::mpc

@@ -1,0 +1,180 @@
+#include "mpc/qp_solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "common/error.h"
+
+namespace slb::mpc {
+
+void DualActiveSetSolver::Setup(const QpStructure* structure, const SolverSettings& settings) {
+  SLB_DEMAND(structure != nullptr, "solver needs a structure");
+  s_ = structure;
+  settings_ = settings;
+  n_ = structure->num_variables();
+  m_ = structure->num_constraints();
+  llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
+  llt_.compute(Eigen::MatrixXd::Identity(n_, n_));  // sizes its internal matrix
+  g_.setZero(n_, n_);
+  r_.setZero(n_, n_);
+  active_.assign(n_, -1);
+  is_active_.assign(2 * m_, 0);
+  u_.setZero(n_ + 1);
+  x_.setZero(n_);
+  y_.setZero(m_);
+  ax_.setZero(m_);
+  np_.setZero(n_);
+  w_.setZero(n_);
+  s_vec_.setZero(n_);
+  rr_.setZero(n_);
+  v_.setZero(n_);
+  z_.setZero(n_);
+  kkt_ws_.Resize(*structure);
+}
+
+void DualActiveSetSolver::Drop(int k) {
+  // Remove column k of G and of R; R becomes upper Hessenberg from column k and is made triangular
+  // again by rotations of rows (j, j+1) (R'R = G'G is kept since the rotations are orthogonal).
+  is_active_[active_[k]] = 0;
+  for (int j = k; j < q_ - 1; ++j) {
+    g_.col(j) = g_.col(j + 1);
+    r_.col(j).head(j + 2) = r_.col(j + 1).head(j + 2);
+    active_[j] = active_[j + 1];
+    u_(j) = u_(j + 1);
+  }
+  u_(q_ - 1) = u_(q_);  // the multiplier of the constraint being added moves down too
+  for (int j = k; j < q_ - 1; ++j) {
+    const double a = r_(j, j), b = r_(j + 1, j);
+    const double h = std::hypot(a, b);
+    if (h == 0.0) continue;
+    const double c = a / h, s = b / h;
+    for (int col = j; col < q_ - 1; ++col) {
+      const double t1 = r_(j, col), t2 = r_(j + 1, col);
+      r_(j, col) = c * t1 + s * t2;
+      r_(j + 1, col) = -s * t1 + c * t2;
+    }
+    r_(j + 1, j) = 0.0;
+  }
+  r_.col(q_ - 1).setZero();
+  g_.col(q_ - 1).setZero();
+  --q_;
+}
+
+QpStatus DualActiveSetSolver::Iterate(const ArmQp& qp, int* iterations) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double add_tol = 0.5 * settings_.primal_tolerance_abs;
+  const auto lower_l = llt_.matrixL();
+  const auto upper_l = llt_.matrixU();
+  while (true) {
+    // Step 1: the most violated constraint, violation measured as the distance to the constraint's
+    // hyperplane in x (violation / row norm; position rows have norms ~dt^2, so this is stricter
+    // than the constraint-unit primal tolerance of the KKT check).
+    s_->MultiplyA(x_, ax_);
+    int p = -1;
+    double worst = 0.0;
+    for (int r = 0; r < m_; ++r) {
+      const double ax = ax_(r);
+      const double inv_norm = 1.0 / s_->RowNorm(r);
+      const double v_lo = qp.lo(r) - ax;
+      const double v_hi = ax - qp.hi(r);
+      if (v_lo * inv_norm > add_tol && !is_active_[2 * r] && v_lo * inv_norm > worst) {
+        worst = v_lo * inv_norm;
+        p = 2 * r;
+      }
+      if (v_hi * inv_norm > add_tol && !is_active_[2 * r + 1] && v_hi * inv_norm > worst) {
+        worst = v_hi * inv_norm;
+        p = 2 * r + 1;
+      }
+    }
+    if (p < 0) return QpStatus::kSolved;
+    const int row = p >> 1;
+    const double sign = Sign(p);
+    const double bound = Bound(qp, p);
+    np_.setZero();
+    s_->AddRow(row, sign, np_);
+    u_(q_) = 0.0;
+
+    // Step 2: move along the primal direction z and the dual direction (-r, 1) until p is
+    // satisfied (full step, add p) or an active multiplier reaches zero (partial step, drop it).
+    while (true) {
+      if (++*iterations > settings_.max_iterations) return QpStatus::kMaxIterations;
+      w_ = np_;
+      lower_l.solveInPlace(w_);                                   // w = L^{-1} n_p
+      s_vec_.head(q_).noalias() = g_.leftCols(q_).transpose() * w_;  // G'w
+      r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().transpose().solveInPlace(s_vec_.head(q_));
+      rr_.head(q_) = s_vec_.head(q_);
+      r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rr_.head(q_));  // (G'G)^{-1} G'w
+      v_ = w_;
+      v_.noalias() -= g_.leftCols(q_) * rr_.head(q_);
+      const double v_norm = v_.norm();
+      const bool dependent = !(v_norm > 1e-10 * w_.norm());
+
+      double t1 = kInf;
+      int k = -1;
+      for (int j = 0; j < q_; ++j) {
+        if (rr_(j) > 0.0) {
+          const double ratio = u_(j) / rr_(j);
+          if (ratio < t1) {
+            t1 = ratio;
+            k = j;
+          }
+        }
+      }
+      double t2 = kInf;
+      if (!dependent) {
+        z_ = v_;
+        upper_l.solveInPlace(z_);  // z = L^{-T} v: the primal step direction
+        const double slack = sign * s_->RowDot(row, x_) - bound;  // < 0 (violated)
+        t2 = -slack / (v_norm * v_norm);
+      }
+      if (t1 == kInf && t2 == kInf) return QpStatus::kInfeasible;
+      if (t2 == kInf) {
+        u_.head(q_) -= t1 * rr_.head(q_);
+        u_(q_) += t1;
+        Drop(k);
+        continue;
+      }
+      const double t = std::min(t1, t2);
+      x_ += t * z_;
+      u_.head(q_) -= t * rr_.head(q_);
+      u_(q_) += t;
+      if (t2 <= t1) {
+        if (q_ >= n_) return QpStatus::kNumerical;
+        g_.col(q_) = w_;
+        r_.col(q_).head(q_) = s_vec_.head(q_);
+        r_(q_, q_) = v_norm;
+        active_[q_] = p;
+        is_active_[p] = 1;
+        ++q_;
+        break;
+      }
+      Drop(k);
+    }
+  }
+}
+
+QpResult DualActiveSetSolver::Solve(const ArmQp& qp) {
+  const auto t0 = std::chrono::steady_clock::now();
+  QpResult res;
+  for (int i = 0; i < q_; ++i) is_active_[active_[i]] = 0;
+  q_ = 0;
+  llt_.compute(qp.p);
+  if (llt_.info() != Eigen::Success) {
+    res.status = QpStatus::kNumerical;
+  } else {
+    x_ = qp.g;
+    llt_.solveInPlace(x_);
+    x_ = -x_;
+    res.status = Iterate(qp, &res.iterations);
+  }
+  y_.setZero();
+  for (int i = 0; i < q_; ++i) y_(active_[i] >> 1) -= Sign(active_[i]) * u_(i);
+  res.num_active = q_;
+  res.kkt = CheckKkt(*s_, qp, x_, y_, settings_, &kkt_ws_);
+  if (res.status == QpStatus::kSolved && !res.kkt.passed) res.status = QpStatus::kNumerical;
+  res.solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace slb::mpc

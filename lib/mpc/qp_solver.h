@@ -1,0 +1,62 @@
+// Our QP solver for the condensed per-arm MPC problem (lib/mpc/README.md, "Algorithm").
+//
+//   min 1/2 x'P x + g'x   s.t.  lo <= A x <= hi,   A = [kron(Cq, I4); kron(Cv, I4); I]  (QpStructure)
+//
+// A dual active-set method (Goldfarb & Idnani 1983) in range-space form: P = L L' is factorised
+// once per solve; the active normals N enter only through G = L^{-1} N and the Cholesky factor
+// R of G'G, updated by one column per added constraint and by Givens rotations per dropped one.
+// Starting from the unconstrained minimiser, each iteration adds the most violated constraint
+// (violation scaled by the row norm) and keeps the multipliers non-negative, so the iterate is
+// always dual feasible and the method ends at the exact optimum (or proves infeasibility) in a
+// finite number of steps. Products with A use its cumulative-sum structure (O(N) per product).
+//
+// Setup allocates; Solve allocates nothing. Multipliers follow P x + g + A'y = 0 (y_r > 0 only at
+// an active upper bound, y_r < 0 only at an active lower bound). Every result carries the KKT check.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <vector>
+
+#include "mpc/mpc_config.h"
+#include "mpc/qp_kkt.h"
+#include "mpc/qp_problem.h"
+#include "mpc/qp_structure.h"
+
+namespace slb::mpc {
+
+class DualActiveSetSolver {
+ public:
+  DualActiveSetSolver() = default;
+  /// Sizes every buffer for `structure` (kept by pointer: it must outlive the solver).
+  void Setup(const QpStructure* structure, const SolverSettings& settings);
+
+  /// Solves `qp` (sized by the structure). No allocation.
+  QpResult Solve(const ArmQp& qp);
+
+  const Eigen::VectorXd& x() const { return x_; }
+  const Eigen::VectorXd& y() const { return y_; }
+  const SolverSettings& settings() const { return settings_; }
+
+ private:
+  // Constraint c = 2 r + side: side 0 is  a_r'x >= lo_r, side 1 is  -a_r'x >= -hi_r.
+  double Bound(const ArmQp& qp, int c) const { return (c & 1) ? -qp.hi(c >> 1) : qp.lo(c >> 1); }
+  double Sign(int c) const { return (c & 1) ? -1.0 : 1.0; }
+  void Drop(int k);
+  QpStatus Iterate(const ArmQp& qp, int* iterations);
+
+  const QpStructure* s_{nullptr};
+  SolverSettings settings_;
+  int n_{0}, m_{0}, q_{0};
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::MatrixXd g_;   // n x n: columns L^{-1} n_c of the active constraints
+  Eigen::MatrixXd r_;   // n x n: upper Cholesky factor of G'G (leading q x q)
+  std::vector<int> active_;
+  std::vector<char> is_active_;
+  Eigen::VectorXd u_;   // multipliers of the active constraints (+ the one being added)
+  Eigen::VectorXd x_, y_, ax_, np_, w_, s_vec_, rr_, v_, z_;
+  KktWorkspace kkt_ws_;
+};
+
+}  // namespace slb::mpc

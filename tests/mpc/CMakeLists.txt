@@ -1,0 +1,31 @@
+# GCC 12 + AVX-512: false -Wmaybe-uninitialized and -Warray-bounds (dead 512-bit paths) inside Eigen's kernels (see lib/mpc/CMakeLists.txt).
+set(SLB_MPC_TEST_FLAGS "")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set(SLB_MPC_TEST_FLAGS -Wno-maybe-uninitialized -Wno-array-bounds)
+endif()
+
+slb_add_test(NAME mpc_test
+  SOURCES mpc_config_test.cc qp_structure_test.cc condensing_test.cc qp_solver_test.cc mpc_test.cc
+          dump_test.cc reference_qp.cc
+  DEPS slb_mpc nlohmann_json::nlohmann_json
+  LABELS mpc)
+target_compile_options(mpc_test PRIVATE ${SLB_MPC_TEST_FLAGS})
+target_compile_definitions(mpc_test PRIVATE SLB_CLI_PATH="$<TARGET_FILE:slb>")
+# The dump test runs `slb mpc dump`: build target slb before running it (not forced here so that
+# the library tests build even while other commands of the CLI are being edited).
+
+# The allocation test compiles lib/mpc itself with EIGEN_RUNTIME_NO_MALLOC and assertions on
+# (-UNDEBUG), so every Eigen allocation inside Mpc::Solve is caught.
+file(GLOB SLB_MPC_LIB_SOURCES ${PROJECT_SOURCE_DIR}/lib/mpc/*.cc)
+slb_add_test(NAME mpc_no_malloc_test
+  SOURCES no_malloc_test.cc ${SLB_MPC_LIB_SOURCES}
+  DEPS slb_common Eigen3::Eigen
+  LABELS mpc)
+target_include_directories(mpc_no_malloc_test PRIVATE ${PROJECT_SOURCE_DIR}/lib)
+target_compile_definitions(mpc_no_malloc_test PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+target_compile_options(mpc_no_malloc_test PRIVATE -UNDEBUG ${SLB_MPC_TEST_FLAGS})
+
+slb_add_benchmark(NAME bench_mpc SOURCES bench_mpc.cc DEPS slb_mpc)
+if(TARGET bench_mpc)
+  target_compile_options(bench_mpc PRIVATE ${SLB_MPC_TEST_FLAGS})
+endif()
