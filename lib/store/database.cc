@@ -102,7 +102,7 @@ void ValidateTrialSpec(const std::string& path, const TrialSpec& spec) {
 
 Database::Database(const std::string& path, const OpenOptions& options) : options_(options) {
   SLB_DEMAND(!options.secondary, "Database is the primary connection; use OpenDatabase");
-  connection_ = OpenDatabase(path, options, &lock_);
+  connection_ = OpenDatabase(path, options);
 }
 
 Database::~Database() = default;
@@ -345,6 +345,26 @@ void Database::AddEvent(int64_t session_id, std::optional<int64_t> trial_id, int
   if (s.RunAllowingConstraint() != SQLITE_OK) {
     throw Error(path() + ": event '" + kind + "': unknown session or trial");
   }
+}
+
+std::vector<Event> Database::ListEvents(int64_t session_id) {
+  Statement& s = Prepared(
+      "SELECT id, session_id, trial_id, utime, kind, detail FROM events WHERE session_id = ? "
+      "ORDER BY utime, id");
+  ResetOnExit reset(&s);
+  s.Bind(1, session_id);
+  std::vector<Event> out;
+  while (s.Step()) {
+    Event e;
+    e.id = s.ColumnInt64(0);
+    e.session_id = s.ColumnInt64(1);
+    e.trial_id = s.ColumnOptionalInt64(2);
+    e.utime = s.ColumnInt64(3);
+    e.kind = s.ColumnText(4);
+    e.detail = s.ColumnText(5);
+    out.push_back(std::move(e));
+  }
+  return out;
 }
 
 int64_t Database::CreateAnalysis(const std::string& params_json, const std::string& software_version) {

@@ -1,5 +1,5 @@
 // slb::store::Database: the one writer of an slbalance database (participants, sessions, trials,
-// events, markers, analyses). Holds the file's writer lock (FileLock) for its lifetime, so a
+// events, markers, analyses). Its connection holds the file's writer lock (FileLock), so a
 // second writer process is refused at open; the Recorder (recorder.h) writes the sample streams
 // on its own connection under this same lock. Single-threaded: use it from one thread.
 // Statements are prepared on first use and reused (bind -> step -> reset).
@@ -12,7 +12,6 @@
 #include <string>
 #include <vector>
 
-#include "store/file_lock.h"
 #include "store/records.h"
 #include "store/schema.h"
 #include "store/sqlite.h"
@@ -64,6 +63,8 @@ class Database {
   /// Appends one event (kind non-empty); trial_id may be absent for session-level events.
   void AddEvent(int64_t session_id, std::optional<int64_t> trial_id, int64_t utime,
                 const std::string& kind, const std::string& detail);
+  /// The session's events in time order (utime, then insertion order).
+  std::vector<Event> ListEvents(int64_t session_id);
 
   // Analyses: one row per run of the analysis with its parameters, results keyed by trial or by
   // (participant, task, condition).
@@ -80,8 +81,7 @@ class Database {
   void RequireWritable(const char* what) const;
 
   OpenOptions options_;
-  FileLock lock_;  // declared before connection_: released after the connection closes
-  std::unique_ptr<Connection> connection_;
+  std::unique_ptr<Connection> connection_;  // holds the writer lock when read-write
   std::map<const char*, std::unique_ptr<Statement>> statements_;
 };
 

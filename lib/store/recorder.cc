@@ -122,9 +122,17 @@ void Recorder::Flush() {
 
 void Recorder::Close() {
   if (writer_.joinable()) {
-    closed_.store(true, std::memory_order_relaxed);
+    closed_.store(true, std::memory_order_seq_cst);
     stop_.store(true, std::memory_order_release);
     writer_.join();
+    // A Push that passed the closed_ check just before Close may have landed after the writer's
+    // last look: store it here, on this thread (the writer is gone, so the connection is ours).
+    AnySample item;
+    while (queue_.TryPop(&item)) {
+      batch_.push_back(item);
+      if (batch_.size() >= options_.batch_rows) WriteBatch();
+    }
+    if (!batch_.empty()) WriteBatch();
   }
   ThrowIfFailed();
 }

@@ -73,6 +73,16 @@ struct Trial {
   std::optional<std::string> ended_utc;
 };
 
+/// One row of events.
+struct Event {
+  int64_t id{0};
+  int64_t session_id{0};
+  std::optional<int64_t> trial_id;
+  int64_t utime{0};  // session clock, µs
+  std::string kind;
+  std::string detail;
+};
+
 /// One row of analysis_results: a metric either of one trial or of (participant, task, condition).
 struct AnalysisResult {
   int64_t analysis_id{0};

@@ -270,8 +270,7 @@ std::string UtcNow() {
   return buffer;
 }
 
-std::unique_ptr<Connection> OpenDatabase(const std::string& path, const OpenOptions& options,
-                                         FileLock* lock) {
+std::unique_ptr<Connection> OpenDatabase(const std::string& path, const OpenOptions& options) {
   if (path.empty()) throw Error("database path is empty");
   const bool memory = path == ":memory:";
   if (!memory && !options.secondary) {
@@ -286,12 +285,16 @@ std::unique_ptr<Connection> OpenDatabase(const std::string& path, const OpenOpti
       throw Error(path + ": file is not a database (it does not start with the SQLite header "
                   "\"SQLite format 3\"); refusing to open or overwrite it");
     }
-    if (lock != nullptr && !options.read_only) *lock = FileLock::Acquire(path, LockPathFor(path));
+  }
+  FileLock lock;
+  if (!memory && !options.secondary && !options.read_only) {
+    lock = FileLock::Acquire(path, LockPathFor(path));
   }
 
   const int flags = options.read_only ? SQLITE_OPEN_READONLY
                                       : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   auto db = std::make_unique<Connection>(path, flags);
+  db->AdoptLock(std::move(lock));
   SetPragmas(db.get(), options);
 
   // Only reads until the file is known to be ours (or new): a foreign, newer or locked file is

@@ -7,7 +7,6 @@
 #include <memory>
 #include <string>
 
-#include "store/file_lock.h"
 #include "store/sqlite.h"
 
 namespace slb::store {
@@ -38,12 +37,12 @@ struct OpenOptions {
 /// Throws slb::Error naming the file, and leaves the file as it was, when it is not an SQLite
 /// database, is another application's database, has a newer schema version, or is locked by
 /// another writer. Locking is checked two ways, in this order:
-///  1. when `lock` is given (read-write, not ":memory:"), the exclusive flock of FileLock on
-///     "<path>.lock", held in *lock for as long as the caller writes (another slbalance writer);
+///  1. read-write opens (not ":memory:", not `secondary`) take the exclusive flock of FileLock
+///     on "<path>.lock" and the returned connection holds it until it is closed, so a second
+///     writer (another process or another primary connection) is refused;
 ///  2. a `BEGIN IMMEDIATE` probe, which fails after busy_timeout_ms when any other connection
 ///     (e.g. the sqlite3 shell) holds the write lock.
-std::unique_ptr<Connection> OpenDatabase(const std::string& path, const OpenOptions& options = {},
-                                         FileLock* lock = nullptr);
+std::unique_ptr<Connection> OpenDatabase(const std::string& path, const OpenOptions& options = {});
 
 /// The SQL of schema version kSchemaVersion (tables, indexes and views), as executed on creation.
 const char* SchemaSql();

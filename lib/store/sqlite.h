@@ -10,6 +10,9 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
+
+#include "store/file_lock.h"
 
 struct sqlite3;
 struct sqlite3_stmt;
@@ -38,11 +41,17 @@ class Connection {
   /// Rows changed by the last INSERT/UPDATE/DELETE.
   int64_t Changes() const;
 
+  /// Keeps the file's writer lock for as long as this connection is open (released after the
+  /// connection is closed).
+  void AdoptLock(FileLock lock) { lock_ = std::move(lock); }
+  bool holds_lock() const { return lock_.held(); }
+
  private:
   struct Closer {
     void operator()(sqlite3* db) const;
   };
   std::string path_;
+  FileLock lock_;  // declared before db_: destroyed after the connection closes
   std::unique_ptr<sqlite3, Closer> db_;
 };
 

@@ -180,6 +180,13 @@ TEST(DatabaseTest, MarkersEventsAndAnalyses) {
   db.AddEvent(session, trial, 1234, "button_release", "right hand");
   db.AddEvent(session, std::nullopt, 99, "note", "");
   EXPECT_THROW(db.AddEvent(session + 10, std::nullopt, 1, "note", ""), Error);
+  const auto events = db.ListEvents(session);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].kind, "note");  // utime 99 before 1234
+  EXPECT_FALSE(events[0].trial_id.has_value());
+  EXPECT_EQ(events[1].trial_id, trial);
+  EXPECT_EQ(events[1].utime, 1234);
+  EXPECT_EQ(events[1].detail, "right hand");
 
   EXPECT_THROW(db.CreateAnalysis("{not json", "0.1.0"), Error);
   const int64_t analysis = db.CreateAnalysis(R"({"cutoff_hz": 2.0, "order": 1})", "0.1.0");

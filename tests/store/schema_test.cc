@@ -150,7 +150,12 @@ TEST(SchemaTest, SecondWriterIsRefusedByTheLockFile) {
   const std::string path = dir.File("locked.db");
   Database first(path);
   first.AddParticipant({"P01", 1.75, 70.0, std::nullopt, std::nullopt, ""});
+  const std::string db_before = ReadBytes(path);
+  const std::string wal_before = ReadBytes(path + "-wal");
   ExpectRefused([&] { Database second(path); }, path, "locked by another writer");
+  ExpectRefused([&] { OpenDatabase(path); }, path, "locked by another writer");
+  EXPECT_EQ(ReadBytes(path), db_before);
+  EXPECT_EQ(ReadBytes(path + "-wal"), wal_before);
   // Readers are not writers: the analysis may read while a session records.
   OpenOptions ro;
   ro.read_only = true;
