@@ -101,7 +101,15 @@ ComPlanResult ComPlanner::Plan(const ComPlanInput& in) {
   out.cost_initial = PlanCost(config_, in, zero);
   double l_min = 0.0, l_max = 0.0;
   HessianEigenvalueRange(config_, n, in.stage_dt_s, &l_min, &l_max);
-  out.step = config_.step_scale * 2.0 / (l_min + l_max);
+  if (config_.momentum) {
+    const double sq_min = std::sqrt(l_min), sq_max = std::sqrt(l_max);
+    const double rate = (sq_max - sq_min) / (sq_max + sq_min);
+    out.step = config_.step_scale * 4.0 / ((sq_max + sq_min) * (sq_max + sq_min));
+    out.momentum = rate * rate;
+  } else {
+    out.step = config_.step_scale * 2.0 / (l_min + l_max);
+  }
+  for (int j = 0; j < n; ++j) d_prev_.col(j) = d_.col(j);  // no momentum at the start
   for (;;) {
     PlanGradient(config_, in, d_, &g_);
     out.gradient_inf = MaxAbs(g_, n);
@@ -110,7 +118,11 @@ ComPlanResult ComPlanner::Plan(const ComPlanInput& in) {
       break;
     }
     if (out.iterations >= config_.max_iterations) break;
-    for (int j = 0; j < n; ++j) d_.col(j) -= out.step * g_.col(j);
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector2d current = d_.col(j);
+      d_.col(j) += -out.step * g_.col(j) + out.momentum * (current - d_prev_.col(j));
+      d_prev_.col(j) = current;
+    }
     ++out.iterations;
   }
   out.cost = PlanCost(config_, in, d_);

@@ -11,8 +11,11 @@
 // tridiag(-1, 2, -1) with T_NN = 1, whose eigenvalues are 4 sin^2((2j-1) pi / (2 (2N+1))),
 // j = 1..N. Gradient
 //   dJ/dd_k = 2 gamma (p_k - s^_k) + (2 zeta / h) (pd_k - pd_{k+1})   (pd_{N+1} := 0).
-// The fixed step is step_scale * 2 / (lambda_min + lambda_max) (the optimal fixed step for a
-// quadratic); the descent stops when max |dJ/dd| <= gradient_tolerance or after max_iterations.
+// Plain descent uses the fixed step step_scale * 2 / (lambda_min + lambda_max) (the optimal fixed
+// step for a quadratic; rate (kappa - 1) / (kappa + 1)); with `momentum` it is Polyak's heavy ball
+// d <- d - alpha g + beta (d - d_prev), alpha = step_scale * 4 / (sqrt(l_max) + sqrt(l_min))^2,
+// beta = ((sqrt(kappa) - 1) / (sqrt(kappa) + 1))^2 (rate ~ (sqrt(kappa) - 1) / (sqrt(kappa) + 1)).
+// Either stops when max |dJ/dd| <= gradient_tolerance or after max_iterations.
 // The result d*_k is the paper's "optimal CoM change"; pd*_k = pd^_k + (d*_k - d*_{k-1}) / h.
 #pragma once
 
@@ -36,7 +39,8 @@ struct ComPlanResult {
   double gradient_inf{0.0};   ///< max |dJ/dd| at the returned d [cost / m]
   double cost{0.0};           ///< J(d*) [cost]
   double cost_initial{0.0};   ///< J(0): the predicted trajectory without correction
-  double step{0.0};           ///< step size used [m^2 / cost]
+  double step{0.0};           ///< step size alpha used [m^2 / cost]
+  double momentum{0.0};       ///< beta used (0: plain gradient descent)
 };
 
 /// The predicted trajectory the planner works on (stages 0..num_stages).
@@ -79,6 +83,7 @@ class ComPlanner {
   int n_ = 0;
   double h_ = 0.0;
   ChangeMatrix d_{ChangeMatrix::Zero()};
+  ChangeMatrix d_prev_{ChangeMatrix::Zero()};
   ChangeMatrix d_rate_{ChangeMatrix::Zero()};
   ChangeMatrix g_{ChangeMatrix::Zero()};
 };

@@ -59,7 +59,7 @@ PlannerConfig PlannerConfigFromDataFile(const DataFile& file) {
   if (!(c.zeta > 0.0)) cost.Fail("zeta", "expected a value > 0");
 
   const TableView descent = root.Table("descent");
-  RejectUnknownKeys(descent, {"step_scale", "max_iterations", "gradient_tolerance", "warm_start"});
+  RejectUnknownKeys(descent, {"step_scale", "momentum", "max_iterations", "gradient_tolerance", "warm_start"});
   c.step_scale = descent.Number("step_scale");
   if (!(c.step_scale > 0.0 && c.step_scale <= 1.0)) descent.Fail("step_scale", "expected a value in (0, 1]");
   const std::int64_t iterations = descent.Integer("max_iterations");
@@ -68,6 +68,7 @@ PlannerConfig PlannerConfigFromDataFile(const DataFile& file) {
   c.gradient_tolerance = descent.Number("gradient_tolerance");
   if (!(c.gradient_tolerance > 0.0)) descent.Fail("gradient_tolerance", "expected a value > 0");
   c.warm_start = descent.Bool("warm_start");
+  c.momentum = descent.Bool("momentum");
 
   const TableView ref = root.Table("reference");
   RejectUnknownKeys(ref, {"damping", "joint_weights", "k_null"});

@@ -26,10 +26,15 @@ struct PlannerConfig {
   /// Gradient-descent step as a fraction of the optimal fixed step 2 / (lambda_min + lambda_max)
   /// of the cost's Hessian (eigenvalues known in closed form). In (0, 1].
   double step_scale{1.0};
+  /// Heavy-ball momentum (Polyak): d <- d - alpha g + beta (d - d_prev) with the optimal
+  /// alpha = 4 / (sqrt(l_max) + sqrt(l_min))^2 (times step_scale) and
+  /// beta = ((sqrt(kappa) - 1) / (sqrt(kappa) + 1))^2 for this quadratic; false: plain gradient
+  /// descent with step_scale * 2 / (l_min + l_max). Both converge to the same minimiser.
+  bool momentum{true};
   /// Iteration cap per plan. >= 1.
   int max_iterations{200};
   /// Stop when the largest gradient component is below this [cost / m]. > 0.
-  double gradient_tolerance{1e-7};
+  double gradient_tolerance{1e-5};
   /// Start from the previous plan's CoM changes (same horizon) instead of zero.
   bool warm_start{true};
 

@@ -8,3 +8,5 @@ slb_add_test(NAME planning_test
 if(TARGET planning_test AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   target_compile_options(planning_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+
+slb_add_benchmark(NAME planning_bench SOURCES planning_bench.cc DEPS slb_planning)

@@ -69,9 +69,12 @@ class ClosedFormComparison : public ::testing::TestWithParam<int> {};
 
 TEST_P(ClosedFormComparison, GradientDescentEqualsClosedForm) {
   const int n = GetParam();
+  for (const bool momentum : {false, true}) {
   for (double zeta : {0.001, 0.01, 0.05}) {
     PlannerConfig c = TightConfig();
     c.zeta = zeta;
+    c.momentum = momentum;
+    SCOPED_TRACE(momentum ? "heavy ball" : "plain gradient descent");
     ComPlanner planner;
     planner.Setup(c);
     const ComPlanInput in = RandomInput(n, 0.02, 17u + static_cast<unsigned>(n));
@@ -91,6 +94,24 @@ TEST_P(ClosedFormComparison, GradientDescentEqualsClosedForm) {
       EXPECT_LT((planner.dp_rate().col(k - 1) - (expect.col(k - 1) - prev) / 0.02).cwiseAbs().maxCoeff(), 1e-7);
     }
   }
+  }
+}
+
+TEST(ComPlanner, MomentumNeedsFewerIterations) {
+  PlannerConfig c = TightConfig();
+  c.gradient_tolerance = 1e-9;
+  ComPlanner planner;
+  const ComPlanInput in = RandomInput(20, 0.02, 23u);
+  c.momentum = false;
+  planner.Setup(c);
+  const ComPlanResult plain = planner.Plan(in);
+  c.momentum = true;
+  planner.Setup(c);
+  const ComPlanResult heavy = planner.Plan(in);
+  EXPECT_TRUE(plain.converged);
+  EXPECT_TRUE(heavy.converged);
+  EXPECT_GT(heavy.momentum, 0.0);
+  EXPECT_LT(heavy.iterations * 3, plain.iterations);
 }
 
 INSTANTIATE_TEST_SUITE_P(Horizons, ClosedFormComparison, ::testing::Values(1, 2, 5, 20, 64));

@@ -18,6 +18,7 @@ gamma = 2.0
 zeta = 0.02
 [descent]
 step_scale = 0.9
+momentum = false
 max_iterations = 50
 gradient_tolerance = 1e-6
 warm_start = false
@@ -50,6 +51,7 @@ TEST(PlannerConfig, Loads) {
   EXPECT_EQ(c.max_iterations, 50);
   EXPECT_EQ(c.gradient_tolerance, 1e-6);
   EXPECT_FALSE(c.warm_start);
+  EXPECT_FALSE(c.momentum);
   EXPECT_EQ(c.damping, 1e-5);
   EXPECT_EQ(c.joint_weights(3), 4.0);
   EXPECT_EQ(c.k_null_per_s, 0.25);
@@ -81,6 +83,8 @@ TEST(PlannerConfig, ErrorsNameFileAndField) {
   EXPECT_NE(e.find("reference.damping"), std::string::npos) << e;
   e = LoadError(Replace(kGood, "[descent]", "[descnet]"));
   EXPECT_NE(e.find("descnet"), std::string::npos) << e;
+  e = LoadError(Replace(kGood, "momentum = false", "momentum = 1"));
+  EXPECT_NE(e.find("descent.momentum"), std::string::npos) << e;
   e = LoadError(Replace(kGood, "damping = 1e-5", "dampnig = 1e-5"));
   EXPECT_NE(e.find("reference.dampnig"), std::string::npos) << e;
 }
