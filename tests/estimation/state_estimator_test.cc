@@ -311,8 +311,10 @@ TEST(StateEstimator, KfRisesWhileOccludedAndHoldsBetweenUpdates) {
   EXPECT_GT(steady, 0.0);
   EXPECT_LT(steady, std::sqrt(static_cast<double>(m)) * std::sqrt(2.0));
   est.Predict(5e-3);
-  EXPECT_EQ(est.k_f(), steady);                    // held between frames
-  EXPECT_GT(est.NominalGainNorm(), steady * 0.0);  // defined at any instant
+  EXPECT_EQ(est.k_f(), steady);               // held between frames
+  EXPECT_LT(est.NominalGainNorm(), steady);   // 5 ms after an update the prior is tighter
+  est.Predict(5e-3);                          // one frame period after the update: periodic
+  EXPECT_NEAR(est.NominalGainNorm(), steady, 1e-12 * steady);
   ValidMask none = ValidMask::Constant(m, false);
   double previous = steady;
   for (int f = 0; f < 10; ++f) {

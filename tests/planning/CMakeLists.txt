@@ -1,5 +1,5 @@
 slb_add_test(NAME planning_test
-  SOURCES planner_config_test.cc com_planner_test.cc reference_generator_test.cc
+  SOURCES planner_config_test.cc com_planner_test.cc reference_generator_test.cc closed_loop_test.cc
           ${CMAKE_SOURCE_DIR}/tests/estimation/alloc_counter.cc
   DEPS slb_planning
   LABELS planning)
