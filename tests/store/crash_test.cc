@@ -4,6 +4,7 @@
 // exactly the samples the child had accepted for it (reported through a pipe after Flush and
 // before FinishTrial), every trial the child reported done must be completed, and the trial that
 // was running must be marked incomplete by RecoverInterruptedTrials.
+#include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -158,14 +159,27 @@ TEST(CrashTest, KillNineAtRandomTimesLosesNoCompletedTrial) {
       RecordUntilKilled(path, session, fds[1], rng());
     }
     ::close(fds[1]);
-    const int delay_ms = 20 + static_cast<int>(rng() % 600);
+    std::string text;
+    char buffer[4096];
+    ssize_t n = 0;
+    // Repeat 0 kills early, counted from the fork (the child may still be opening the database);
+    // the others count from the child's first trial start, so a slow machine still gets kills
+    // in the middle of trials.
+    if (repeat > 0) {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+      while (text.find("start ") == std::string::npos && std::chrono::steady_clock::now() < give_up) {
+        pollfd p{fds[0], POLLIN, 0};
+        if (::poll(&p, 1, 100) > 0 && (n = ::read(fds[0], buffer, sizeof buffer)) > 0) {
+          text.append(buffer, static_cast<std::size_t>(n));
+        }
+      }
+    }
+    const int delay_ms = repeat == 0 ? 1 + static_cast<int>(rng() % 100)
+                                     : 1 + static_cast<int>(rng() % 500);
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     ASSERT_EQ(::kill(child, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(::waitpid(child, &status, 0), child);
-    std::string text;
-    char buffer[4096];
-    ssize_t n = 0;
     while ((n = ::read(fds[0], buffer, sizeof buffer)) > 0) text.append(buffer, static_cast<std::size_t>(n));
     ::close(fds[0]);
     const ChildReport report = Parse(text);
@@ -206,8 +220,8 @@ TEST(CrashTest, KillNineAtRandomTimesLosesNoCompletedTrial) {
       }
     }
     EXPECT_EQ(db.IntegrityCheck(), "ok");
-    std::printf("repeat %d: killed after %d ms, %zu trials (%d running at the kill)\n", repeat,
-                delay_ms, before.size(), running);
+    std::printf("repeat %d: killed %d ms after %s, %zu trials (%d running at the kill)\n", repeat,
+                delay_ms, repeat == 0 ? "the fork" : "the first trial start", before.size(), running);
   }
   // The kills must have hit a running trial at least once, and completed trials must exist, or
   // the test proved nothing.
