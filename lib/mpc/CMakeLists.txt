@@ -1,5 +1,5 @@
 slb_add_library(NAME slb_mpc
-  SOURCES mpc_config.cc qp_structure.cc qp_kkt.cc qp_solver.cc condensing.cc mpc.cc
+  SOURCES mpc_config.cc qp_structure.cc qp_kkt.cc qp_solver.cc condensing.cc qp_riccati.cc mpc.cc
           synthetic_trial.cc qp_export.cc
   DEPS slb_common Eigen3::Eigen)
 # GCC 12 with -march=native (AVX-512) reports false -Wmaybe-uninitialized inside Eigen 3.4's

@@ -28,6 +28,11 @@ void ArmQpBuilder::Build(const ArmInput& in, const StageWeights& w, const MpcCon
   const Eigen::Matrix4d mv = 2.0 * jac.transpose() * qv_diag.asDiagonal() * jac;
   const Eigen::Vector4d mr = 2.0 * w.r_diag;
   const Eigen::Vector4d mw = 2.0 * w.w_diag / (dt * dt);
+  qp->structured = true;
+  qp->mp = mp;
+  qp->mv = mv;
+  qp->mr = mr;
+  qp->mw = mw;
   const Eigen::MatrixXd& apos = s_->pos_factor();
   const Eigen::MatrixXd& avel = s_->vel_factor();
   const Eigen::MatrixXd& ajerk = s_->jerk_factor();

@@ -16,6 +16,11 @@ struct ArmQp {
   Eigen::VectorXd lo;  // 12N
   Eigen::VectorXd hi;  // 12N
   double constant{0.0};  // cost at x = 0 (not used by the solver; for checks and reports)
+  // Kronecker factors of P = kron(Cq'Cq, mp) + kron(Cv'Cv, mv) + kron(I, mr) + kron(D'D, mw),
+  // used by the Riccati factorisation; `structured` false means P is a general SPD matrix.
+  bool structured{false};
+  Eigen::Matrix4d mp{Eigen::Matrix4d::Zero()}, mv{Eigen::Matrix4d::Zero()};
+  Eigen::Vector4d mr{Eigen::Vector4d::Zero()}, mw{Eigen::Vector4d::Zero()};
 
   void Resize(const QpStructure& s) {
     p.setZero(s.num_variables(), s.num_variables());

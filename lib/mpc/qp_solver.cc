@@ -16,6 +16,8 @@ void DualActiveSetSolver::Setup(const QpStructure* structure, const SolverSettin
   m_ = structure->num_constraints();
   llt_ = Eigen::LLT<Eigen::MatrixXd>(n_);
   llt_.compute(Eigen::MatrixXd::Identity(n_, n_));  // sizes its internal matrix
+  riccati_.Setup(structure->horizon(), structure->dt());
+  tmp_.setZero(n_);
   g_.setZero(n_, n_);
   r_.setZero(n_, n_);
   active_.assign(n_, -1);
@@ -31,6 +33,24 @@ void DualActiveSetSolver::Setup(const QpStructure* structure, const SolverSettin
   v_.setZero(n_);
   z_.setZero(n_);
   kkt_ws_.Resize(*structure);
+}
+
+void DualActiveSetSolver::ApplyM(Eigen::VectorXd* v) {
+  if (use_riccati_) {
+    riccati_.ApplyM(*v, tmp_);
+    *v = tmp_;
+  } else {
+    llt_.matrixL().solveInPlace(*v);
+  }
+}
+
+void DualActiveSetSolver::ApplyMt(Eigen::VectorXd* v) {
+  if (use_riccati_) {
+    riccati_.ApplyMt(*v, tmp_);
+    *v = tmp_;
+  } else {
+    llt_.matrixU().solveInPlace(*v);
+  }
 }
 
 void DualActiveSetSolver::Drop(int k) {
@@ -64,8 +84,6 @@ void DualActiveSetSolver::Drop(int k) {
 QpStatus DualActiveSetSolver::Iterate(const ArmQp& qp, int* iterations) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double add_tol = 0.5 * settings_.primal_tolerance_abs;
-  const auto lower_l = llt_.matrixL();
-  const auto upper_l = llt_.matrixU();
   while (true) {
     // Step 1: the most violated constraint, violation measured as the distance to the constraint's
     // hyperplane in x (violation / row norm; position rows have norms ~dt^2, so this is stricter
@@ -100,7 +118,7 @@ QpStatus DualActiveSetSolver::Iterate(const ArmQp& qp, int* iterations) {
     while (true) {
       if (++*iterations > settings_.max_iterations) return QpStatus::kMaxIterations;
       w_ = np_;
-      lower_l.solveInPlace(w_);                                   // w = L^{-1} n_p
+      ApplyM(&w_);                                                   // w = M n_p
       s_vec_.head(q_).noalias() = g_.leftCols(q_).transpose() * w_;  // G'w
       r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().transpose().solveInPlace(s_vec_.head(q_));
       rr_.head(q_) = s_vec_.head(q_);
@@ -124,7 +142,7 @@ QpStatus DualActiveSetSolver::Iterate(const ArmQp& qp, int* iterations) {
       double t2 = kInf;
       if (!dependent) {
         z_ = v_;
-        upper_l.solveInPlace(z_);  // z = L^{-T} v: the primal step direction
+        ApplyMt(&z_);  // z = M'v: the primal step direction
         const double slack = sign * s_->RowDot(row, x_) - bound;  // < 0 (violated)
         t2 = -slack / (v_norm * v_norm);
       }
@@ -159,13 +177,20 @@ QpResult DualActiveSetSolver::Solve(const ArmQp& qp) {
   QpResult res;
   for (int i = 0; i < q_; ++i) is_active_[active_[i]] = 0;
   q_ = 0;
-  llt_.compute(qp.p);
-  if (llt_.info() != Eigen::Success) {
+  use_riccati_ = qp.structured && !force_dense_;
+  bool factorised;
+  if (use_riccati_) {
+    factorised = riccati_.Factorize(qp.mp, qp.mv, qp.mr, qp.mw);
+  } else {
+    llt_.compute(qp.p);
+    factorised = llt_.info() == Eigen::Success;
+  }
+  if (!factorised) {
     res.status = QpStatus::kNumerical;
   } else {
-    x_ = qp.g;
-    llt_.solveInPlace(x_);
-    x_ = -x_;
+    x_ = -qp.g;  // x = -P^{-1} g = -M'M g
+    ApplyM(&x_);
+    ApplyMt(&x_);
     res.status = Iterate(qp, &res.iterations);
   }
   y_.setZero();

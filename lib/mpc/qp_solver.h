@@ -2,8 +2,10 @@
 //
 //   min 1/2 x'P x + g'x   s.t.  lo <= A x <= hi,   A = [kron(Cq, I4); kron(Cv, I4); I]  (QpStructure)
 //
-// A dual active-set method (Goldfarb & Idnani 1983) in range-space form: P = L L' is factorised
-// once per solve; the active normals N enter only through G = L^{-1} N and the Cholesky factor
+// A dual active-set method (Goldfarb & Idnani 1983) in range-space form: P^{-1} = M'M is factorised
+// once per solve, by the O(N) Riccati recursion of qp_riccati.h when the QP carries its Kronecker
+// factors (ArmQp::structured) or by a dense Cholesky P = L L' (M = L^{-1}) otherwise;
+// the active normals N enter only through G = M N and the Cholesky factor
 // R of G'G, updated by one column per added constraint and by Givens rotations per dropped one.
 // Starting from the unconstrained minimiser, each iteration adds the most violated constraint
 // (violation scaled by the row norm) and keeps the multipliers non-negative, so the iterate is
@@ -22,6 +24,7 @@
 #include "mpc/mpc_config.h"
 #include "mpc/qp_kkt.h"
 #include "mpc/qp_problem.h"
+#include "mpc/qp_riccati.h"
 #include "mpc/qp_structure.h"
 
 namespace slb::mpc {
@@ -38,6 +41,8 @@ class DualActiveSetSolver {
   const Eigen::VectorXd& x() const { return x_; }
   const Eigen::VectorXd& y() const { return y_; }
   const SolverSettings& settings() const { return settings_; }
+  /// Use the dense Cholesky factor even for structured QPs (cross-checks and timing comparisons).
+  void set_force_dense(bool dense) { force_dense_ = dense; }
 
  private:
   // Constraint c = 2 r + side: side 0 is  a_r'x >= lo_r, side 1 is  -a_r'x >= -hi_r.
@@ -49,7 +54,13 @@ class DualActiveSetSolver {
   const QpStructure* s_{nullptr};
   SolverSettings settings_;
   int n_{0}, m_{0}, q_{0};
+  void ApplyM(Eigen::VectorXd* v);   // v <- M v
+  void ApplyMt(Eigen::VectorXd* v);  // v <- M'v
+  bool force_dense_{false};
+  bool use_riccati_{false};
   Eigen::LLT<Eigen::MatrixXd> llt_;
+  RiccatiFactor riccati_;
+  Eigen::VectorXd tmp_;
   Eigen::MatrixXd g_;   // n x n: columns L^{-1} n_c of the active constraints
   Eigen::MatrixXd r_;   // n x n: upper Cholesky factor of G'G (leading q x q)
   std::vector<int> active_;

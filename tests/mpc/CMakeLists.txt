@@ -6,7 +6,7 @@ endif()
 
 slb_add_test(NAME mpc_test
   SOURCES mpc_config_test.cc qp_structure_test.cc condensing_test.cc qp_solver_test.cc mpc_test.cc
-          dump_test.cc reference_qp.cc
+          qp_riccati_test.cc dump_test.cc reference_qp.cc
   DEPS slb_mpc nlohmann_json::nlohmann_json
   LABELS mpc)
 target_compile_options(mpc_test PRIVATE ${SLB_MPC_TEST_FLAGS})
@@ -28,4 +28,7 @@ target_compile_options(mpc_no_malloc_test PRIVATE -UNDEBUG ${SLB_MPC_TEST_FLAGS}
 slb_add_benchmark(NAME bench_mpc SOURCES bench_mpc.cc DEPS slb_mpc)
 if(TARGET bench_mpc)
   target_compile_options(bench_mpc PRIVATE ${SLB_MPC_TEST_FLAGS})
+endif()
+if(TARGET bench_mpc)
+  target_compile_definitions(bench_mpc PRIVATE SLB_SOURCE_DATA_DIR_FOR_BENCH="${SLB_SOURCE_DATA_DIR}")
 endif()

@@ -1,0 +1,84 @@
+#include "mpc/qp_riccati.h"
+
+#include <Eigen/Cholesky>
+
+#include "common/error.h"
+
+namespace slb::mpc {
+
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+
+void RiccatiFactor::Setup(int horizon, double dt_s) {
+  SLB_DEMAND(horizon >= 1 && dt_s > 0.0, "RiccatiFactor needs N >= 1 and dt > 0");
+  n_ = horizon;
+  dt_ = dt_s;
+  c_.assign(horizon, Eigen::Matrix4d::Identity());
+  y_.assign(horizon, Mat4x12::Zero());
+}
+
+bool RiccatiFactor::Factorize(const Eigen::Matrix4d& mp, const Eigen::Matrix4d& mv, const Eigen::Vector4d& mr,
+                              const Eigen::Vector4d& mw) {
+  const double b1 = 0.5 * dt_ * dt_, b2 = dt_;
+  Mat12 p = Mat12::Zero();  // P_N: tracking of the last state
+  p.block<4, 4>(0, 0) = mp;
+  p.block<4, 4>(4, 4) = mv;
+  for (int k = n_ - 1; k >= 0; --k) {
+    const Mat4x12 btp = b1 * p.topRows<4>() + b2 * p.middleRows<4>(4) + p.bottomRows<4>();  // B'P
+    Eigen::Matrix4d huu = b1 * btp.leftCols<4>() + b2 * btp.middleCols<4>(4) + btp.rightCols<4>();
+    huu.diagonal() += mr + mw;
+    Mat4x12 hus;  // B'P A - [0 0 Mw]
+    hus.leftCols<4>() = btp.leftCols<4>();
+    hus.middleCols<4>(4) = dt_ * btp.leftCols<4>() + btp.middleCols<4>(4);
+    hus.rightCols<4>() = -Eigen::Matrix4d(mw.asDiagonal());
+    const Eigen::LLT<Eigen::Matrix4d> chol(huu);
+    if (chol.info() != Eigen::Success) return false;
+    c_[k] = chol.matrixL();
+    y_[k] = hus;
+    chol.matrixL().solveInPlace(y_[k]);
+    if (k == 0) break;  // s_0 = 0: P_0 is never used
+    // P_k = A'P A + diag(Mp, Mv, Mw) - Y'Y.
+    const Eigen::Matrix4d pqq = p.block<4, 4>(0, 0), pqv = p.block<4, 4>(0, 4), pvv = p.block<4, 4>(4, 4);
+    Mat12 pn = Mat12::Zero();
+    pn.block<4, 4>(0, 0) = pqq + mp;
+    pn.block<4, 4>(0, 4) = dt_ * pqq + pqv;
+    pn.block<4, 4>(4, 0) = pn.block<4, 4>(0, 4).transpose();
+    pn.block<4, 4>(4, 4) = dt_ * dt_ * pqq + dt_ * (pqv + pqv.transpose()) + pvv + mv;
+    pn.block<4, 4>(8, 8).diagonal() = mw;
+    pn.noalias() -= y_[k].transpose() * y_[k];
+    p = pn;
+  }
+  return true;
+}
+
+void RiccatiFactor::ApplyM(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> w) const {
+  const double b1 = 0.5 * dt_ * dt_, b2 = dt_;
+  Vec12 p = Vec12::Zero();
+  for (int k = n_ - 1; k >= 0; --k) {
+    Eigen::Vector4d hu = b1 * p.head<4>() + b2 * p.segment<4>(4) + p.tail<4>() + b.segment<4>(4 * k);
+    c_[k].triangularView<Eigen::Lower>().solveInPlace(hu);
+    w.segment<4>(4 * k) = hu;
+    Vec12 pn;
+    pn.head<4>() = p.head<4>();
+    pn.segment<4>(4) = dt_ * p.head<4>() + p.segment<4>(4);
+    pn.tail<4>().setZero();
+    pn.noalias() -= y_[k].transpose() * hu;
+    p = pn;
+  }
+}
+
+void RiccatiFactor::ApplyMt(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> x) const {
+  const double b1 = 0.5 * dt_ * dt_;
+  Vec12 s = Vec12::Zero();
+  for (int k = 0; k < n_; ++k) {
+    Eigen::Vector4d u = v.segment<4>(4 * k);
+    u.noalias() -= y_[k] * s;
+    c_[k].transpose().triangularView<Eigen::Upper>().solveInPlace(u);
+    x.segment<4>(4 * k) = u;
+    s.head<4>() += dt_ * s.segment<4>(4) + b1 * u;
+    s.segment<4>(4) += dt_ * u;
+    s.tail<4>() = u;
+  }
+}
+
+}  // namespace slb::mpc

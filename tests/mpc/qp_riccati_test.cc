@@ -1,0 +1,78 @@
+#include "mpc/qp_riccati.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+
+#include <random>
+
+#include "mpc/condensing.h"
+#include "mpc/qp_solver.h"
+#include "test_util.h"
+
+namespace slb::mpc {
+namespace {
+
+// M from the Riccati recursion must satisfy P^{-1} = M'M for the dense P built by condensing,
+// and ApplyMt must be the adjoint of ApplyM.
+TEST(RiccatiFactor, InverseFactorOfTheCondensedHessian) {
+  for (int n : {1, 2, 5, 20, 40}) {
+    MpcConfig c;
+    c.horizon = n;
+    const QpStructure s(n, c.stage_dt_s);
+    ArmQpBuilder b;
+    b.Setup(&s);
+    ArmQp qp;
+    qp.Resize(s);
+    std::mt19937 rng(7 + n);
+    const ArmInput in = testing::RandomArmInput(&rng, c, 1.0);
+    b.Build(in, StageWeights{c.q0_diag * 300.0, c.r0_diag, c.w_diag * 3.0}, c, &qp);
+    RiccatiFactor f;
+    f.Setup(n, c.stage_dt_s);
+    ASSERT_TRUE(f.Factorize(qp.mp, qp.mv, qp.mr, qp.mw));
+    const Eigen::MatrixXd pinv = qp.p.llt().solve(Eigen::MatrixXd::Identity(4 * n, 4 * n));
+    Eigen::MatrixXd m(4 * n, 4 * n), mt(4 * n, 4 * n);
+    Eigen::VectorXd e(4 * n), out(4 * n);
+    for (int i = 0; i < 4 * n; ++i) {
+      e.setZero();
+      e(i) = 1.0;
+      f.ApplyM(e, out);
+      m.col(i) = out;
+      f.ApplyMt(e, out);
+      mt.col(i) = out;
+    }
+    EXPECT_LT((mt - m.transpose()).lpNorm<Eigen::Infinity>(), 1e-10 * m.lpNorm<Eigen::Infinity>()) << n;
+    EXPECT_LT((m.transpose() * m - pinv).lpNorm<Eigen::Infinity>(), 1e-9 * pinv.lpNorm<Eigen::Infinity>()) << n;
+  }
+}
+
+TEST(RiccatiFactor, SolverGivesTheSameSolutionWithDenseCholesky) {
+  MpcConfig c;
+  c.horizon = 20;
+  const QpStructure s(c.horizon, c.stage_dt_s);
+  ArmQpBuilder b;
+  b.Setup(&s);
+  ArmQp qp;
+  qp.Resize(s);
+  DualActiveSetSolver riccati, dense;
+  riccati.Setup(&s, c.solver);
+  dense.Setup(&s, c.solver);
+  dense.set_force_dense(true);
+  std::mt19937 rng(17);
+  int compared = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const ArmInput in = testing::RandomArmInput(&rng, c, 1.0 + trial % 5);
+    b.Build(in, StageWeights{c.q0_diag * 1000.0, c.r0_diag, c.w_diag}, c, &qp);
+    const QpResult r1 = riccati.Solve(qp);
+    const QpResult r2 = dense.Solve(qp);
+    ASSERT_EQ(r1.status, r2.status) << trial;
+    if (r1.status != QpStatus::kSolved) continue;
+    EXPECT_TRUE(r1.kkt.passed);
+    EXPECT_LT((riccati.x() - dense.x()).lpNorm<Eigen::Infinity>(), 1e-8 * (1.0 + dense.x().lpNorm<Eigen::Infinity>()));
+    ++compared;
+  }
+  EXPECT_GT(compared, 20);
+}
+
+}  // namespace
+}  // namespace slb::mpc
