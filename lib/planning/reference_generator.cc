@@ -17,10 +17,14 @@ void ReferenceGenerator::Setup(const PlannerConfig& config) {
 
 ReferenceResult ReferenceGenerator::Generate(const ReferenceInput& in, const ChangeMatrix& dp, int n, double h) {
   SLB_DEMAND(setup_, "ReferenceGenerator::Generate before Setup");
-  SLB_DEMAND(in.num_arms >= 1 && in.num_arms <= kMaxArms, "ReferenceInput: num_arms out of 1..kMaxArms");
+  SLB_DEMAND(in.num_arms >= 0 && in.num_arms <= kMaxArms, "ReferenceInput: num_arms out of 0..kMaxArms");
   SLB_DEMAND(n >= 0 && n <= kMaxHorizon, "ReferenceGenerator: n out of 0..kMaxHorizon");
   SLB_DEMAND(n == 0 || (h > 0.0 && std::isfinite(h)), "ReferenceGenerator: stage duration must be > 0");
   ReferenceResult out;
+  if (in.num_arms == 0) {  // no arms (HOnly): nothing to move, no reference rows
+    dq_.setZero();
+    return out;
+  }
   const int nj = kJointsPerArm * in.num_arms;
   for (int i = 0; i < nj; ++i) {
     SLB_DEMAND(in.qd_max(i) > 0.0, "ReferenceInput: qd_max must be > 0");

@@ -40,7 +40,7 @@ using ReferenceMatrix = Eigen::Matrix<double, kReferenceRowsPerArm * kMaxArms, k
 /// Kinematic state of the arms at the current instant (from the model library). Entries beyond
 /// 4 num_arms are ignored.
 struct ReferenceInput {
-  int num_arms{0};                           ///< 1..kMaxArms
+  int num_arms{0};                           ///< 0..kMaxArms (0: Generate does nothing)
   ComJacobian jac_com{ComJacobian::Zero()};  ///< d p_xy / d q [m/rad]
   std::array<ArmJacobian, kMaxArms> jac_arm{};
   std::array<Eigen::Vector3d, kMaxArms> p_elbow{};  ///< [m] world

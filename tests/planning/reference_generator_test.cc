@@ -211,6 +211,16 @@ TEST(ReferenceGenerator, UnusedArmsAreIgnored) {
   EXPECT_EQ(MaxAbs(Dense(gen.dq().leftCols(10)) - Dense(first.leftCols(10))), 0.0);
 }
 
+TEST(ReferenceGenerator, NoArmsIsANoOp) {
+  ReferenceGenerator gen;
+  gen.Setup(Config(1e-4, 0.5));
+  ReferenceInput in = RandomInput(2, 8u);
+  in.num_arms = 0;
+  const ReferenceResult r = gen.Generate(in, RandomChanges(10, 1u, 0.002), 10, 0.02);
+  EXPECT_EQ(r.clamped_steps, 0);
+  EXPECT_EQ(MaxAbs(Dense(gen.dq().leftCols(10))), 0.0);
+}
+
 TEST(ReferenceGenerator, GenerateAllocatesNothing) {
   ReferenceGenerator gen;
   gen.Setup(Config(1e-4, 0.5));
