@@ -1,0 +1,68 @@
+// Trials in the virtual lab, in process: the lab (lib/sim), the simulated Gen3 drivers and, in Comp,
+// the balance controller, stepped together on the simulated 1 ms clock, either as fast as the
+// machine allows or paced at real time (absolute deadlines). Every stream is recorded as the real
+// lab would record it. The same step the real-time controller process runs (control/).
+//
+// Condition: HOnly = no backpack; NoComp = backpack, arms commanded to hold their home posture;
+// Comp = backpack, arms commanded by the balance controller.
+// A simulated participant's behavioural traits are drawn deterministically from its id and the
+// executor's seed (the database stores only height and mass, which override the drawn ones); a
+// trial's variation from the participant, the trial index and the attempt.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "control/balance_controller.h"
+#include "protocol/trial_executor.h"
+#include "sim/lab.h"
+
+namespace slb::protocol {
+
+struct SimTrialOptions {
+  std::filesystem::path data_dir;  // empty: slb::DataDir()
+  bool real_time{false};           // pace the 1 ms steps at wall-clock time
+  std::uint64_t seed{1};
+};
+
+/// Timing and quality figures of one simulated trial (controller steps only in Comp).
+struct SimTrialStats {
+  std::int64_t steps{0};
+  std::vector<float> step_us;   // controller step durations (Comp)
+  std::vector<float> qp_us;
+  std::vector<int> iterations;
+  double max_kkt_residual{0};
+  std::int64_t holds{0}, qp_failures{0}, overruns{0};
+  double mean_com_sup_true_m{0};  // physics CoM - SUP, averaged over the trial
+};
+
+class SimTrialExecutor final : public TrialExecutor {
+ public:
+  explicit SimTrialExecutor(const SimTrialOptions& options);
+  TrialOutcome Run(const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
+                   store::Database* database, store::Recorder* recorder,
+                   const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort) override;
+  std::string backend() const override { return "sim"; }
+
+  /// The same trial without a database (benchmarks, tests): stats of the run into `stats`.
+  TrialOutcome RunUnrecorded(const TrialPlan& plan, const store::Participant& participant, SimTrialStats* stats,
+                             bool keep_timings = true);
+  const sim::LabResources& resources() const { return resources_; }
+  /// The traits the lab uses for this participant (drawn from id and seed, anthropometrics kept).
+  sim::ParticipantTraits TraitsOf(const store::Participant& participant) const;
+
+ private:
+  TrialOutcome RunTrial(const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
+                        store::Database* database, store::Recorder* recorder,
+                        const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort,
+                        SimTrialStats* stats, bool keep_timings);
+
+  SimTrialOptions options_;
+  sim::LabResources resources_;
+  control::ControllerConfig controller_config_;
+};
+
+}  // namespace slb::protocol

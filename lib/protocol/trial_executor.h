@@ -1,0 +1,62 @@
+// The boundary between the protocol runner (what trial comes next, with which settings, and what
+// the experimenter wants) and the lab that runs a trial (the virtual lab in process, or the real
+// processes over LCM). The runner creates the trial row in the database; the executor runs the
+// trial from "treadmill on" to "treadmill off", streams every sample into the recorder with that
+// trial id, watches the stop rules and returns how the trial ended.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "store/database.h"
+#include "store/recorder.h"
+#include "store/records.h"
+
+namespace slb::protocol {
+
+/// One trial as the protocol defines it.
+struct TrialPlan {
+  int index{0};                  // 0-based position in the session
+  std::string task;              // "frontal_bow", "lateral_bow"
+  std::string condition;         // "HOnly", "NoComp", "Comp"
+  int repetition{1};             // 1..trials_per_condition
+  int repetitions{5};            // trials per condition
+  double treadmill_speed_mps{0.04};  // backward belt speed
+  double max_duration_s{7.5};
+  bool stop_on_button_release{true};
+  bool stop_on_foot_lift{true};
+};
+
+/// What the experimenter sees during a trial (at about 10 Hz).
+struct LiveStatus {
+  double t_s{0};
+  double belt_speed_mps{0};
+  bool button_pressed{true};
+  double com_sup_m{0};
+  std::string controller_state;  // "off", "hold", "active", "safe-hold"
+};
+
+struct TrialOutcome {
+  store::StopReason reason{store::StopReason::kTimeout};
+  double duration_s{0};
+  std::string detail;  // e.g. what fault
+};
+
+class TrialExecutor {
+ public:
+  virtual ~TrialExecutor() = default;
+  /// Runs one trial for `participant`, recording into `recorder` under `trial_id`. Returns when a
+  /// stop rule fires, the time limit is reached, `abort` becomes true (operator_abort) or a fault
+  /// occurs. `live` may be empty. Must not throw for lab faults: return kFault with a detail.
+  /// `database` is the runner's connection, for lookups on the calling thread only (marker ids);
+  /// every sample goes through `recorder`.
+  virtual TrialOutcome Run(const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
+                           store::Database* database, store::Recorder* recorder,
+                           const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort) = 0;
+  /// "sim" or "lcm": stored with the session.
+  virtual std::string backend() const = 0;
+};
+
+}  // namespace slb::protocol
