@@ -58,7 +58,8 @@ void EstimatorConfig::Validate(const std::string& source) const {
 
 EstimatorConfig EstimatorConfigFromDataFile(const DataFile& file) {
   const TableView root = file.root();
-  RejectUnknownKeys(root, {"units", "timing", "gain_norm", "com", "sup", "hcom", "shoulder", "elbow", "wrist"});
+  RejectUnknownKeys(root,
+                    {"units", "timing", "gain_norm", "com", "sup", "hcom", "shoulder", "elbow", "wrist"});
   EstimatorConfig c;
   for (int i = 0; i < kNumNoiseGroups; ++i) {
     c.groups[static_cast<std::size_t>(i)] = ReadGroup(root, kGroupNames[static_cast<std::size_t>(i)]);

@@ -22,9 +22,9 @@ namespace slb::estimation {
 /// deviation velocity_walk_std_mps after one second), measured with white noise of std
 /// measurement_std_m.
 struct GroupNoise {
-  double velocity_walk_std_mps{0.3};    ///< [m/s] after 1 s; sets q [m^2/s^3]. > 0.
-  double measurement_std_m{0.002};      ///< [m] std of one measured coordinate. > 0.
-  double initial_velocity_std_mps{0.5}; ///< [m/s] velocity std when a coordinate is initialised. > 0.
+  double velocity_walk_std_mps{0.3};     ///< [m/s] after 1 s; sets q [m^2/s^3]. > 0.
+  double measurement_std_m{0.002};       ///< [m] std of one measured coordinate. > 0.
+  double initial_velocity_std_mps{0.5};  ///< [m/s] velocity std when a coordinate is initialised. > 0.
 
   /// Process noise spectral density q [m^2/s^3].
   double SpectralDensity() const { return velocity_walk_std_mps * velocity_walk_std_mps; }
@@ -32,7 +32,7 @@ struct GroupNoise {
 
 /// Group names as used in data/estimation.toml, indexed by NoiseGroup.
 inline constexpr std::array<const char*, kNumNoiseGroups> kGroupNames = {"com",      "sup",   "hcom",
-                                                                        "shoulder", "elbow", "wrist"};
+                                                                         "shoulder", "elbow", "wrist"};
 
 struct EstimatorConfig {
   /// Noise per group, indexed by NoiseGroup (com, sup, hcom, shoulder, elbow, wrist).

@@ -118,14 +118,14 @@ class StateEstimator {
   double k_f_ = 0.0;
   double last_gain_norm_ = 0.0;
   std::array<Coordinate, kMaxMeasurementDim> c_{};
-  std::array<double, kMaxMeasurementDim> q_{};        // spectral density [m^2/s^3]
-  std::array<double, kMaxMeasurementDim> r_{};        // measurement variance [m^2]
-  std::array<double, kMaxMeasurementDim> p0_vel_{};   // initial velocity variance [m^2/s^2]
-  std::array<double, kMaxMeasurementDim> age_s_{};    // since the last valid measurement
+  std::array<double, kMaxMeasurementDim> q_{};       // spectral density [m^2/s^3]
+  std::array<double, kMaxMeasurementDim> r_{};       // measurement variance [m^2]
+  std::array<double, kMaxMeasurementDim> p0_vel_{};  // initial velocity variance [m^2/s^2]
+  std::array<double, kMaxMeasurementDim> age_s_{};   // since the last valid measurement
   std::array<bool, kMaxMeasurementDim> known_{};
-  std::array<double, kMaxMeasurementDim> gain_pos_{}; // nominal gain of the last update
-  std::array<double, kMaxMeasurementDim> gain_vel_{}; // [1/s]
-  std::array<bool, kMaxMeasurementDim> used_{};       // row used by the last update
+  std::array<double, kMaxMeasurementDim> gain_pos_{};  // nominal gain of the last update
+  std::array<double, kMaxMeasurementDim> gain_vel_{};  // [1/s]
+  std::array<bool, kMaxMeasurementDim> used_{};        // row used by the last update
 };
 
 }  // namespace slb::estimation

@@ -64,17 +64,29 @@ using ValidMask = Eigen::Array<bool, Eigen::Dynamic, 1, 0, kMaxMeasurementDim, 1
 
 /// Named views into a state vector laid out as above.
 template <typename Derived>
-Eigen::Vector2d Com(const Eigen::MatrixBase<Derived>& x) { return x.template segment<2>(0); }
+Eigen::Vector2d Com(const Eigen::MatrixBase<Derived>& x) {
+  return x.template segment<2>(0);
+}
 template <typename Derived>
-Eigen::Vector2d ComVelocity(const Eigen::MatrixBase<Derived>& x) { return x.template segment<2>(2); }
+Eigen::Vector2d ComVelocity(const Eigen::MatrixBase<Derived>& x) {
+  return x.template segment<2>(2);
+}
 template <typename Derived>
-Eigen::Vector2d Sup(const Eigen::MatrixBase<Derived>& x) { return x.template segment<2>(4); }
+Eigen::Vector2d Sup(const Eigen::MatrixBase<Derived>& x) {
+  return x.template segment<2>(4);
+}
 template <typename Derived>
-Eigen::Vector2d SupVelocity(const Eigen::MatrixBase<Derived>& x) { return x.template segment<2>(6); }
+Eigen::Vector2d SupVelocity(const Eigen::MatrixBase<Derived>& x) {
+  return x.template segment<2>(6);
+}
 template <typename Derived>
-Eigen::Vector2d Hcom(const Eigen::MatrixBase<Derived>& x) { return x.template segment<2>(8); }
+Eigen::Vector2d Hcom(const Eigen::MatrixBase<Derived>& x) {
+  return x.template segment<2>(8);
+}
 template <typename Derived>
-Eigen::Vector2d HcomVelocity(const Eigen::MatrixBase<Derived>& x) { return x.template segment<2>(10); }
+Eigen::Vector2d HcomVelocity(const Eigen::MatrixBase<Derived>& x) {
+  return x.template segment<2>(10);
+}
 template <typename Derived>
 Eigen::Vector3d ArmPosition(const Eigen::MatrixBase<Derived>& x, int arm, int joint) {
   return x.template segment<3>(PointStateIndex(ArmPointIndex(arm, joint)));

@@ -19,7 +19,8 @@ double MaxAbs(const ChangeMatrix& g, int n) {
 }
 
 void CheckInput(const ComPlanInput& in) {
-  SLB_DEMAND(in.num_stages >= 0 && in.num_stages <= kMaxHorizon, "ComPlanInput: num_stages out of 0..kMaxHorizon");
+  SLB_DEMAND(in.num_stages >= 0 && in.num_stages <= kMaxHorizon,
+             "ComPlanInput: num_stages out of 0..kMaxHorizon");
   SLB_DEMAND(in.num_stages == 0 || (in.stage_dt_s > 0.0 && std::isfinite(in.stage_dt_s)),
              "ComPlanInput: stage_dt_s must be > 0");
 }
@@ -52,7 +53,8 @@ double PlanCost(const PlannerConfig& config, const ComPlanInput& in, const Chang
   return j;
 }
 
-void PlanGradient(const PlannerConfig& config, const ComPlanInput& in, const ChangeMatrix& d, ChangeMatrix* g) {
+void PlanGradient(const PlannerConfig& config, const ComPlanInput& in, const ChangeMatrix& d,
+                  ChangeMatrix* g) {
   CheckInput(in);
   const int n = in.num_stages;
   const double c = 2.0 * config.zeta / in.stage_dt_s;
@@ -65,7 +67,8 @@ void PlanGradient(const PlannerConfig& config, const ComPlanInput& in, const Cha
   }
 }
 
-void HessianEigenvalueRange(const PlannerConfig& config, int n, double h, double* lambda_min, double* lambda_max) {
+void HessianEigenvalueRange(const PlannerConfig& config, int n, double h, double* lambda_min,
+                            double* lambda_max) {
   SLB_DEMAND(n >= 1 && h > 0.0, "HessianEigenvalueRange: needs n >= 1 and h > 0");
   const double scale = 2.0 * config.zeta / (h * h);
   const double s_min = std::sin(kPi / (2.0 * (2.0 * n + 1.0)));

@@ -34,13 +34,13 @@ using StageMatrix = Eigen::Matrix<double, 2, kMaxHorizon + 1>;
 using ChangeMatrix = Eigen::Matrix<double, 2, kMaxHorizon>;
 
 struct ComPlanResult {
-  int iterations{0};          ///< gradient steps taken
-  bool converged{false};      ///< max |gradient| <= tolerance at the end
-  double gradient_inf{0.0};   ///< max |dJ/dd| at the returned d [cost / m]
-  double cost{0.0};           ///< J(d*) [cost]
-  double cost_initial{0.0};   ///< J(0): the predicted trajectory without correction
-  double step{0.0};           ///< step size alpha used [m^2 / cost]
-  double momentum{0.0};       ///< beta used (0: plain gradient descent)
+  int iterations{0};         ///< gradient steps taken
+  bool converged{false};     ///< max |gradient| <= tolerance at the end
+  double gradient_inf{0.0};  ///< max |dJ/dd| at the returned d [cost / m]
+  double cost{0.0};          ///< J(d*) [cost]
+  double cost_initial{0.0};  ///< J(0): the predicted trajectory without correction
+  double step{0.0};          ///< step size alpha used [m^2 / cost]
+  double momentum{0.0};      ///< beta used (0: plain gradient descent)
 };
 
 /// The predicted trajectory the planner works on (stages 0..num_stages).
@@ -58,9 +58,11 @@ struct ComPlanInput {
 /// J(d) of the file comment for changes d (columns 0..N-1 = stages 1..N).
 double PlanCost(const PlannerConfig& config, const ComPlanInput& in, const ChangeMatrix& d);
 /// dJ/dd into *g (same layout). No allocation.
-void PlanGradient(const PlannerConfig& config, const ComPlanInput& in, const ChangeMatrix& d, ChangeMatrix* g);
+void PlanGradient(const PlannerConfig& config, const ComPlanInput& in, const ChangeMatrix& d,
+                  ChangeMatrix* g);
 /// Extreme eigenvalues of the Hessian of J (per axis) for N stages of h seconds.
-void HessianEigenvalueRange(const PlannerConfig& config, int n, double h, double* lambda_min, double* lambda_max);
+void HessianEigenvalueRange(const PlannerConfig& config, int n, double h, double* lambda_min,
+                            double* lambda_max);
 
 class ComPlanner {
  public:

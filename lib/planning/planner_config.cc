@@ -38,7 +38,8 @@ void PlannerConfig::Validate(const std::string& source) const {
   Check(max_iterations >= 1, source, "descent.max_iterations", "an integer >= 1", max_iterations);
   Check(std::isfinite(gradient_tolerance) && gradient_tolerance > 0.0, source, "descent.gradient_tolerance",
         "a finite value > 0", gradient_tolerance);
-  Check(std::isfinite(damping) && damping >= 0.0, source, "reference.damping", "a finite value >= 0", damping);
+  Check(std::isfinite(damping) && damping >= 0.0, source, "reference.damping", "a finite value >= 0",
+        damping);
   for (int i = 0; i < kJointsPerArm; ++i) {
     Check(std::isfinite(joint_weights(i)) && joint_weights(i) > 0.0, source,
           "reference.joint_weights[" + std::to_string(i) + "]", "a finite value > 0", joint_weights(i));
@@ -59,11 +60,13 @@ PlannerConfig PlannerConfigFromDataFile(const DataFile& file) {
   if (!(c.zeta > 0.0)) cost.Fail("zeta", "expected a value > 0");
 
   const TableView descent = root.Table("descent");
-  RejectUnknownKeys(descent, {"step_scale", "momentum", "max_iterations", "gradient_tolerance", "warm_start"});
+  RejectUnknownKeys(descent,
+                    {"step_scale", "momentum", "max_iterations", "gradient_tolerance", "warm_start"});
   c.step_scale = descent.Number("step_scale");
   if (!(c.step_scale > 0.0 && c.step_scale <= 1.0)) descent.Fail("step_scale", "expected a value in (0, 1]");
   const std::int64_t iterations = descent.Integer("max_iterations");
-  if (iterations < 1 || iterations > 1000000) descent.Fail("max_iterations", "expected an integer in 1..1000000");
+  if (iterations < 1 || iterations > 1000000)
+    descent.Fail("max_iterations", "expected an integer in 1..1000000");
   c.max_iterations = static_cast<int>(iterations);
   c.gradient_tolerance = descent.Number("gradient_tolerance");
   if (!(c.gradient_tolerance > 0.0)) descent.Fail("gradient_tolerance", "expected a value > 0");

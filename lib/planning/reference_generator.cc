@@ -15,7 +15,8 @@ void ReferenceGenerator::Setup(const PlannerConfig& config) {
   setup_ = true;
 }
 
-ReferenceResult ReferenceGenerator::Generate(const ReferenceInput& in, const ChangeMatrix& dp, int n, double h) {
+ReferenceResult ReferenceGenerator::Generate(const ReferenceInput& in, const ChangeMatrix& dp, int n,
+                                             double h) {
   SLB_DEMAND(setup_, "ReferenceGenerator::Generate before Setup");
   SLB_DEMAND(in.num_arms >= 0 && in.num_arms <= kMaxArms, "ReferenceInput: num_arms out of 0..kMaxArms");
   SLB_DEMAND(n >= 0 && n <= kMaxHorizon, "ReferenceGenerator: n out of 0..kMaxHorizon");
@@ -34,7 +35,8 @@ ReferenceResult ReferenceGenerator::Generate(const ReferenceInput& in, const Cha
   ComJacobian jc = in.jac_com;
   jc.rightCols(kMaxJoints - nj).setZero();
   JointVector w_inv;
-  for (int a = 0; a < kMaxArms; ++a) w_inv.segment<kJointsPerArm>(kJointsPerArm * a) = config_.joint_weights.cwiseInverse();
+  for (int a = 0; a < kMaxArms; ++a)
+    w_inv.segment<kJointsPerArm>(kJointsPerArm * a) = config_.joint_weights.cwiseInverse();
   const Eigen::Matrix<double, kMaxJoints, 2> winv_jct = w_inv.asDiagonal() * jc.transpose();
   const Eigen::Matrix2d a_mat = jc * winv_jct;
 

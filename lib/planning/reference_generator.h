@@ -81,7 +81,8 @@ class ReferenceGenerator {
   JointMatrix dq_{JointMatrix::Zero()};
   ReferenceMatrix r_{ReferenceMatrix::Zero()};
   Eigen::Matrix<double, kMaxJoints, 2> task_map_{Eigen::Matrix<double, kMaxJoints, 2>::Zero()};
-  Eigen::Matrix<double, kMaxJoints, kMaxJoints> null_{Eigen::Matrix<double, kMaxJoints, kMaxJoints>::Identity()};
+  Eigen::Matrix<double, kMaxJoints, kMaxJoints> null_{
+      Eigen::Matrix<double, kMaxJoints, kMaxJoints>::Identity()};
   JointVector null_step_{JointVector::Zero()};
 };
 

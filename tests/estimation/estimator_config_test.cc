@@ -110,7 +110,8 @@ TEST(EstimatorConfig, MissingFieldAndUnknownField) {
   EXPECT_NE(e.find("missing"), std::string::npos) << e;
   const std::string e2 = LoadError(Replace(kGood, "max_occlusion = 200", "max_occlusion = 200\nmax_gap = 3"));
   EXPECT_NE(e2.find("timing.max_gap"), std::string::npos) << e2;
-  const std::string e3 = LoadError(Replace(kGood, "velocity_time_constant = 10", "velocity_time_constant = -1"));
+  const std::string e3 =
+      LoadError(Replace(kGood, "velocity_time_constant = 10", "velocity_time_constant = -1"));
   EXPECT_NE(e3.find("gain_norm.velocity_time_constant"), std::string::npos) << e3;
 }
 

@@ -18,8 +18,8 @@ namespace {
 // |a - b| <= tol * max(1, |b|), element-wise.
 ::testing::AssertionResult Near(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, double tol) {
   if (a.rows() != b.rows() || a.cols() != b.cols()) {
-    return ::testing::AssertionFailure() << "size " << a.rows() << "x" << a.cols() << " vs " << b.rows() << "x"
-                                         << b.cols();
+    return ::testing::AssertionFailure()
+           << "size " << a.rows() << "x" << a.cols() << " vs " << b.rows() << "x" << b.cols();
   }
   for (Eigen::Index i = 0; i < a.rows(); ++i) {
     for (Eigen::Index j = 0; j < a.cols(); ++j) {
@@ -247,7 +247,8 @@ TEST(StateEstimator, SteadyStateGainSolvesTheDare) {
     const GroupNoise& g = cfg.group(GroupOfPoint(PointOfCoordinate(c)));
     const double qd = g.SpectralDensity();
     Eigen::Matrix2d q;
-    q << qd * period * period * period / 3.0, qd * period * period / 2.0, qd * period * period / 2.0, qd * period;
+    q << qd * period * period * period / 3.0, qd * period * period / 2.0, qd * period * period / 2.0,
+        qd * period;
     const double r = g.measurement_std_m * g.measurement_std_m;
     const Eigen::Matrix2d p = SymplecticDare(a, q, r);
     // p really solves the DARE (guards the reference itself).
@@ -284,7 +285,8 @@ TEST(StateEstimator, InitialisationFromFirstMeasurementOnly) {
   est.GetCovariance(&p);
   const GroupNoise& g = cfg.group(NoiseGroup::kCom);
   EXPECT_DOUBLE_EQ(p(PositionIndex(0), PositionIndex(0)), g.measurement_std_m * g.measurement_std_m);
-  EXPECT_DOUBLE_EQ(p(VelocityIndex(0), VelocityIndex(0)), g.initial_velocity_std_mps * g.initial_velocity_std_mps);
+  EXPECT_DOUBLE_EQ(p(VelocityIndex(0), VelocityIndex(0)),
+                   g.initial_velocity_std_mps * g.initial_velocity_std_mps);
   EXPECT_TRUE(std::isinf(p(PositionIndex(3), PositionIndex(3))));
   // The unknown coordinate is not predicted, and initialised by its first valid row.
   est.Predict(0.01);
@@ -311,9 +313,9 @@ TEST(StateEstimator, KfRisesWhileOccludedAndHoldsBetweenUpdates) {
   EXPECT_GT(steady, 0.0);
   EXPECT_LT(steady, std::sqrt(static_cast<double>(m)) * std::sqrt(2.0));
   est.Predict(5e-3);
-  EXPECT_EQ(est.k_f(), steady);               // held between frames
-  EXPECT_LT(est.NominalGainNorm(), steady);   // 5 ms after an update the prior is tighter
-  est.Predict(5e-3);                          // one frame period after the update: periodic
+  EXPECT_EQ(est.k_f(), steady);              // held between frames
+  EXPECT_LT(est.NominalGainNorm(), steady);  // 5 ms after an update the prior is tighter
+  est.Predict(5e-3);                         // one frame period after the update: periodic
   EXPECT_NEAR(est.NominalGainNorm(), steady, 1e-12 * steady);
   ValidMask none = ValidMask::Constant(m, false);
   double previous = steady;
@@ -378,7 +380,8 @@ TEST(StateEstimator, HorizonIsConstantVelocityExtrapolation) {
     copy.GetStateVector(&xk);
     EXPECT_TRUE(Near(Eigen::VectorXd(horizon->stage(k)), Eigen::VectorXd(xk), 1e-13)) << k;
     for (int c = 0; c < m; ++c) {
-      EXPECT_NEAR(horizon->stage(k)(PositionIndex(c)), x0(PositionIndex(c)) + k * sdt * x0(VelocityIndex(c)), 1e-13);
+      EXPECT_NEAR(horizon->stage(k)(PositionIndex(c)), x0(PositionIndex(c)) + k * sdt * x0(VelocityIndex(c)),
+                  1e-13);
     }
   }
   EXPECT_NEAR(Com(horizon->stage(3))(1), x0(1) + 3 * sdt * x0(3), 1e-13);
@@ -437,9 +440,9 @@ TEST(StateLayout, PaperSizesAndIndices) {
   EXPECT_EQ(PositionIndex(5), 9);   // p_h_y
   EXPECT_EQ(PositionIndex(6), 12);  // arm 1 shoulder x
   EXPECT_EQ(VelocityIndex(6), 15);
-  EXPECT_EQ(PositionIndex(9), 18);  // arm 1 elbow x
-  EXPECT_EQ(PositionIndex(15), 30); // arm 2 shoulder x
-  EXPECT_EQ(VelocityIndex(23), 47); // arm 2 wrist vz
+  EXPECT_EQ(PositionIndex(9), 18);   // arm 1 elbow x
+  EXPECT_EQ(PositionIndex(15), 30);  // arm 2 shoulder x
+  EXPECT_EQ(VelocityIndex(23), 47);  // arm 2 wrist vz
   EXPECT_EQ(GroupOfPoint(ArmPointIndex(1, kElbow)), NoiseGroup::kElbow);
   // Every state index is hit exactly once.
   std::vector<int> hits(48, 0);

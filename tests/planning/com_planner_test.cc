@@ -70,30 +70,31 @@ class ClosedFormComparison : public ::testing::TestWithParam<int> {};
 TEST_P(ClosedFormComparison, GradientDescentEqualsClosedForm) {
   const int n = GetParam();
   for (const bool momentum : {false, true}) {
-  for (double zeta : {0.001, 0.01, 0.05}) {
-    PlannerConfig c = TightConfig();
-    c.zeta = zeta;
-    c.momentum = momentum;
-    SCOPED_TRACE(momentum ? "heavy ball" : "plain gradient descent");
-    ComPlanner planner;
-    planner.Setup(c);
-    const ComPlanInput in = RandomInput(n, 0.02, 17u + static_cast<unsigned>(n));
-    const ComPlanResult r = planner.Plan(in);
-    EXPECT_TRUE(r.converged) << "n " << n << " zeta " << zeta << " iterations " << r.iterations;
-    const Eigen::MatrixXd expect = ClosedForm(c, in);
-    const Eigen::MatrixXd got = planner.dp().leftCols(n);
-    EXPECT_LT((got - expect).cwiseAbs().maxCoeff(), 1e-9) << "n " << n << " zeta " << zeta;
-    EXPECT_LE(r.cost, r.cost_initial);
-    // The closed form's cost is the minimum.
-    ChangeMatrix dm = ChangeMatrix::Zero();
-    dm.leftCols(n) = expect;
-    EXPECT_NEAR(r.cost, PlanCost(c, in, dm), 1e-12 * std::max(1.0, r.cost));
-    // The reported rate is the finite difference of the changes.
-    for (int k = 1; k <= n; ++k) {
-      const Eigen::Vector2d prev = k == 1 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(expect.col(k - 2));
-      EXPECT_LT((planner.dp_rate().col(k - 1) - (expect.col(k - 1) - prev) / 0.02).cwiseAbs().maxCoeff(), 1e-7);
+    for (double zeta : {0.001, 0.01, 0.05}) {
+      PlannerConfig c = TightConfig();
+      c.zeta = zeta;
+      c.momentum = momentum;
+      SCOPED_TRACE(momentum ? "heavy ball" : "plain gradient descent");
+      ComPlanner planner;
+      planner.Setup(c);
+      const ComPlanInput in = RandomInput(n, 0.02, 17u + static_cast<unsigned>(n));
+      const ComPlanResult r = planner.Plan(in);
+      EXPECT_TRUE(r.converged) << "n " << n << " zeta " << zeta << " iterations " << r.iterations;
+      const Eigen::MatrixXd expect = ClosedForm(c, in);
+      const Eigen::MatrixXd got = planner.dp().leftCols(n);
+      EXPECT_LT((got - expect).cwiseAbs().maxCoeff(), 1e-9) << "n " << n << " zeta " << zeta;
+      EXPECT_LE(r.cost, r.cost_initial);
+      // The closed form's cost is the minimum.
+      ChangeMatrix dm = ChangeMatrix::Zero();
+      dm.leftCols(n) = expect;
+      EXPECT_NEAR(r.cost, PlanCost(c, in, dm), 1e-12 * std::max(1.0, r.cost));
+      // The reported rate is the finite difference of the changes.
+      for (int k = 1; k <= n; ++k) {
+        const Eigen::Vector2d prev = k == 1 ? Eigen::Vector2d::Zero() : Eigen::Vector2d(expect.col(k - 2));
+        EXPECT_LT((planner.dp_rate().col(k - 1) - (expect.col(k - 1) - prev) / 0.02).cwiseAbs().maxCoeff(),
+                  1e-7);
+      }
     }
-  }
   }
 }
 

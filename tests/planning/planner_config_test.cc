@@ -77,7 +77,8 @@ TEST(PlannerConfig, ErrorsNameFileAndField) {
   EXPECT_NE(e.find("descent.max_iterations"), std::string::npos) << e;
   e = LoadError(Replace(kGood, "joint_weights = [1.0, 2.0, 3.0, 4.0]", "joint_weights = [1.0, 2.0]"));
   EXPECT_NE(e.find("reference.joint_weights"), std::string::npos) << e;
-  e = LoadError(Replace(kGood, "joint_weights = [1.0, 2.0, 3.0, 4.0]", "joint_weights = [1.0, 2.0, 0.0, 4.0]"));
+  e = LoadError(
+      Replace(kGood, "joint_weights = [1.0, 2.0, 3.0, 4.0]", "joint_weights = [1.0, 2.0, 0.0, 4.0]"));
   EXPECT_NE(e.find("reference.joint_weights"), std::string::npos) << e;
   e = LoadError(Replace(kGood, "damping = 1e-5", "damping = -1e-5"));
   EXPECT_NE(e.find("reference.damping"), std::string::npos) << e;

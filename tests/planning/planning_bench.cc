@@ -90,7 +90,9 @@ void BM_EstimatePlanTick(benchmark::State& state) {
     max_iterations = std::max<long>(max_iterations, it);
   }
   std::sort(us.begin(), us.end());
-  const auto at = [&](double q) { return us[static_cast<std::size_t>(q * static_cast<double>(us.size() - 1))]; };
+  const auto at = [&](double q) {
+    return us[static_cast<std::size_t>(q * static_cast<double>(us.size() - 1))];
+  };
   state.counters["min_us"] = us.front();
   state.counters["median_us"] = at(0.5);
   state.counters["p99_us"] = at(0.99);

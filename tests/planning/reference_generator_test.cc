@@ -114,7 +114,8 @@ TEST_P(PerArms, DampedSolutionSolvesTheRegularisedLeastSquares) {
   const Eigen::MatrixXd lhs = Jc(in).transpose() * Jc(in) + lambda * Eigen::MatrixXd(w.asDiagonal());
   for (int k = 0; k < 5; ++k) {
     const Eigen::VectorXd expect = lhs.ldlt().solve(Jc(in).transpose() * dp.col(k));
-    EXPECT_LT((gen.dq().col(k).head(nj) - expect).cwiseAbs().maxCoeff(), 1e-10 * expect.cwiseAbs().maxCoeff());
+    EXPECT_LT((gen.dq().col(k).head(nj) - expect).cwiseAbs().maxCoeff(),
+              1e-10 * expect.cwiseAbs().maxCoeff());
     // Damping gives up some CoM change.
     EXPECT_GT((Jc(in) * gen.dq().col(k).head(nj) - dp.col(k)).norm(), 0.0);
   }
@@ -163,7 +164,8 @@ TEST_P(PerArms, ReferencesAreConsistentAndClampedToTheSpeedLimit) {
   EXPECT_GT(r.com_error_max, 1e-4);
   const int nj = 4 * arms;
   for (int k = 0; k < n; ++k) {
-    const Eigen::VectorXd prev = k == 0 ? Eigen::VectorXd::Zero(nj) : Eigen::VectorXd(gen.dq().col(k - 1).head(nj));
+    const Eigen::VectorXd prev =
+        k == 0 ? Eigen::VectorXd::Zero(nj) : Eigen::VectorXd(gen.dq().col(k - 1).head(nj));
     const Eigen::VectorXd step = gen.dq().col(k).head(nj) - prev;
     EXPECT_LE(step.cwiseAbs().maxCoeff(), 0.05 * h * (1 + 1e-12)) << k;
     for (int a = 0; a < arms; ++a) {
