@@ -1,0 +1,240 @@
+#include "analysis/metrics/study.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <set>
+#include <tuple>
+
+#include "common/error.h"
+#include "store/sample_io.h"
+
+namespace slb::analysis {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Accumulator {
+  std::vector<double> sum;
+  std::vector<int> count;
+  void Add(std::size_t k, double v) {
+    if (k >= sum.size()) {
+      sum.resize(k + 1, 0.0);
+      count.resize(k + 1, 0);
+    }
+    sum[k] += v;
+    ++count[k];
+  }
+  std::vector<double> Mean() const {
+    std::vector<double> out(sum.size(), kNaN);
+    for (std::size_t k = 0; k < sum.size(); ++k) {
+      if (count[k] > 0) out[k] = sum[k] / count[k];
+    }
+    return out;
+  }
+};
+
+std::string Describe(const TrialRecord& t) {
+  return "trial " + std::to_string(t.trial_id) + " (" + t.participant + " " + t.task + " " + t.condition + " rep " +
+         std::to_string(t.repetition) + ")";
+}
+
+}  // namespace
+
+std::vector<std::string> OrderNames(const std::vector<std::string>& names, const std::vector<std::string>& preferred) {
+  std::set<std::string> unique(names.begin(), names.end());
+  std::vector<std::string> out;
+  for (const auto& p : preferred) {
+    if (unique.erase(p)) out.push_back(p);
+  }
+  out.insert(out.end(), unique.begin(), unique.end());
+  return out;
+}
+
+StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
+  params.Validate();
+  StudyMetrics study;
+  study.params = params;
+  const StudyModels models = LoadStudyModels(params);
+
+  // Completed trials; the latest completed attempt of each (participant, task, condition, repetition).
+  struct Selected {
+    store::Trial trial;
+    int64_t session_id;
+  };
+  std::map<std::tuple<std::string, std::string, std::string, int>, Selected> selected;
+  const std::vector<store::Participant> participants = db->ListParticipants();
+  std::map<std::string, store::Participant> by_id;
+  for (const store::Participant& p : participants) {
+    by_id[p.id] = p;
+    for (const store::Session& session : db->ListSessions(p.id)) {
+      for (const store::Trial& t : db->ListTrials(session.id)) {
+        if (t.status != store::TrialStatus::kCompleted) continue;
+        const auto key = std::make_tuple(p.id, t.spec.task, t.spec.condition, t.spec.repetition);
+        auto it = selected.find(key);
+        if (it == selected.end() || std::tie(session.id, t.spec.attempt, t.id) >
+                                        std::tie(it->second.session_id, it->second.trial.spec.attempt,
+                                                 it->second.trial.id)) {
+          selected[key] = Selected{t, session.id};
+        }
+      }
+    }
+  }
+
+  std::vector<std::string> tasks, conditions, used_participants;
+  for (const auto& [key, sel] : selected) {
+    const auto& [pid, task, condition, repetition] = key;
+    const store::Participant& p = by_id.at(pid);
+    TrialRecord rec;
+    rec.trial_id = sel.trial.id;
+    rec.participant = pid;
+    rec.task = task;
+    rec.condition = condition;
+    rec.repetition = repetition;
+    rec.attempt = sel.trial.spec.attempt;
+    const auto& no_bp = params.conditions_without_backpack;
+    const bool with_backpack = std::find(no_bp.begin(), no_bp.end(), condition) == no_bp.end();
+    TrialInputs in;
+    in.mocap = store::ReadMocapFrames(db->connection(), rec.trial_id);
+    in.plates = store::ReadForcePlate(db->connection(), rec.trial_id);
+    if (with_backpack) in.arms = store::ReadArmStatus(db->connection(), rec.trial_id);
+    in.start_utime = sel.trial.spec.start_utime.value_or(in.mocap.empty() ? 0 : in.mocap.front().utime);
+    try {
+      rec.series = ComputeTrialMetrics(models, params, p.height_m, p.mass_kg, with_backpack, in);
+    } catch (const Error& e) {
+      throw Error(db->path() + ": " + Describe(rec) + ": " + e.what());
+    }
+    if (rec.series.com_excluded) study.notes.push_back(Describe(rec) + ": CoM-SUP excluded: " + rec.series.com_reason);
+    if (rec.series.cop_excluded) study.notes.push_back(Describe(rec) + ": CoP-SUP excluded: " + rec.series.cop_reason);
+    tasks.push_back(task);
+    conditions.push_back(condition);
+    used_participants.push_back(pid);
+    study.trials.push_back(std::move(rec));
+  }
+  study.tasks = OrderNames(tasks, {"frontal_bow", "lateral_bow"});
+  study.conditions = OrderNames(conditions, {"HOnly", "NoComp", "Comp"});
+  study.participants = OrderNames(used_participants, {});
+
+  // Per participant x condition means of the per-trial means, and time courses.
+  double curve_fs = 100.0;
+  for (const TrialRecord& t : study.trials) {
+    if (t.series.fs_hz > 0.0) {
+      curve_fs = std::round(t.series.fs_hz);
+      break;
+    }
+  }
+  std::map<std::string, std::map<std::string, std::map<std::string, std::map<std::string, std::pair<double, int>>>>> sums;
+  std::map<std::string, std::map<std::string, std::map<std::string, std::map<std::string, Accumulator>>>> acc;
+  for (const TrialRecord& t : study.trials) {
+    const TrialSeries& s = t.series;
+    const std::pair<const char*, const std::vector<double>*> metrics[] = {{kComSup, &s.com_sup_m},
+                                                                           {kCopSup, &s.cop_sup_m}};
+    for (const auto& [metric, series] : metrics) {
+      const bool excluded = metric == kComSup ? s.com_excluded : s.cop_excluded;
+      if (excluded) continue;
+      const double mean = metric == kComSup ? s.com_sup_mean_m : s.cop_sup_mean_m;
+      auto& cell = sums[t.task][metric][t.participant][t.condition];
+      cell.first += mean;
+      ++cell.second;
+      Accumulator& a = acc[t.task][metric][t.condition][t.participant];
+      for (int f = 0; f < s.frames; ++f) {
+        if (std::isnan((*series)[f]) || s.t_s[f] < 0.0) continue;
+        a.Add(static_cast<std::size_t>(std::llround(s.t_s[f] * curve_fs)), (*series)[f]);
+      }
+    }
+  }
+  for (const auto& [task, by_metric] : sums) {
+    for (const auto& [metric, by_participant] : by_metric) {
+      for (const auto& [pid, by_condition] : by_participant) {
+        for (const auto& [condition, cell] : by_condition) {
+          study.means[task][metric][pid][condition] = cell.first / cell.second;
+          study.counts[task][metric][pid][condition] = cell.second;
+        }
+      }
+    }
+  }
+  for (const auto& [task, by_metric] : acc) {
+    for (const auto& [metric, by_condition] : by_metric) {
+      for (const auto& [condition, by_participant] : by_condition) {
+        auto& out = study.curves[task][metric][condition];
+        Accumulator population;
+        for (const auto& [pid, a] : by_participant) {
+          Curve c{curve_fs, a.Mean()};
+          for (std::size_t k = 0; k < c.value.size(); ++k) {
+            if (!std::isnan(c.value[k])) population.Add(k, c.value[k]);
+          }
+          out[pid] = std::move(c);
+        }
+        out[""] = Curve{curve_fs, population.Mean()};
+      }
+    }
+  }
+
+  // Horizontal GRF scatter and ellipses per task x condition.
+  for (const TrialRecord& t : study.trials) {
+    GrfScatter& g = study.grf[t.task][t.condition];
+    if (g.representative_participant.empty()) g.representative_participant = study.participants.front();
+    const TrialSeries& s = t.series;
+    for (int f = 0; f < s.frames; ++f) {
+      if (std::isnan(s.grf_x_n[f]) || s.t_s[f] < 0.0) continue;
+      const Eigen::Vector2d v(s.grf_x_n[f], s.grf_y_n[f]);
+      g.pooled.push_back(v);
+      if (t.participant == g.representative_participant) g.representative.push_back(v);
+    }
+  }
+  for (auto& [task, by_condition] : study.grf) {
+    for (auto& [condition, g] : by_condition) {
+      try {
+        g.ellipse = FitPredictionEllipse(g.pooled, params.ellipse_level);
+      } catch (const Error& e) {
+        g.ellipse_error = e.what();
+        study.notes.push_back(task + " " + condition + ": no GRF ellipse: " + e.what());
+      }
+    }
+  }
+  return study;
+}
+
+std::vector<store::AnalysisResult> ResultRows(const StudyMetrics& study, std::int64_t analysis_id) {
+  std::vector<store::AnalysisResult> rows;
+  auto value = [](double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; };
+  for (const TrialRecord& t : study.trials) {
+    const TrialSeries& s = t.series;
+    const double frames = s.frames > 0 ? s.frames : kNaN;
+    const std::pair<const char*, double> metrics[] = {
+        {"com_sup_mean_m", s.com_sup_mean_m},       {"cop_sup_mean_m", s.cop_sup_mean_m},
+        {"com_sup_max_m", s.com_sup_max_m},         {"cop_sup_max_m", s.cop_sup_max_m},
+        {"com_valid_fraction", s.com_valid / frames}, {"cop_valid_fraction", s.cop_valid / frames},
+        {"frames", static_cast<double>(s.frames)}};
+    for (const auto& [metric, v] : metrics) {
+      store::AnalysisResult r;
+      r.analysis_id = analysis_id;
+      r.trial_id = t.trial_id;
+      r.metric = metric;
+      r.value = value(v);
+      rows.push_back(std::move(r));
+    }
+  }
+  for (const auto& [task, by_metric] : study.means) {
+    for (const auto& [metric, by_participant] : by_metric) {
+      for (const auto& [pid, by_condition] : by_participant) {
+        for (const auto& [condition, v] : by_condition) {
+          store::AnalysisResult r;
+          r.analysis_id = analysis_id;
+          r.participant_id = pid;
+          r.task = task;
+          r.condition = condition;
+          r.metric = std::string(metric) + "_mean_m";
+          r.value = value(v);
+          rows.push_back(r);
+          r.metric = std::string(metric) + "_trials";
+          r.value = study.counts.at(task).at(metric).at(pid).at(condition);
+          rows.push_back(std::move(r));
+        }
+      }
+    }
+  }
+  return rows;
+}
+
+}  // namespace slb::analysis

@@ -1,0 +1,83 @@
+// The metrics of a whole study database: every completed trial (trials.status = 'completed'; of
+// repeated completed attempts of the same task/condition/repetition the latest is used), its
+// series and means (trial_metrics.h), and per participant x task x condition the mean of the
+// per-trial means over the trials that were not excluded. Time courses (Fig. 3A-C): per
+// participant and condition the mean over its trials at each frame index from the trial start
+// (where at least one trial has a valid value), and the population mean over the participants'
+// curves. Horizontal GRF (Fig. 3E): all valid samples of a task x condition pooled over trials and
+// participants, with the 95 % prediction ellipse (analysis/stats/ellipse.h) of the pooled samples;
+// the scatter dots of the first participant (by id) are kept as the representative one.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "analysis/metrics/params.h"
+#include "analysis/metrics/trial_metrics.h"
+#include "analysis/stats/ellipse.h"
+#include "store/database.h"
+
+namespace slb::analysis {
+
+struct TrialRecord {
+  std::int64_t trial_id{0};
+  std::string participant;
+  std::string task;
+  std::string condition;
+  int repetition{0};
+  int attempt{0};
+  TrialSeries series;
+};
+
+inline constexpr const char* kComSup = "com_sup";
+inline constexpr const char* kCopSup = "cop_sup";
+
+/// A time course sampled at t = k / fs (k = 0, 1, ...); NaN where no trial reaches or has data.
+struct Curve {
+  double fs_hz{100.0};
+  std::vector<double> value;
+};
+
+struct GrfScatter {
+  std::vector<Eigen::Vector2d> pooled;          // N, every valid sample of the task x condition
+  std::vector<Eigen::Vector2d> representative;  // N, the representative participant's samples
+  std::string representative_participant;
+  std::optional<PredictionEllipse> ellipse;     // of `pooled`; empty when it cannot be fitted
+  std::string ellipse_error;
+};
+
+// Nested maps keyed by names, in the order documented at each member.
+using ConditionValues = std::map<std::string, double>;                // condition -> value
+using ParticipantMeans = std::map<std::string, ConditionValues>;      // participant -> ...
+struct StudyMetrics {
+  MetricsParams params;
+  std::vector<std::string> participants;  // by id
+  std::vector<std::string> tasks;         // frontal_bow, lateral_bow first, then others by name
+  std::vector<std::string> conditions;    // HOnly, NoComp, Comp first, then others by name
+  std::vector<TrialRecord> trials;
+  // means[task][metric][participant][condition], metric kComSup / kCopSup, m.
+  std::map<std::string, std::map<std::string, ParticipantMeans>> means;
+  // trials used per [task][metric][participant][condition]
+  std::map<std::string, std::map<std::string, std::map<std::string, std::map<std::string, int>>>> counts;
+  // curves[task][metric][condition][participant]; population mean under participant "".
+  std::map<std::string, std::map<std::string, std::map<std::string, std::map<std::string, Curve>>>> curves;
+  std::map<std::string, std::map<std::string, GrfScatter>> grf;  // [task][condition]
+  std::vector<std::string> notes;  // excluded trials and metrics, with the reason
+};
+
+/// Reads every completed trial of `db` and computes the study's metrics with `params`.
+StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params);
+
+/// The per-trial rows of one trial series ("com_sup_mean_m", "cop_sup_mean_m", "com_valid_fraction",
+/// ...) and the per participant x condition rows, as analysis_results for `analysis_id`.
+std::vector<store::AnalysisResult> ResultRows(const StudyMetrics& study, std::int64_t analysis_id);
+
+/// Orders names: `preferred` first (in that order, when present), the rest alphabetically.
+std::vector<std::string> OrderNames(const std::vector<std::string>& names, const std::vector<std::string>& preferred);
+
+}  // namespace slb::analysis

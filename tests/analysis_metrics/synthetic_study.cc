@@ -1,0 +1,94 @@
+#include "tests/analysis_metrics/synthetic_study.h"
+
+#include <cmath>
+
+#include "store/sample_io.h"
+#include "store/sqlite.h"
+
+namespace slb::testing {
+
+model::Pose TrunkPose(const SyntheticTrial& trial, double t_s) {
+  model::Pose pose = model::Pose::Identity();
+  pose.linear() = Eigen::AngleAxisd(trial.tilt_rad, model::Vec3::UnitY()).toRotationMatrix();
+  pose.translation() = trial.hip_mid + model::Vec3(trial.shift_x ? trial.shift_x(t_s) : 0.0, 0.0, 0.0);
+  return pose;
+}
+
+std::int64_t AddParticipantSession(store::Database* db, const std::string& id, double height_m, double mass_kg) {
+  db->AddParticipant({id, height_m, mass_kg, std::nullopt, std::nullopt, ""});
+  return db->CreateSession({id, "balance_study", "", "test", "virtual", std::nullopt});
+}
+
+std::int64_t WriteTrial(store::Database* db, std::int64_t session_id, int idx, const SyntheticTrial& trial,
+                        const model::MarkerSet& set, const model::BackpackModel& backpack) {
+  store::TrialSpec spec;
+  spec.session_id = session_id;
+  spec.idx = idx;
+  spec.task = trial.task;
+  spec.condition = trial.condition;
+  spec.repetition = trial.repetition;
+  spec.start_utime = trial.start_utime;
+  const std::int64_t id = db->StartTrial(spec);
+  std::vector<std::int64_t> marker_ids;
+  for (const auto& m : set.markers) marker_ids.push_back(db->MarkerId(m.name));
+  {
+    store::Transaction tx(db->connection());
+    store::SampleInserter insert(db->connection());
+    const auto period_us = static_cast<std::int64_t>(std::llround(1e6 / trial.fs_hz));
+    for (int f = 0; f < trial.frames; ++f) {
+      const std::int64_t utime = trial.start_utime + f * period_us;
+      const double t = 1e-6 * static_cast<double>(utime - trial.start_utime);
+      const model::Pose trunk = TrunkPose(trial, t);
+      const model::Pose bp = trunk * backpack.in_trunk;
+      for (int i = 0; i < set.size(); ++i) {
+        const auto& spec_i = set.markers[i];
+        model::Vec3 p = model::Vec3::Zero();
+        if (i == set.hip_left) p = trunk.translation() + model::Vec3(0.0, 0.5 * trial.hip_width_m, 0.0);
+        else if (i == set.hip_right) p = trunk.translation() - model::Vec3(0.0, 0.5 * trial.hip_width_m, 0.0);
+        else if (spec_i.role == model::MarkerRole::kBackpack) p = bp * spec_i.in_backpack;
+        else p = model::Vec3(0.1 * i, 0.0, 0.05);  // feet and finger: not used by the metrics
+        store::MocapSample m{id, utime, f, marker_ids[i], {p.x(), p.y(), p.z()}, false};
+        if (trial.occluded.count({spec_i.name, f})) m.occluded = true;
+        insert.Insert(m);
+      }
+      for (std::size_t k = 0; k < trial.plates.size(); ++k) {
+        const PlateLoad& load = trial.plates[k];
+        model::Vec3 force = load.force_n;
+        if (k == 0 && trial.grf_of_frame) force.head<2>() += trial.grf_of_frame(f);
+        // CoP = O + (-My/Fz, Mx/Fz)  =>  Mx = dy Fz, My = -dx Fz (horizontal force at the surface).
+        const model::Vec3 moment(load.cop_offset.y() * force.z(), -load.cop_offset.x() * force.z(), 0.0);
+        insert.Insert(store::ForcePlateSample{id, utime, static_cast<int>(k), {force.x(), force.y(), force.z()},
+                                              {moment.x(), moment.y(), moment.z()},
+                                              {load.origin.x(), load.origin.y(), load.origin.z()}});
+      }
+    }
+    if (trial.with_backpack && trial.arm_samples) {
+      const std::int64_t end = trial.start_utime + trial.frames * period_us;
+      for (std::int64_t utime = trial.start_utime - 5000 + trial.arm_offset_us; utime < end + 5000; utime += 1000) {
+        const double t = 1e-6 * static_cast<double>(utime - trial.start_utime);
+        for (int a = 0; a < 2; ++a) {
+          store::ArmStatusSample s;
+          s.trial_id = id;
+          s.utime = utime;
+          s.arm = a;
+          const model::FullJoints q = trial.q0[a] + trial.qdot[a] * t;
+          for (int j = 0; j < 7; ++j) s.q_rad[j] = q(j);
+          insert.Insert(s);
+        }
+      }
+    }
+    tx.Commit();
+  }
+  db->FinishTrial(id, store::TrialStatus::kCompleted, store::StopReason::kTimeout, trial.frames / trial.fs_hz);
+  return id;
+}
+
+double ClosedFormComSup(double height_m, double mass_kg, double tilt_rad) {
+  // FACTS.md section 2 (Winter): trunk 0.497 of the mass, CoM at 0.50 of its length from the hips,
+  // length (0.818 - 0.530) of the height; each leg 0.161 of the mass. Body mass cancels.
+  (void)mass_kg;
+  const double trunk_length = (0.818 - 0.530) * height_m;
+  return 0.497 * 0.50 * trunk_length * std::abs(std::sin(tilt_rad)) / (0.497 + 2.0 * 0.161);
+}
+
+}  // namespace slb::testing
