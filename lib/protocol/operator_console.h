@@ -1,0 +1,67 @@
+// What the experimenter decides and sees during a session. The runner asks an OperatorConsole
+// before every trial (start / redo last / skip / next / quit) and tells it what happens; the CLI
+// implements it on the terminal, tests script it, and AutoOperator is the --yes policy.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "protocol/trial_executor.h"
+
+namespace slb::protocol {
+
+enum class OperatorAction {
+  kStart,  // run the shown trial (after a fault: retry it)
+  kRedo,   // run the previous trial again as a new attempt (the earlier one is superseded)
+  kSkip,   // store the shown trial as skipped and go on
+  kNext,   // leave the shown trial undone for a later run and go on (offered after a fault)
+  kQuit,   // end the session cleanly; `slb session run` resumes it
+};
+
+/// The question before a trial.
+struct OperatorPrompt {
+  const TrialPlan* plan{nullptr};  // the trial that kStart runs
+  int total{0};                    // trials in the protocol
+  int done{0};                     // trials done (completed or skipped) so far
+  int attempt{1};                  // the attempt number kStart would get
+  std::optional<int> redo_index;   // the trial kRedo would repeat (none before the first trial)
+  int faults_in_a_row{0};          // consecutive faulted attempts of `plan` in this run
+  std::string last_fault;          // the detail of the last fault of `plan`
+  bool after_abort{false};         // the previous trial was aborted by the operator
+};
+
+/// How a trial ended, as stored.
+struct TrialResult {
+  std::int64_t trial_id{0};
+  int attempt{1};
+  TrialOutcome outcome;
+  const char* status{""};  // "completed", "incomplete" (fault), "aborted" (operator)
+};
+
+class OperatorConsole {
+ public:
+  virtual ~OperatorConsole() = default;
+  virtual OperatorAction Decide(const OperatorPrompt& prompt) = 0;
+  /// A countdown tick before the belt starts (only when the runner runs in real time).
+  virtual void OnCountdown(const TrialPlan& /*plan*/, int /*seconds_left*/) {}
+  virtual void OnTrialStarted(const TrialPlan& /*plan*/, std::int64_t /*trial_id*/, int /*attempt*/) {}
+  /// About 10 Hz during a trial, from the executor's thread.
+  virtual void OnLive(const LiveStatus& /*status*/) {}
+  virtual void OnTrialFinished(const TrialPlan& /*plan*/, const TrialResult& /*result*/) {}
+  virtual void OnSkipped(const TrialPlan& /*plan*/) {}
+  virtual void OnMessage(const std::string& /*text*/) {}
+};
+
+/// The --yes policy: start every trial; after a fault retry it once, after a second fault in a
+/// row leave it for a later run (kNext); after an operator abort (Ctrl-C) quit.
+class AutoOperator : public OperatorConsole {
+ public:
+  OperatorAction Decide(const OperatorPrompt& prompt) override {
+    if (prompt.after_abort) return OperatorAction::kQuit;
+    if (prompt.faults_in_a_row >= 2) return OperatorAction::kNext;
+    return OperatorAction::kStart;
+  }
+};
+
+}  // namespace slb::protocol

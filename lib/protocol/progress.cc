@@ -1,0 +1,62 @@
+#include "protocol/progress.h"
+
+#include "common/error.h"
+
+namespace slb::protocol {
+
+int ProtocolProgress::NextUndone(int from) const {
+  for (int i = std::max(from, 0); i < static_cast<int>(trials.size()); ++i) {
+    if (!trials[static_cast<std::size_t>(i)].done) return i;
+  }
+  return -1;
+}
+
+ProtocolProgress ReadProgress(store::Database* db, const std::string& participant_id, const Protocol& protocol) {
+  ProtocolProgress out;
+  for (const TrialPlan& plan : ExpandTrials(protocol)) out.trials.push_back(IndexProgress{plan, std::nullopt, 0, false});
+  for (const store::Session& session : db->ListSessions(participant_id)) {
+    if (session.info.protocol_name != protocol.name) continue;
+    out.session_ids.push_back(session.id);
+    for (const store::Trial& trial : db->ListTrials(session.id)) {
+      const int idx = trial.spec.idx;
+      const std::string where = db->path() + ": session " + std::to_string(session.id) + " trial " +
+                                std::to_string(trial.id) + " (idx " + std::to_string(idx) + ")";
+      if (idx < 0 || idx >= static_cast<int>(out.trials.size())) {
+        throw Error(where + " is outside protocol '" + protocol.name + "' of " + protocol.source_name +
+                    " (" + std::to_string(out.trials.size()) + " trials): the protocol changed; give the new one another name");
+      }
+      IndexProgress& p = out.trials[static_cast<std::size_t>(idx)];
+      if (trial.spec.task != p.plan.task || trial.spec.condition != p.plan.condition ||
+          trial.spec.repetition != p.plan.repetition) {
+        throw Error(where + " is " + trial.spec.task + "/" + trial.spec.condition + " #" +
+                    std::to_string(trial.spec.repetition) + " but protocol '" + protocol.name + "' of " +
+                    protocol.source_name + " has " + p.plan.task + "/" + p.plan.condition + " #" +
+                    std::to_string(p.plan.repetition) + " there: the protocol changed; give the new one another name");
+      }
+      if (trial.status == store::TrialStatus::kCompleted || trial.status == store::TrialStatus::kSkipped) {
+        p.done = true;
+      }
+      if (!p.latest || trial.spec.attempt > p.latest->spec.attempt ||
+          (trial.spec.attempt == p.latest->spec.attempt && trial.id > p.latest->id)) {
+        p.latest = trial;
+      }
+      p.max_attempt = std::max(p.max_attempt, trial.spec.attempt);
+    }
+  }
+  for (const IndexProgress& p : out.trials) {
+    if (p.done) {
+      // The done attempt is the latest one: a redo supersedes it before its new attempt starts.
+      if (p.latest && p.latest->status == store::TrialStatus::kSkipped) {
+        ++out.skipped;
+      } else {
+        ++out.completed;
+      }
+    } else {
+      ++out.remaining;
+      if (p.latest) ++out.incomplete;
+    }
+  }
+  return out;
+}
+
+}  // namespace slb::protocol

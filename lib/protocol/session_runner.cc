@@ -1,0 +1,281 @@
+#include "protocol/session_runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <thread>
+
+#include "common/error.h"
+#include "store/sqlite.h"
+
+namespace slb::protocol {
+
+namespace {
+
+std::string Describe(const TrialPlan& plan) {
+  return plan.task + " " + plan.condition + " " + std::to_string(plan.repetition) + "/" +
+         std::to_string(plan.repetitions);
+}
+
+std::string FormatSeconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.3f s", s);
+  return text;
+}
+
+store::TrialStatus StatusFor(store::StopReason reason) {
+  switch (reason) {
+    case store::StopReason::kFault: return store::TrialStatus::kIncomplete;
+    case store::StopReason::kOperatorAbort: return store::TrialStatus::kAborted;
+    default: return store::TrialStatus::kCompleted;
+  }
+}
+
+}  // namespace
+
+SessionRunner::SessionRunner(store::Database* db, store::Recorder* recorder, TrialExecutor* executor,
+                             OperatorConsole* console, RunnerOptions options)
+    : db_(db), recorder_(recorder), executor_(executor), console_(console), options_(std::move(options)) {
+  SLB_DEMAND(db_ != nullptr && recorder_ != nullptr && executor_ != nullptr && console_ != nullptr,
+             "SessionRunner needs a database, a recorder, an executor and a console");
+}
+
+std::unique_lock<std::mutex> SessionRunner::LockDb() const {
+  if (options_.db_mutex == nullptr) return {};
+  return std::unique_lock<std::mutex>(*options_.db_mutex);
+}
+
+std::int64_t SessionRunner::NowUs() const {
+  const std::int64_t now_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                  std::chrono::steady_clock::now().time_since_epoch()).count();
+  return (now_ns - clock_origin_ns_) / 1000;
+}
+
+void SessionRunner::Pause(double seconds) const {
+  if (!options_.real_time || seconds <= 0) return;
+  std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
+}
+
+RunSummary SessionRunner::Run(const Protocol& protocol, const std::string& participant_id) {
+  clock_origin_ns_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                         std::chrono::steady_clock::now().time_since_epoch()).count();
+  RunSummary summary;
+  store::Participant participant;
+  ProtocolProgress progress;
+  {
+    auto lock = LockDb();
+    const auto found = db_->GetParticipant(participant_id);
+    if (!found) {
+      throw Error(db_->path() + ": no participant '" + participant_id + "' (add it with `slb participant add`)");
+    }
+    participant = *found;
+    // Check that the stored trials fit the protocol before anything is written.
+    progress = ReadProgress(db_, participant_id, protocol);
+    if (options_.recover_interrupted) summary.recovered = db_->RecoverInterruptedTrials();
+    if (summary.recovered > 0) progress = ReadProgress(db_, participant_id, protocol);
+    store::SessionInfo info;
+    info.participant_id = participant_id;
+    info.protocol_name = protocol.name;
+    info.protocol_toml = protocol.source_text;
+    info.software_version = options_.software_version;
+    info.lab_backend = executor_->backend();
+    info.seed = options_.seed;
+    session_id_ = db_->CreateSession(info);
+    summary.session_id = session_id_;
+    db_->AddEvent(session_id_, std::nullopt, NowUs(), "session_start",
+                  "protocol " + protocol.name + ": " + std::to_string(progress.trials.size() - progress.remaining) +
+                      " of " + std::to_string(progress.trials.size()) + " trials done before this run; " +
+                      std::to_string(summary.recovered) + " interrupted trial(s) marked incomplete");
+  }
+  const int total = static_cast<int>(progress.trials.size());
+  auto refresh = [&] {
+    auto lock = LockDb();
+    progress = ReadProgress(db_, participant_id, protocol);
+  };
+
+  int cursor = progress.NextUndone(0);
+  // The trial a redo repeats: the last one handled in this run; at a resume the last done index
+  // before the cursor.
+  std::optional<int> redo_index;
+  for (int i = (cursor < 0 ? total : cursor) - 1; i >= 0; --i) {
+    if (progress.trials[static_cast<std::size_t>(i)].done) {
+      redo_index = i;
+      break;
+    }
+  }
+  int fault_index = -1;
+  int faults_in_a_row = 0;
+  std::string last_fault;
+  bool after_abort = false;
+  if (cursor > 0) console_->OnMessage("resuming at trial " + std::to_string(cursor + 1) + " of " + std::to_string(total));
+
+  auto note_result = [&](int index, const TrialResult& result) {
+    if (result.outcome.reason == store::StopReason::kFault) {
+      faults_in_a_row = (fault_index == index) ? faults_in_a_row + 1 : 1;
+      fault_index = index;
+      last_fault = result.outcome.detail;
+    } else if (fault_index == index) {
+      fault_index = -1;
+      faults_in_a_row = 0;
+    }
+    after_abort = result.outcome.reason == store::StopReason::kOperatorAbort;
+  };
+
+  while (cursor >= 0) {
+    IndexProgress& current = progress.trials[static_cast<std::size_t>(cursor)];
+    OperatorPrompt prompt;
+    prompt.plan = &current.plan;
+    prompt.total = total;
+    prompt.done = total - progress.remaining;
+    prompt.attempt = current.max_attempt + 1;
+    prompt.redo_index = redo_index;
+    prompt.faults_in_a_row = fault_index == cursor ? faults_in_a_row : 0;
+    prompt.last_fault = fault_index == cursor ? last_fault : "";
+    prompt.after_abort = after_abort;
+    const OperatorAction action = console_->Decide(prompt);
+    if (action == OperatorAction::kQuit) {
+      summary.quit = true;
+      break;
+    }
+    if (action == OperatorAction::kNext) {
+      after_abort = false;
+      cursor = progress.NextUndone(cursor + 1);
+      continue;
+    }
+    if (action == OperatorAction::kSkip) {
+      {
+        auto lock = LockDb();
+        store::TrialSpec spec{session_id_, current.plan.index, current.plan.task, current.plan.condition,
+                              current.plan.repetition, current.max_attempt + 1, NowUs()};
+        const std::int64_t id = db_->AddSkippedTrial(spec);
+        db_->AddEvent(session_id_, id, NowUs(), "skip", Describe(current.plan) + " skipped by the operator");
+      }
+      ++summary.skipped;
+      console_->OnSkipped(current.plan);
+      redo_index = cursor;
+      after_abort = false;
+      const int skipped_index = cursor;
+      refresh();
+      cursor = progress.NextUndone(skipped_index + 1);
+      continue;
+    }
+    int index = cursor;
+    if (action == OperatorAction::kRedo) {
+      if (!redo_index) {
+        console_->OnMessage("nothing to redo yet");
+        continue;
+      }
+      index = *redo_index;
+      Supersede(progress.trials[static_cast<std::size_t>(index)],
+                progress.trials[static_cast<std::size_t>(index)].max_attempt + 1);
+      ++summary.redos;
+    }
+    const IndexProgress& target = progress.trials[static_cast<std::size_t>(index)];
+    const TrialPlan plan = target.plan;
+    const TrialResult result = RunTrial(protocol, participant, plan, target.max_attempt + 1, &summary);
+    note_result(index, result);
+    redo_index = index;
+    refresh();
+    if (!progress.trials[static_cast<std::size_t>(index)].done) {
+      cursor = index;  // a fault or an abort: offer the same trial again (retry / next / quit)
+    } else if (index == cursor) {
+      cursor = progress.NextUndone(cursor + 1);
+    }  // else a successful redo of an earlier trial: the cursor stays where it was
+    if (cursor >= 0) Pause(protocol.rest_s);
+  }
+
+  {
+    auto lock = LockDb();
+    progress = ReadProgress(db_, participant_id, protocol);
+    summary.remaining = progress.remaining;
+    db_->AddEvent(session_id_, std::nullopt, NowUs(), "session_end",
+                  std::string(summary.quit ? "operator quit" : "end of protocol") + "; " +
+                      std::to_string(summary.remaining) + " trial(s) remaining");
+    db_->EndSession(session_id_);
+  }
+  return summary;
+}
+
+void SessionRunner::Supersede(const IndexProgress& index, int next_attempt) {
+  auto lock = LockDb();
+  if (!index.done || !index.latest) return;  // nothing stands for this index: the redo is a plain rerun
+  const store::Trial& old = *index.latest;
+  store::Transaction tx(db_->connection());
+  db_->connection()->Exec("UPDATE trials SET status = 'aborted' WHERE id = " + std::to_string(old.id) +
+                              " AND status IN ('completed', 'skipped')",
+                          "supersede a redone trial");
+  db_->AddEvent(session_id_, old.id, NowUs(), "superseded",
+                "attempt " + std::to_string(old.spec.attempt) + " (" + store::ToString(old.status) +
+                    ") of trial index " + std::to_string(old.spec.idx) + " superseded by a redo (attempt " +
+                    std::to_string(next_attempt) + "); status set to aborted");
+  db_->AddEvent(session_id_, std::nullopt, NowUs(), "redo",
+                "trial index " + std::to_string(old.spec.idx) + " again as attempt " + std::to_string(next_attempt));
+  tx.Commit();
+}
+
+TrialResult SessionRunner::RunTrial(const Protocol& protocol, const store::Participant& participant,
+                                    const TrialPlan& plan, int attempt, RunSummary* summary) {
+  if (options_.real_time && protocol.countdown_s > 0) {
+    double left = protocol.countdown_s;
+    while (left > 1e-9) {
+      const double whole = std::ceil(left - 1e-9);  // the number shown: 3, 2, 1
+      console_->OnCountdown(plan, static_cast<int>(whole));
+      const double step = left - (whole - 1.0);
+      Pause(step);
+      left -= step;
+    }
+  }
+  TrialResult result;
+  result.attempt = attempt;
+  std::int64_t start_us = 0;
+  {
+    auto lock = LockDb();
+    start_us = NowUs();
+    store::TrialSpec spec{session_id_, plan.index, plan.task, plan.condition, plan.repetition, attempt, start_us};
+    result.trial_id = db_->StartTrial(spec);
+    db_->AddEvent(session_id_, result.trial_id, start_us, "trial_start",
+                  Describe(plan) + " attempt " + std::to_string(attempt));
+  }
+  ++summary->trials_run;
+  console_->OnTrialStarted(plan, result.trial_id, attempt);
+  const std::function<void(const LiveStatus&)> live = [this](const LiveStatus& s) { console_->OnLive(s); };
+  try {
+    store::Database* lookups = options_.executor_database != nullptr ? options_.executor_database : db_;
+    result.outcome = executor_->Run(plan, participant, result.trial_id, lookups, recorder_, live, options_.abort);
+  } catch (const std::exception& e) {
+    // The interface says lab faults are returned, not thrown; anything thrown is a fault too.
+    result.outcome.reason = store::StopReason::kFault;
+    result.outcome.duration_s = static_cast<double>(NowUs() - start_us) * 1e-6;
+    result.outcome.detail = std::string("the executor threw: ") + e.what();
+  }
+  if (options_.abort != nullptr) options_.abort->store(false);
+  std::optional<double> duration;
+  if (std::isfinite(result.outcome.duration_s) && result.outcome.duration_s >= 0) duration = result.outcome.duration_s;
+  try {
+    recorder_->Flush();
+  } catch (const std::exception& e) {
+    auto lock = LockDb();
+    db_->FinishTrial(result.trial_id, store::TrialStatus::kIncomplete, store::StopReason::kFault, duration);
+    db_->AddEvent(session_id_, result.trial_id, NowUs(), "fault", std::string("samples not stored: ") + e.what());
+    throw;
+  }
+  const store::TrialStatus status = StatusFor(result.outcome.reason);
+  result.status = store::ToString(status);
+  {
+    auto lock = LockDb();
+    db_->FinishTrial(result.trial_id, status, result.outcome.reason, duration);
+    std::string detail = "after " + FormatSeconds(duration.value_or(0.0));
+    if (!result.outcome.detail.empty()) detail += ": " + result.outcome.detail;
+    db_->AddEvent(session_id_, result.trial_id, NowUs(), store::ToString(result.outcome.reason), detail);
+  }
+  switch (status) {
+    case store::TrialStatus::kCompleted: ++summary->completed; break;
+    case store::TrialStatus::kAborted: ++summary->aborted; break;
+    default: ++summary->faults; break;
+  }
+  console_->OnTrialFinished(plan, result);
+  return result;
+}
+
+}  // namespace slb::protocol

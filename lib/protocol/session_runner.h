@@ -1,0 +1,100 @@
+// SessionRunner: runs a protocol for one participant, one trial at a time, as a state machine
+//
+//   resume -> [prompt] -> prepare -> countdown -> run (executor) -> store -> rest -> [prompt] ...
+//
+// resume:   Database::RecoverInterruptedTrials (a trial left 'running' by a dead process becomes
+//           'incomplete'), then one new session row for this run; progress (progress.h) is
+//           computed over all sessions of the participant with this protocol name, and the run
+//           starts at the first trial index that is not done.
+// prompt:   the OperatorConsole decides: start / redo last / skip / next (after a fault) / quit.
+// run:      StartTrial (attempt = 1 + the highest attempt of the index in any session), event
+//           `trial_start`, executor.Run, recorder->Flush, then FinishTrial:
+//             timeout / button_release / foot_lift -> completed, with stop reason and duration;
+//             operator_abort -> aborted;  fault -> incomplete (stop reason fault) + event `fault`;
+//           and an event named after the stop reason (`timeout`, `button_release`, ...).
+// redo:     the previous trial's done attempt (completed or skipped) is superseded first: its
+//           status becomes `aborted` (stop reason and duration kept) and an event `superseded`
+//           names it, in one transaction; then it is run again as attempt + 1. A crash during
+//           the redo therefore leaves the index undone (never two completed attempts).
+// skip:     AddSkippedTrial + event `skip`.
+// quit/end: event `session_end`, EndSession. The next run resumes.
+// Events carry the session clock (µs since this run started); StartTrial gets it as start_utime.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include "protocol/operator_console.h"
+#include "protocol/progress.h"
+#include "protocol/protocol.h"
+#include "protocol/trial_executor.h"
+#include "store/database.h"
+#include "store/recorder.h"
+
+namespace slb::protocol {
+
+struct RunnerOptions {
+  bool real_time{true};            // false: no countdown and rest pauses (fast mode, tests)
+  std::string software_version{"slbalance 0.1.0"};
+  std::optional<std::int64_t> seed;  // stored with the session (virtual lab)
+  /// Set (e.g. by SIGINT) to abort the running trial; the runner clears it after the trial.
+  std::atomic<bool>* abort{nullptr};
+  /// When several runners share one Database (slb simulate-study --jobs), every call on it is
+  /// made under this mutex. Each runner has its own Recorder and executor.
+  std::mutex* db_mutex{nullptr};
+  /// The Database handed to the executor for its lookups (marker ids) on the runner's thread;
+  /// null: `db` itself. With a shared `db` the lookups must not touch it from several threads, so
+  /// simulate-study gives each worker a private in-memory mirror of the markers table
+  /// (marker_mirror.h), whose ids equal the shared database's.
+  store::Database* executor_database{nullptr};
+  /// Mark trials left 'running' as incomplete at the start. Only safe when no other runner of
+  /// this process records into the database; simulate-study recovers once before its workers.
+  bool recover_interrupted{true};
+};
+
+struct RunSummary {
+  std::int64_t session_id{0};
+  int trials_run{0};     // attempts started in this run
+  int completed{0};      // of those, completed
+  int faults{0};         // of those, ended by a fault (stored incomplete)
+  int aborted{0};        // of those, aborted by the operator
+  int skipped{0};        // trials stored as skipped in this run
+  int redos{0};
+  int recovered{0};      // trials found 'running' and marked incomplete at the start
+  bool quit{false};      // the operator quit
+  int remaining{0};      // trial indices not done at the end
+};
+
+class SessionRunner {
+ public:
+  /// `db`, `recorder`, `executor` and `console` must outlive the runner; `recorder` records
+  /// into `db`'s file.
+  SessionRunner(store::Database* db, store::Recorder* recorder, TrialExecutor* executor,
+                OperatorConsole* console, RunnerOptions options = {});
+
+  /// Runs (or resumes) `protocol` for `participant_id`. Throws slb::Error for an unknown
+  /// participant (before anything is written) or a protocol that does not fit the stored trials.
+  RunSummary Run(const Protocol& protocol, const std::string& participant_id);
+
+ private:
+  std::unique_lock<std::mutex> LockDb() const;
+  std::int64_t NowUs() const;
+  void Pause(double seconds) const;
+  /// Runs one attempt of `plan`; returns how it ended.
+  TrialResult RunTrial(const Protocol& protocol, const store::Participant& participant, const TrialPlan& plan,
+                       int attempt, RunSummary* summary);
+  void Supersede(const IndexProgress& index, int next_attempt);
+
+  store::Database* db_;
+  store::Recorder* recorder_;
+  TrialExecutor* executor_;
+  OperatorConsole* console_;
+  RunnerOptions options_;
+  std::int64_t session_id_{0};
+  std::int64_t clock_origin_ns_{0};
+};
+
+}  // namespace slb::protocol

@@ -1,0 +1,387 @@
+// SessionRunner with a fake executor: the trial order, what each operator action stores
+// (start, redo, skip, next, quit), resume after quit and after a crash, faults, and that no
+// trial index ever has two completed attempts.
+#include "protocol/session_runner.h"
+
+#include <map>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "store/sample_io.h"
+#include "tests/protocol/fakes.h"
+
+namespace slb::protocol {
+namespace {
+
+using testing::FakeExecutor;
+using testing::ScriptedConsole;
+using A = OperatorAction;
+using store::StopReason;
+using store::TrialStatus;
+
+const std::string kProtocolsDir = SLB_TEST_PROTOCOLS_DIR;
+
+class RunnerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    protocol_ = LoadProtocol(kProtocolsDir + "/balance_study.toml");
+    db_ = std::make_unique<store::Database>(dir_.File("study.db"));
+    db_->AddParticipant(testing::TestParticipant("P01"));
+  }
+
+  RunSummary RunWith(ScriptedConsole* console, FakeExecutor* executor) {
+    store::Recorder recorder(db_.get());
+    RunnerOptions options;
+    options.real_time = false;
+    SessionRunner runner(db_.get(), &recorder, executor, console, options);
+    return runner.Run(protocol_, "P01");
+  }
+
+  // Every attempt of every session of P01, oldest first.
+  std::vector<store::Trial> AllTrials() {
+    std::vector<store::Trial> out;
+    for (const auto& s : db_->ListSessions("P01")) {
+      for (const auto& t : db_->ListTrials(s.id)) out.push_back(t);
+    }
+    return out;
+  }
+
+  // Completed attempts per index; fails the test if an index has two.
+  std::map<int, store::Trial> CompletedByIndex() {
+    std::map<int, store::Trial> out;
+    for (const auto& t : AllTrials()) {
+      if (t.status != TrialStatus::kCompleted) continue;
+      EXPECT_FALSE(out.count(t.spec.idx)) << "two completed attempts of index " << t.spec.idx;
+      out[t.spec.idx] = t;
+    }
+    return out;
+  }
+
+  std::int64_t Rows(const char* table, std::int64_t trial_id) {
+    store::Statement s(db_->connection(), std::string("SELECT count(*) FROM ") + table + " WHERE trial_id = ?");
+    s.Bind(1, trial_id);
+    EXPECT_TRUE(s.Step());
+    return s.ColumnInt64(0);
+  }
+
+  testing::TempDir dir_;
+  Protocol protocol_;
+  std::unique_ptr<store::Database> db_;
+};
+
+TEST_F(RunnerTest, RunsTheWholeProtocolInOrder) {
+  ScriptedConsole console;
+  FakeExecutor executor(20);
+  executor.Script({{StopReason::kButtonRelease, 3.25, ""}, {StopReason::kFootLift, 4.5, ""}});
+  const RunSummary summary = RunWith(&console, &executor);
+  EXPECT_EQ(summary.trials_run, 30);
+  EXPECT_EQ(summary.completed, 30);
+  EXPECT_EQ(summary.remaining, 0);
+  EXPECT_FALSE(summary.quit);
+  const auto plans = ExpandTrials(protocol_);
+  ASSERT_EQ(executor.calls.size(), 30u);
+  for (std::size_t i = 0; i < plans.size(); ++i) {
+    EXPECT_EQ(executor.calls[i].plan.index, static_cast<int>(i));
+    EXPECT_EQ(executor.calls[i].plan.task, plans[i].task);
+    EXPECT_EQ(executor.calls[i].plan.condition, plans[i].condition);
+  }
+  const auto trials = AllTrials();
+  ASSERT_EQ(trials.size(), 30u);
+  EXPECT_EQ(trials[0].stop_reason, StopReason::kButtonRelease);
+  EXPECT_DOUBLE_EQ(*trials[0].duration_s, 3.25);
+  EXPECT_EQ(trials[1].stop_reason, StopReason::kFootLift);
+  EXPECT_EQ(trials[2].stop_reason, StopReason::kTimeout);
+  EXPECT_DOUBLE_EQ(*trials[2].duration_s, 7.5);
+  for (const auto& t : trials) {
+    EXPECT_EQ(t.status, TrialStatus::kCompleted);
+    EXPECT_EQ(t.spec.attempt, 1);
+    EXPECT_EQ(Rows("treadmill_samples", t.id), 20);
+    EXPECT_EQ(Rows("button_samples", t.id), 20);
+    EXPECT_EQ(Rows("mocap_samples", t.id), 20);
+  }
+  EXPECT_EQ(CompletedByIndex().size(), 30u);
+  // Events: session_start, 30 x (trial_start + stop), session_end.
+  const auto events = db_->ListEvents(summary.session_id);
+  ASSERT_EQ(events.size(), 62u);
+  EXPECT_EQ(events.front().kind, "session_start");
+  EXPECT_EQ(events[1].kind, "trial_start");
+  EXPECT_EQ(events[2].kind, "button_release");
+  EXPECT_EQ(events[4].kind, "foot_lift");
+  EXPECT_EQ(events[6].kind, "timeout");
+  EXPECT_EQ(events.back().kind, "session_end");
+  EXPECT_TRUE(db_->GetSession(summary.session_id).ended_utc.has_value());
+  EXPECT_EQ(db_->GetSession(summary.session_id).info.lab_backend, "fake");
+  EXPECT_GT(console.live_updates, 0);
+}
+
+TEST_F(RunnerTest, UnknownParticipantWritesNothing) {
+  ScriptedConsole console;
+  FakeExecutor executor;
+  store::Recorder recorder(db_.get());
+  RunnerOptions options;
+  options.real_time = false;
+  SessionRunner runner(db_.get(), &recorder, &executor, &console, options);
+  EXPECT_THROW(runner.Run(protocol_, "P99"), Error);
+  EXPECT_TRUE(db_->ListSessions("P99").empty());
+  EXPECT_TRUE(db_->ListSessions("P01").empty());
+  EXPECT_TRUE(executor.calls.empty());
+}
+
+TEST_F(RunnerTest, RedoSupersedesThePreviousAttempt) {
+  // Start 0, start 1, redo (1 again), start 2, then quit.
+  ScriptedConsole console({A::kStart, A::kStart, A::kRedo, A::kStart, A::kQuit});
+  FakeExecutor executor;
+  const RunSummary summary = RunWith(&console, &executor);
+  EXPECT_TRUE(summary.quit);
+  EXPECT_EQ(summary.redos, 1);
+  ASSERT_EQ(executor.calls.size(), 4u);
+  EXPECT_EQ(executor.calls[2].plan.index, 1);
+  EXPECT_EQ(executor.calls[3].plan.index, 2);
+  // After the redo the prompt shows index 2 again (the cursor did not move).
+  EXPECT_EQ(console.shown, (std::vector<int>{0, 1, 2, 2, 3}));
+  EXPECT_EQ(console.prompts[2].redo_index, 1);
+  const auto trials = AllTrials();
+  ASSERT_EQ(trials.size(), 4u);
+  // ListTrials orders by idx, attempt.
+  EXPECT_EQ(trials[1].spec.idx, 1);
+  EXPECT_EQ(trials[1].spec.attempt, 1);
+  EXPECT_EQ(trials[1].status, TrialStatus::kAborted);  // superseded
+  EXPECT_EQ(trials[1].stop_reason, StopReason::kTimeout);  // kept
+  EXPECT_EQ(Rows("treadmill_samples", trials[1].id), 20);   // raw data kept
+  EXPECT_EQ(trials[2].spec.idx, 1);
+  EXPECT_EQ(trials[2].spec.attempt, 2);
+  EXPECT_EQ(trials[2].status, TrialStatus::kCompleted);
+  EXPECT_EQ(CompletedByIndex().size(), 3u);
+  bool superseded_event = false;
+  for (const auto& e : db_->ListEvents(summary.session_id)) {
+    if (e.kind == "superseded") {
+      superseded_event = true;
+      EXPECT_EQ(e.trial_id, trials[1].id);
+    }
+  }
+  EXPECT_TRUE(superseded_event);
+  // The progress sees three done, index 1's latest attempt is 2.
+  const auto progress = ReadProgress(db_.get(), "P01", protocol_);
+  EXPECT_EQ(progress.completed, 3);
+  EXPECT_EQ(progress.remaining, 27);
+  EXPECT_EQ(progress.trials[1].latest->spec.attempt, 2);
+}
+
+TEST_F(RunnerTest, RedoBeforeAnyTrialDoesNothing) {
+  ScriptedConsole console({A::kRedo, A::kQuit});
+  FakeExecutor executor;
+  RunWith(&console, &executor);
+  EXPECT_TRUE(executor.calls.empty());
+  EXPECT_FALSE(console.prompts[0].redo_index.has_value());
+  EXPECT_TRUE(AllTrials().empty());
+}
+
+TEST_F(RunnerTest, SkipStoresASkippedTrialAndQuitResumes) {
+  ScriptedConsole console({A::kStart, A::kSkip, A::kStart, A::kQuit});
+  FakeExecutor executor;
+  const RunSummary first = RunWith(&console, &executor);
+  EXPECT_TRUE(first.quit);
+  EXPECT_EQ(first.skipped, 1);
+  EXPECT_EQ(first.remaining, 27);
+  auto trials = AllTrials();
+  ASSERT_EQ(trials.size(), 3u);
+  EXPECT_EQ(trials[1].status, TrialStatus::kSkipped);
+  EXPECT_EQ(Rows("treadmill_samples", trials[1].id), 0);
+  ASSERT_EQ(executor.calls.size(), 2u);
+  EXPECT_EQ(executor.calls[1].plan.index, 2);
+
+  // Resume: a new session row, starting at index 3; redo offers index 2.
+  ScriptedConsole again({A::kStart, A::kQuit});
+  FakeExecutor executor2;
+  const RunSummary second = RunWith(&again, &executor2);
+  EXPECT_NE(second.session_id, first.session_id);
+  ASSERT_EQ(again.shown.size(), 2u);
+  EXPECT_EQ(again.shown[0], 3);
+  EXPECT_EQ(again.prompts[0].redo_index, 2);
+  EXPECT_EQ(again.prompts[0].done, 3);
+  ASSERT_EQ(executor2.calls.size(), 1u);
+  EXPECT_EQ(executor2.calls[0].plan.index, 3);
+
+  // Finish: 26 more, none of 0..3 again.
+  ScriptedConsole rest;
+  FakeExecutor executor3;
+  const RunSummary third = RunWith(&rest, &executor3);
+  EXPECT_EQ(third.trials_run, 26);
+  EXPECT_EQ(third.remaining, 0);
+  EXPECT_EQ(executor3.calls.front().plan.index, 4);
+  const auto completed = CompletedByIndex();
+  EXPECT_EQ(completed.size(), 29u);
+  EXPECT_FALSE(completed.count(1));
+  const auto progress = ReadProgress(db_.get(), "P01", protocol_);
+  EXPECT_EQ(progress.completed, 29);
+  EXPECT_EQ(progress.skipped, 1);
+  EXPECT_EQ(progress.remaining, 0);
+  EXPECT_EQ(progress.session_ids.size(), 3u);
+
+  // A fourth run has nothing to do and starts no trial.
+  ScriptedConsole none;
+  FakeExecutor executor4;
+  const RunSummary fourth = RunWith(&none, &executor4);
+  EXPECT_EQ(fourth.trials_run, 0);
+  EXPECT_TRUE(none.prompts.empty());
+}
+
+TEST_F(RunnerTest, RedoOfASkippedTrialRunsIt) {
+  ScriptedConsole console({A::kSkip, A::kRedo, A::kQuit});
+  FakeExecutor executor;
+  RunWith(&console, &executor);
+  const auto trials = AllTrials();
+  ASSERT_EQ(trials.size(), 2u);
+  EXPECT_EQ(trials[0].status, TrialStatus::kAborted);  // the superseded skip
+  EXPECT_EQ(trials[1].spec.attempt, 2);
+  EXPECT_EQ(trials[1].status, TrialStatus::kCompleted);
+  const auto progress = ReadProgress(db_.get(), "P01", protocol_);
+  EXPECT_EQ(progress.completed, 1);
+  EXPECT_EQ(progress.skipped, 0);
+}
+
+TEST_F(RunnerTest, ResumeAfterACrashRerunsTheInterruptedTrial) {
+  // A previous process ran index 0 to completion and died during index 1.
+  {
+    store::SessionInfo info{"P01", protocol_.name, protocol_.source_text, "test", "fake", std::nullopt};
+    const std::int64_t session = db_->CreateSession(info);
+    const auto plans = ExpandTrials(protocol_);
+    const std::int64_t t0 = db_->StartTrial({session, 0, plans[0].task, plans[0].condition, 1, 1, 0});
+    db_->FinishTrial(t0, TrialStatus::kCompleted, StopReason::kTimeout, 7.5);
+    db_->StartTrial({session, 1, plans[1].task, plans[1].condition, 2, 1, 8000000});  // left running
+  }
+  db_.reset();  // the "crashed" process closes
+  db_ = std::make_unique<store::Database>(dir_.File("study.db"));
+  ScriptedConsole console({A::kStart, A::kQuit});
+  FakeExecutor executor;
+  const RunSummary summary = RunWith(&console, &executor);
+  EXPECT_EQ(summary.recovered, 1);
+  ASSERT_EQ(executor.calls.size(), 1u);
+  EXPECT_EQ(executor.calls[0].plan.index, 1);
+  const auto trials = AllTrials();
+  ASSERT_EQ(trials.size(), 3u);
+  EXPECT_EQ(trials[1].status, TrialStatus::kIncomplete);
+  EXPECT_EQ(trials[1].spec.attempt, 1);
+  EXPECT_EQ(trials[2].spec.idx, 1);
+  EXPECT_EQ(trials[2].spec.attempt, 2);  // attempts count across sessions
+  EXPECT_EQ(trials[2].status, TrialStatus::kCompleted);
+  EXPECT_EQ(CompletedByIndex().size(), 2u);
+}
+
+TEST_F(RunnerTest, FaultIsIncompleteAndAutoOperatorRetriesOnceThenMovesOn) {
+  AutoOperator console;
+  FakeExecutor executor;
+  // Index 0: fault, then fine on retry. Index 1: fault twice -> left for later.
+  executor.Script({{StopReason::kFault, 0.5, "arm 1 lost"},
+                   {StopReason::kTimeout, 7.5, ""},
+                   {StopReason::kFault, 0.1, "mocap lost"},
+                   {StopReason::kFault, 0.2, "mocap lost"}});
+  store::Recorder recorder(db_.get());
+  RunnerOptions options;
+  options.real_time = false;
+  SessionRunner runner(db_.get(), &recorder, &executor, &console, options);
+  const RunSummary summary = runner.Run(protocol_, "P01");
+  EXPECT_EQ(summary.faults, 3);
+  EXPECT_EQ(summary.trials_run, 32);
+  EXPECT_EQ(summary.remaining, 1);
+  std::vector<int> order;
+  for (const auto& c : executor.calls) order.push_back(c.plan.index);
+  EXPECT_EQ(std::vector<int>(order.begin(), order.begin() + 5), (std::vector<int>{0, 0, 1, 1, 2}));
+  const auto trials = AllTrials();
+  EXPECT_EQ(trials[0].status, TrialStatus::kIncomplete);
+  EXPECT_EQ(trials[0].stop_reason, StopReason::kFault);
+  EXPECT_DOUBLE_EQ(*trials[0].duration_s, 0.5);
+  int fault_events = 0;
+  for (const auto& e : db_->ListEvents(summary.session_id)) {
+    if (e.kind == "fault") {
+      ++fault_events;
+      EXPECT_TRUE(e.trial_id.has_value());
+    }
+  }
+  EXPECT_EQ(fault_events, 3);
+  const auto progress = ReadProgress(db_.get(), "P01", protocol_);
+  EXPECT_EQ(progress.incomplete, 1);
+  EXPECT_FALSE(progress.trials[1].done);
+  EXPECT_EQ(progress.trials[1].max_attempt, 2);
+  // The next run goes back to index 1 (attempt 3) and nothing else.
+  AutoOperator console2;
+  FakeExecutor executor2;
+  store::Recorder recorder2(db_.get());
+  SessionRunner runner2(db_.get(), &recorder2, &executor2, &console2, options);
+  const RunSummary again = runner2.Run(protocol_, "P01");
+  ASSERT_EQ(executor2.calls.size(), 1u);
+  EXPECT_EQ(executor2.calls[0].plan.index, 1);
+  EXPECT_EQ(again.remaining, 0);
+  EXPECT_EQ(CompletedByIndex().size(), 30u);
+}
+
+TEST_F(RunnerTest, OperatorAbortStoresAbortedAndClearsTheFlag) {
+  std::atomic<bool> abort{false};
+  ScriptedConsole console({A::kStart, A::kStart, A::kQuit});
+  FakeExecutor executor(50);
+  executor.on_sample = [&](std::int64_t, int sample) {
+    if (executor.calls.size() == 1 && sample == 10) abort = true;
+  };
+  store::Recorder recorder(db_.get());
+  RunnerOptions options;
+  options.real_time = false;
+  options.abort = &abort;
+  SessionRunner runner(db_.get(), &recorder, &executor, &console, options);
+  const RunSummary summary = runner.Run(protocol_, "P01");
+  EXPECT_EQ(summary.aborted, 1);
+  EXPECT_FALSE(abort.load());
+  EXPECT_TRUE(console.prompts[1].after_abort);
+  const auto trials = AllTrials();
+  ASSERT_EQ(trials.size(), 2u);
+  EXPECT_EQ(trials[0].status, TrialStatus::kAborted);
+  EXPECT_EQ(trials[0].stop_reason, StopReason::kOperatorAbort);
+  EXPECT_EQ(trials[1].spec.idx, 0);  // run again
+  EXPECT_EQ(trials[1].status, TrialStatus::kCompleted);
+  // AutoOperator quits after an abort.
+  OperatorPrompt p;
+  p.after_abort = true;
+  AutoOperator automatic;
+  EXPECT_EQ(automatic.Decide(p), A::kQuit);
+}
+
+TEST_F(RunnerTest, ChangedProtocolUnderTheSameNameIsRefused) {
+  ScriptedConsole console({A::kStart, A::kStart, A::kQuit});
+  FakeExecutor executor;
+  RunWith(&console, &executor);
+  protocol_.conditions = {"Comp", "NoComp", "HOnly"};  // the stored index 0 was HOnly
+  ScriptedConsole again;
+  FakeExecutor executor2;
+  try {
+    RunWith(&again, &executor2);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("the protocol changed"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(executor2.calls.empty());
+  EXPECT_EQ(db_->ListSessions("P01").size(), 1u);
+}
+
+TEST_F(RunnerTest, CountdownAndRestInRealTime) {
+  Protocol p = ParseProtocol(
+      "name = \"rt\"\nconditions = [\"Comp\"]\ntrials_per_condition = 2\nmax_duration = 1\nrest = 0.05\n"
+      "countdown = 0.1\n[units]\ntime = \"s\"\nvelocity = \"m/s\"\n[treadmill]\nspeed = 0.04\n"
+      "[stop_rules]\nbutton_release = true\nfoot_lift = true\n[[tasks]]\nname = \"frontal_bow\"\n",
+      "rt.toml");
+  struct Counting : ScriptedConsole {
+    void OnCountdown(const TrialPlan&, int left) override { shown_left.push_back(left); }
+    std::vector<int> shown_left;
+  } console;
+  FakeExecutor executor(2);
+  store::Recorder recorder(db_.get());
+  SessionRunner runner(db_.get(), &recorder, &executor, &console, RunnerOptions{});
+  const auto t0 = std::chrono::steady_clock::now();
+  runner.Run(p, "P01");
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(console.shown_left, (std::vector<int>{1, 1}));
+  EXPECT_GE(elapsed, 2 * 0.1 + 0.05);  // two countdowns and one rest (none after the last trial)
+}
+
+}  // namespace
+}  // namespace slb::protocol
