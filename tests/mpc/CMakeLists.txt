@@ -10,9 +10,16 @@ slb_add_test(NAME mpc_test
   DEPS slb_mpc nlohmann_json::nlohmann_json
   LABELS mpc)
 target_compile_options(mpc_test PRIVATE ${SLB_MPC_TEST_FLAGS})
-target_compile_definitions(mpc_test PRIVATE SLB_CLI_PATH="$<TARGET_FILE:slb>")
-# The dump test runs `slb mpc dump`: build target slb before running it (not forced here so that
-# the library tests build even while other commands of the CLI are being edited).
+# The dump test runs `mpc dump` from a CLI built from the slb sources with only cmd_mpc.cc, so
+# that it does not depend on the other commands (same code as `slb mpc dump`).
+add_executable(mpc_cli_for_test ${PROJECT_SOURCE_DIR}/apps/slb/main.cc ${PROJECT_SOURCE_DIR}/apps/slb/command.cc
+               ${PROJECT_SOURCE_DIR}/apps/slb/cmd_mpc.cc)
+target_include_directories(mpc_cli_for_test PRIVATE ${PROJECT_SOURCE_DIR}/apps/slb)
+target_link_libraries(mpc_cli_for_test PRIVATE slb_mpc slb_common nlohmann_json::nlohmann_json
+                      Boost::program_options Threads::Threads)
+target_compile_options(mpc_cli_for_test PRIVATE ${SLB_MPC_TEST_FLAGS})
+target_compile_definitions(mpc_test PRIVATE SLB_CLI_PATH="$<TARGET_FILE:mpc_cli_for_test>")
+add_dependencies(mpc_test mpc_cli_for_test)
 
 # The allocation test compiles lib/mpc itself with EIGEN_RUNTIME_NO_MALLOC and assertions on
 # (-UNDEBUG), so every Eigen allocation inside Mpc::Solve is caught.
