@@ -35,8 +35,16 @@ inline constexpr std::array<const char*, kNumNoiseGroups> kGroupNames = {"com", 
                                                                          "shoulder", "elbow", "wrist"};
 
 struct EstimatorConfig {
-  /// Noise per group, indexed by NoiseGroup (com, sup, hcom, shoulder, elbow, wrist).
-  std::array<GroupNoise, kNumNoiseGroups> groups{};
+  /// Noise per group, indexed by NoiseGroup (com, sup, hcom, shoulder, elbow, wrist). The
+  /// defaults are the values shipped in data/estimation.toml (a test keeps them equal).
+  std::array<GroupNoise, kNumNoiseGroups> groups{{
+      {0.3, 0.002, 0.5},   // com
+      {0.1, 0.0015, 0.2},  // sup
+      {0.3, 0.002, 0.5},   // hcom
+      {0.3, 0.001, 0.5},   // shoulder
+      {1.0, 0.001, 1.0},   // elbow
+      {1.0, 0.001, 1.0},   // wrist
+  }};
 
   /// A coordinate without a valid measurement for longer than this is stale [s] (reported by
   /// StateEstimator::AnyStale; the controller holds the arms). > 0.

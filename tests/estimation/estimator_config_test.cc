@@ -77,6 +77,20 @@ TEST(EstimatorConfig, ShippedFileLoads) {
   EXPECT_LT(c.group(NoiseGroup::kElbow).measurement_std_m, 0.01);  // mm, not m
 }
 
+TEST(EstimatorConfig, ShippedFileEqualsStructDefaults) {
+  const EstimatorConfig file = LoadEstimatorConfig(std::string(SLB_TEST_DATA_DIR) + "/estimation.toml");
+  const EstimatorConfig defaults;
+  for (int g = 0; g < kNumNoiseGroups; ++g) {
+    const auto u = static_cast<std::size_t>(g);
+    EXPECT_NEAR(file.groups[u].velocity_walk_std_mps, defaults.groups[u].velocity_walk_std_mps, 1e-15) << g;
+    EXPECT_NEAR(file.groups[u].measurement_std_m, defaults.groups[u].measurement_std_m, 1e-15) << g;
+    EXPECT_NEAR(file.groups[u].initial_velocity_std_mps, defaults.groups[u].initial_velocity_std_mps, 1e-15)
+        << g;
+  }
+  EXPECT_NEAR(file.max_occlusion_s, defaults.max_occlusion_s, 1e-15);
+  EXPECT_NEAR(file.gain_velocity_time_constant_s, defaults.gain_velocity_time_constant_s, 1e-15);
+}
+
 TEST(EstimatorConfig, NegativeNoiseNamesFileAndField) {
   const std::string e = LoadError(Replace(kGood, "measurement_std = 1.5", "measurement_std = -1.5"));
   EXPECT_NE(e.find("est.toml:"), std::string::npos) << e;

@@ -63,6 +63,21 @@ TEST(PlannerConfig, ShippedFileLoads) {
   EXPECT_GT(c.zeta, 0.0);
 }
 
+TEST(PlannerConfig, ShippedFileEqualsStructDefaults) {
+  const PlannerConfig f = LoadPlannerConfig(std::string(SLB_TEST_DATA_DIR) + "/planning.toml");
+  const PlannerConfig d;
+  EXPECT_EQ(f.gamma, d.gamma);
+  EXPECT_EQ(f.zeta, d.zeta);
+  EXPECT_EQ(f.step_scale, d.step_scale);
+  EXPECT_EQ(f.momentum, d.momentum);
+  EXPECT_EQ(f.max_iterations, d.max_iterations);
+  EXPECT_EQ(f.gradient_tolerance, d.gradient_tolerance);
+  EXPECT_EQ(f.warm_start, d.warm_start);
+  EXPECT_EQ(f.damping, d.damping);
+  EXPECT_EQ(f.joint_weights, d.joint_weights);
+  EXPECT_EQ(f.k_null_per_s, d.k_null_per_s);
+}
+
 TEST(PlannerConfig, ErrorsNameFileAndField) {
   std::string e = LoadError(Replace(kGood, "gamma = 2.0", "gamma = -2.0"));
   EXPECT_NE(e.find("plan.toml:"), std::string::npos) << e;
