@@ -37,16 +37,16 @@ bool RiccatiFactor::Factorize(const Eigen::Matrix4d& mp, const Eigen::Matrix4d& 
     y_[k] = hus;
     chol.matrixL().solveInPlace(y_[k]);
     if (k == 0) break;  // s_0 = 0: P_0 is never used
-    // P_k = A'P A + diag(Mp, Mv, Mw) - Y'Y.
-    const Eigen::Matrix4d pqq = p.block<4, 4>(0, 0), pqv = p.block<4, 4>(0, 4), pvv = p.block<4, 4>(4, 4);
-    Mat12 pn = Mat12::Zero();
-    pn.block<4, 4>(0, 0) = pqq + mp;
-    pn.block<4, 4>(0, 4) = dt_ * pqq + pqv;
-    pn.block<4, 4>(4, 0) = pn.block<4, 4>(0, 4).transpose();
-    pn.block<4, 4>(4, 4) = dt_ * dt_ * pqq + dt_ * (pqv + pqv.transpose()) + pvv + mv;
-    pn.block<4, 4>(8, 8).diagonal() = mw;
-    pn.noalias() -= y_[k].transpose() * y_[k];
-    p = pn;
+    // P_k = A'P A + diag(Mp, Mv, Mw) - Y'Y, in place (A'PA only mixes the q and qd blocks).
+    const Eigen::Matrix4d pqq = p.block<4, 4>(0, 0), pqv = p.block<4, 4>(0, 4);
+    p.block<4, 4>(4, 4) += dt_ * dt_ * pqq + dt_ * (pqv + pqv.transpose()) + mv;
+    p.block<4, 4>(0, 4) += dt_ * pqq;
+    p.block<4, 4>(4, 0) = p.block<4, 4>(0, 4).transpose();
+    p.block<4, 4>(0, 0) += mp;
+    p.block<8, 4>(0, 8).setZero();
+    p.block<4, 8>(8, 0).setZero();
+    p.block<4, 4>(8, 8) = Eigen::Matrix4d(mw.asDiagonal());
+    p.noalias() -= y_[k].transpose() * y_[k];
   }
   return true;
 }
