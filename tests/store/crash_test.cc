@@ -47,7 +47,7 @@ void WriteLine(int fd, const std::string& line) {
     for (const char* name : {"LASI", "RASI", "C7", "STRN"}) markers.push_back(db.MarkerId(name));
     Recorder recorder(&db);
     std::mt19937_64 rng(seed);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
     for (int idx = 0; std::chrono::steady_clock::now() < deadline; ++idx) {
       TrialSpec spec;
       spec.session_id = session;
@@ -163,11 +163,19 @@ TEST(CrashTest, KillNineAtRandomTimesLosesNoCompletedTrial) {
     char buffer[4096];
     ssize_t n = 0;
     // Repeat 0 kills early, counted from the fork (the child may still be opening the database);
-    // the others count from the child's first trial start, so a slow machine still gets kills
-    // in the middle of trials.
+    // the others count from the child's first trial start (repeats 1, 4) or from its first or
+    // second completed trial (2, 5 and 3), so a slow machine (sanitizers, load) still gets kills
+    // in the middle of trials and completed trials to check.
+    const int done_needed = (repeat - 1) % 3;
+    auto ready = [&] {
+      if (done_needed == 0) return text.find("start ") != std::string::npos;
+      int done = 0;
+      for (std::size_t at = text.find("done "); at != std::string::npos; at = text.find("done ", at + 1)) ++done;
+      return done >= done_needed;
+    };
     if (repeat > 0) {
-      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-      while (text.find("start ") == std::string::npos && std::chrono::steady_clock::now() < give_up) {
+      const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+      while (!ready() && std::chrono::steady_clock::now() < give_up) {
         pollfd p{fds[0], POLLIN, 0};
         if (::poll(&p, 1, 100) > 0 && (n = ::read(fds[0], buffer, sizeof buffer)) > 0) {
           text.append(buffer, static_cast<std::size_t>(n));
@@ -221,7 +229,10 @@ TEST(CrashTest, KillNineAtRandomTimesLosesNoCompletedTrial) {
     }
     EXPECT_EQ(db.IntegrityCheck(), "ok");
     std::printf("repeat %d: killed %d ms after %s, %zu trials (%d running at the kill)\n", repeat,
-                delay_ms, repeat == 0 ? "the fork" : "the first trial start", before.size(), running);
+                delay_ms,
+                repeat == 0 ? "the fork" : done_needed == 0 ? "the first trial start" :
+                done_needed == 1 ? "the first completed trial" : "the second completed trial",
+                before.size(), running);
   }
   // The kills must have hit a running trial at least once, and completed trials must exist, or
   // the test proved nothing.
