@@ -28,6 +28,14 @@
 namespace slb::store {
 namespace {
 
+// CLOCK_MONOTONIC is shared by parent and child: the parent compares the child's progress
+// times with the time of its kill.
+int64_t SteadyNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
 void WriteLine(int fd, const std::string& line) {
   const std::string text = line + "\n";
   std::size_t off = 0;
@@ -56,7 +64,7 @@ void WriteLine(int fd, const std::string& line) {
       spec.condition = "Comp";
       spec.repetition = idx % 5 + 1;
       const int64_t trial = db.StartTrial(spec);
-      WriteLine(fd, "start " + std::to_string(trial));
+      WriteLine(fd, "start " + std::to_string(trial) + " " + std::to_string(SteadyNs()));
       std::array<int64_t, kNumStreams> accepted{};
       auto count = [&](bool ok, Stream s) { accepted[static_cast<std::size_t>(s)] += ok ? 1 : 0; };
       const int ticks = 100 + static_cast<int>(rng() % 900);
@@ -87,6 +95,12 @@ void WriteLine(int fd, const std::string& line) {
           count(recorder.Push(ButtonSample{trial, utime, true}), Stream::kButton);
           std::this_thread::sleep_for(std::chrono::microseconds(300));
         }
+        if (tick % 50 == 49) {
+          int64_t total = 0;
+          for (const int64_t a : accepted) total += a;
+          WriteLine(fd, "progress " + std::to_string(trial) + " " + std::to_string(total) + " " +
+                            std::to_string(SteadyNs()));
+        }
       }
       recorder.Flush();
       std::string line = "samples " + std::to_string(trial);
@@ -102,8 +116,14 @@ void WriteLine(int fd, const std::string& line) {
   ::_exit(5);  // not killed within 30 s
 }
 
+struct Progress {
+  int64_t accepted{0};  // samples accepted so far in the trial, all streams
+  int64_t steady_ns{0};
+};
+
 struct ChildReport {
   std::map<int64_t, std::array<int64_t, kNumStreams>> samples;
+  std::map<int64_t, std::vector<Progress>> progress;
   std::set<int64_t> started, done;
   std::string error;
 };
@@ -121,6 +141,11 @@ ChildReport Parse(const std::string& text) {
       r.error = line;
     } else if (kind == "start" && words >> trial) {
       r.started.insert(trial);
+      Progress p;  // nothing accepted yet at the start
+      if (words >> p.steady_ns) r.progress[trial].push_back(p);
+    } else if (kind == "progress" && words >> trial) {
+      Progress p;
+      if (words >> p.accepted >> p.steady_ns) r.progress[trial].push_back(p);
     } else if (kind == "done" && words >> trial) {
       r.done.insert(trial);
     } else if (kind == "samples" && words >> trial) {
@@ -138,6 +163,7 @@ TEST(CrashTest, KillNineAtRandomTimesLosesNoCompletedTrial) {
   std::mt19937_64 rng(seed);
   constexpr int kRepeats = 6;
   int killed_mid_trial = 0;
+  double max_lost_ms = 0.0;
   int completed_total = 0;
   for (int repeat = 0; repeat < kRepeats; ++repeat) {
     SCOPED_TRACE("repeat " + std::to_string(repeat) + " seed " + std::to_string(seed));
@@ -185,6 +211,7 @@ TEST(CrashTest, KillNineAtRandomTimesLosesNoCompletedTrial) {
     const int delay_ms = repeat == 0 ? 1 + static_cast<int>(rng() % 100)
                                      : 1 + static_cast<int>(rng() % 500);
     std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    const int64_t kill_ns = SteadyNs();
     ASSERT_EQ(::kill(child, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(::waitpid(child, &status, 0), child);
@@ -217,6 +244,26 @@ TEST(CrashTest, KillNineAtRandomTimesLosesNoCompletedTrial) {
       EXPECT_EQ(db.GetTrial(id).status, TrialStatus::kCompleted) << "reported done: " << id;
     }
     EXPECT_LE(running, 1);
+    // The interrupted trial: every sample accepted up to some time T before the kill is stored;
+    // kill time - T bounds the window a kill loses (batch period + commit + queue).
+    for (const Trial& t : before) {
+      if (t.status != TrialStatus::kRunning || !report.progress.count(t.id)) continue;
+      int64_t stored = 0;
+      for (std::size_t k = 0; k < kNumStreams; ++k) {
+        stored += CountSamples(db.connection(), static_cast<Stream>(k), t.id);
+      }
+      const auto& progress = report.progress.at(t.id);
+      int64_t safe_ns = -1;
+      for (const Progress& p : progress) {
+        if (p.accepted <= stored) safe_ns = p.steady_ns;
+      }
+      if (safe_ns < 0) continue;
+      const double lost_ms = 1e-6 * static_cast<double>(kill_ns - safe_ns);
+      max_lost_ms = std::max(max_lost_ms, lost_ms);
+      EXPECT_LT(lost_ms, 1000.0) << "a kill lost more than a second of samples";
+      std::printf("  interrupted trial %lld: %lld samples stored, unsaved window <= %.1f ms\n",
+                  static_cast<long long>(t.id), static_cast<long long>(stored), lost_ms);
+    }
     killed_mid_trial += running;
     EXPECT_EQ(db.RecoverInterruptedTrials(), running);
     for (const Trial& t : db.ListTrials(session)) {
@@ -236,6 +283,7 @@ TEST(CrashTest, KillNineAtRandomTimesLosesNoCompletedTrial) {
   }
   // The kills must have hit a running trial at least once, and completed trials must exist, or
   // the test proved nothing.
+  std::printf("largest unsaved window at a kill: %.1f ms\n", max_lost_ms);
   EXPECT_GE(killed_mid_trial, 1);
   EXPECT_GE(completed_total, 1);
 }
