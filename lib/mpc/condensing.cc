@@ -4,6 +4,20 @@
 
 namespace slb::mpc {
 
+Eigen::MatrixXd DenseHessian(const QpStructure& s, const ArmQp& qp) {
+  if (qp.p.size() > 0) return qp.p;
+  const int n = s.horizon();
+  Eigen::MatrixXd p(4 * n, 4 * n);
+  for (int l = 0; l < n; ++l)
+    for (int i = 0; i < n; ++i) {
+      Eigen::Matrix4d b = s.pos_factor()(i, l) * qp.mp + s.vel_factor()(i, l) * qp.mv;
+      b.diagonal() += s.jerk_factor()(i, l) * qp.mw;
+      if (i == l) b.diagonal() += qp.mr;
+      p.block<4, 4>(4 * i, 4 * l) = b;
+    }
+  return p;
+}
+
 void ArmQpBuilder::Setup(const QpStructure* structure) {
   SLB_DEMAND(structure != nullptr, "builder needs a structure");
   s_ = structure;
@@ -17,7 +31,7 @@ void ArmQpBuilder::Build(const ArmInput& in, const StageWeights& w, const MpcCon
   const int n = s_->horizon();
   const double dt = s_->dt();
   SLB_DEMAND(in.reference.cols() == n, "reference must have N columns");
-  SLB_DEMAND(qp->p.rows() == 4 * n, "qp not sized for this structure");
+  SLB_DEMAND(qp->g.size() == 4 * n, "qp not sized for this structure");
   const Jacobian& jac = in.jacobian;
   Vector6 qp_diag, qv_diag;
   qp_diag << w.q_diag.segment<3>(0), w.q_diag.segment<3>(6);
@@ -33,6 +47,18 @@ void ArmQpBuilder::Build(const ArmInput& in, const StageWeights& w, const MpcCon
   qp->mv = mv;
   qp->mr = mr;
   qp->mw = mw;
+  if (qp->p.size() > 0) BuildDenseHessian(qp);
+
+  // Linear term and constant.
+  LinearTermAndBounds(in, w, limits, qp_diag, qv_diag, qp);
+}
+
+void ArmQpBuilder::BuildDenseHessian(ArmQp* qp) const {
+  const int n = s_->horizon();
+  const Eigen::Matrix4d& mp = qp->mp;
+  const Eigen::Matrix4d& mv = qp->mv;
+  const Eigen::Vector4d& mr = qp->mr;
+  const Eigen::Vector4d& mw = qp->mw;
   const Eigen::MatrixXd& apos = s_->pos_factor();
   const Eigen::MatrixXd& avel = s_->vel_factor();
   const Eigen::MatrixXd& ajerk = s_->jerk_factor();
@@ -46,8 +72,13 @@ void ArmQpBuilder::Build(const ArmInput& in, const StageWeights& w, const MpcCon
       if (i != l) qp->p.block<4, 4>(4 * l, 4 * i) = b.transpose();
     }
   }
+}
 
-  // Linear term and constant.
+void ArmQpBuilder::LinearTermAndBounds(const ArmInput& in, const StageWeights& w, const MpcConfig& limits,
+                                       const Vector6& qp_diag, const Vector6& qv_diag, ArmQp* qp) {
+  const int n = s_->horizon();
+  const double dt = s_->dt();
+  const Jacobian& jac = in.jacobian;
   const Vector6 j_qd = jac * in.qd_rad_s;
   double constant = 0.0;
   for (int k = 0; k < n; ++k) {

@@ -42,14 +42,21 @@ struct StageWeights {
   Vector4 w_diag;
 };
 
+/// The dense P of a structured QP from its Kronecker factors (allocates; exports and tests).
+Eigen::MatrixXd DenseHessian(const QpStructure& s, const ArmQp& qp);
+
 class ArmQpBuilder {
  public:
   /// Allocates the buffers for `structure` (kept by pointer).
   void Setup(const QpStructure* structure);
-  /// Fills `qp` (already sized) for one arm; allocates nothing.
+  /// Fills `qp` (already sized) for one arm; the dense P only if `qp` was sized with it.
+  /// Allocates nothing.
   void Build(const ArmInput& in, const StageWeights& w, const MpcConfig& limits, ArmQp* qp);
 
  private:
+  void BuildDenseHessian(ArmQp* qp) const;
+  void LinearTermAndBounds(const ArmInput& in, const StageWeights& w, const MpcConfig& limits,
+                           const Vector6& qp_diag, const Vector6& qv_diag, ArmQp* qp);
   const QpStructure* s_{nullptr};
   Eigen::Matrix<double, 6, Eigen::Dynamic> ep_, ev_, h_;
 };

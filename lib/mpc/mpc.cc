@@ -20,7 +20,7 @@ void Mpc::Setup(const MpcConfig& config, int num_arms) {
   builders_.assign(num_arms, ArmQpBuilder{});
   solvers_.assign(num_arms, DualActiveSetSolver{});
   for (int a = 0; a < num_arms; ++a) {
-    qps_[a].Resize(structure_);
+    qps_[a].Resize(structure_, /*dense_hessian=*/false);  // the loop uses the Kronecker factors
     builders_[a].Setup(&structure_);
     solvers_[a].Setup(&structure_, config.solver);
   }

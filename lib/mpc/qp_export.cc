@@ -16,13 +16,14 @@ StandardQp ExportStandardQp(const Mpc& mpc) {
   Eigen::VectorXd row(na);
   for (int a = 0; a < mpc.num_arms(); ++a) {
     const ArmQp& qp = mpc.qp(a);
+    const Eigen::MatrixXd p = DenseHessian(s, qp);
     const int xo = a * na, co = a * ma;
     for (int j = 0; j < na; ++j) {
       for (int i = 0; i <= j; ++i) {
-        if (qp.p(i, j) == 0.0) continue;
+        if (p(i, j) == 0.0) continue;
         out.p_upper.i.push_back(xo + i);
         out.p_upper.j.push_back(xo + j);
-        out.p_upper.v.push_back(qp.p(i, j));
+        out.p_upper.v.push_back(p(i, j));
       }
     }
     for (int r = 0; r < ma; ++r) {

@@ -20,7 +20,11 @@ KktReport CheckKkt(const QpStructure& s, const ArmQp& qp, const Eigen::VectorXd&
   KktReport k;
   s.MultiplyA(x, ws->ax);
   s.MultiplyAt(y, ws->aty);
-  ws->px.noalias() = qp.p * x;
+  if (qp.p.size() > 0) {
+    ws->px.noalias() = qp.p * x;
+  } else {
+    s.MultiplyP(qp.mp, qp.mv, qp.mr, qp.mw, x, ws->work, ws->px);
+  }
   double primal = 0.0, comp = 0.0;
   for (int r = 0; r < s.num_constraints(); ++r) {
     const double ax = ws->ax(r);

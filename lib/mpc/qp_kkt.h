@@ -16,15 +16,17 @@ namespace slb::mpc {
 
 /// Buffers of the check, sized once.
 struct KktWorkspace {
-  Eigen::VectorXd ax, px, aty;
+  Eigen::VectorXd ax, px, aty, work;
   void Resize(const QpStructure& s) {
     ax.resize(s.num_constraints());
+    work.resize(s.num_constraints());
     px.resize(s.num_variables());
     aty.resize(s.num_variables());
   }
 };
 
-/// Evaluates the residuals of (x, y) for `qp`; allocates nothing when `ws` is sized.
+/// Evaluates the residuals of (x, y) for `qp` (P x from the dense P when present, else from the
+/// Kronecker factors; never from the solver's factorisation); allocates nothing when `ws` is sized.
 KktReport CheckKkt(const QpStructure& s, const ArmQp& qp, const Eigen::VectorXd& x,
                    const Eigen::VectorXd& y, const SolverSettings& settings, KktWorkspace* ws);
 

@@ -11,7 +11,7 @@ namespace slb::mpc {
 inline constexpr double kInfinity = 1e30;
 
 struct ArmQp {
-  Eigen::MatrixXd p;   // 4N x 4N, symmetric positive definite
+  Eigen::MatrixXd p;   // 4N x 4N, symmetric positive definite (empty: use the factors below)
   Eigen::VectorXd g;   // 4N
   Eigen::VectorXd lo;  // 12N
   Eigen::VectorXd hi;  // 12N
@@ -22,8 +22,14 @@ struct ArmQp {
   Eigen::Matrix4d mp{Eigen::Matrix4d::Zero()}, mv{Eigen::Matrix4d::Zero()};
   Eigen::Vector4d mr{Eigen::Vector4d::Zero()}, mw{Eigen::Vector4d::Zero()};
 
-  void Resize(const QpStructure& s) {
-    p.setZero(s.num_variables(), s.num_variables());
+  /// dense_hessian false: P is kept only as its Kronecker factors (the control loop's choice;
+  /// DenseHessian() in condensing.h rebuilds it for exports and tests).
+  void Resize(const QpStructure& s, bool dense_hessian = true) {
+    if (dense_hessian) {
+      p.setZero(s.num_variables(), s.num_variables());
+    } else {
+      p.resize(0, 0);
+    }
     g.setZero(s.num_variables());
     lo.setConstant(s.num_constraints(), -kInfinity);
     hi.setConstant(s.num_constraints(), kInfinity);

@@ -182,6 +182,7 @@ QpResult DualActiveSetSolver::Solve(const ArmQp& qp) {
   if (use_riccati_) {
     factorised = riccati_.Factorize(qp.mp, qp.mv, qp.mr, qp.mw);
   } else {
+    SLB_DEMAND(qp.p.rows() == n_, "the dense factorisation needs the dense P");
     llt_.compute(qp.p);
     factorised = llt_.info() == Eigen::Success;
   }

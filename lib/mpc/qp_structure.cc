@@ -70,6 +70,26 @@ void QpStructure::MultiplyAt(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::
   }
 }
 
+void QpStructure::MultiplyP(const Eigen::Matrix4d& mp, const Eigen::Matrix4d& mv, const Eigen::Vector4d& mr,
+                            const Eigen::Vector4d& mw, const Eigen::Ref<const Eigen::VectorXd>& x,
+                            Eigen::Ref<Eigen::VectorXd> work, Eigen::Ref<Eigen::VectorXd> out) const {
+  const int n = n_;
+  MultiplyA(x, work);  // [kron(Cq, I4) x; kron(Cv, I4) x; x]
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector4d q = work.segment<4>(4 * k), v = work.segment<4>(4 * n + 4 * k);
+    work.segment<4>(4 * k).noalias() = mp * q;
+    work.segment<4>(4 * n + 4 * k).noalias() = mv * v;
+    work.segment<4>(8 * n + 4 * k) = mr.cwiseProduct(x.segment<4>(4 * k));
+  }
+  MultiplyAt(work, out);
+  for (int k = 0; k < n; ++k) {  // (D'D u)_k = 2 u_k - u_{k-1} - u_{k+1}, last row u_k - u_{k-1}
+    Eigen::Vector4d d = x.segment<4>(4 * k);
+    if (k > 0) d -= x.segment<4>(4 * (k - 1));
+    if (k + 1 < n) d += x.segment<4>(4 * k) - x.segment<4>(4 * (k + 1));
+    out.segment<4>(4 * k) += mw.cwiseProduct(d);
+  }
+}
+
 double QpStructure::RowDot(int r, const Eigen::Ref<const Eigen::VectorXd>& x) const {
   const int n = n_;
   const int block = r / (4 * n);

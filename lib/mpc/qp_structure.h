@@ -38,6 +38,11 @@ class QpStructure {
   void MultiplyA(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> ax) const;
   /// out = A' y (size 4N), no allocation.
   void MultiplyAt(const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> out) const;
+  /// out = P x for P = kron(Cq'Cq, mp) + kron(Cv'Cv, mv) + kron(I, mr) + kron(D'D, mw), as
+  /// Aq'(mp Aq x) + Av'(mv Av x) + mr x + jerk term: O(N), no allocation (`work` has 12N entries).
+  void MultiplyP(const Eigen::Matrix4d& mp, const Eigen::Matrix4d& mv, const Eigen::Vector4d& mr,
+                 const Eigen::Vector4d& mw, const Eigen::Ref<const Eigen::VectorXd>& x,
+                 Eigen::Ref<Eigen::VectorXd> work, Eigen::Ref<Eigen::VectorXd> out) const;
   /// a_r' x for one row.
   double RowDot(int r, const Eigen::Ref<const Eigen::VectorXd>& x) const;
   /// out += scale * a_r (dense, size 4N).

@@ -1,9 +1,12 @@
 // Dual-arm MPC solve time on the synthetic frontal-bow trial (FACTS section 8 protocol): horizons
 // 10, 20, 40, 20 ms stages, cost refreshed every cycle (J, p0, references change every step),
 // closed loop (the applied u0 drives the trial, and is the next cycle's u_prev).
-// Reported counters: min / median / p99 / max of Mpc::Solve (both arms: condensing + solve + KKT
-// check) in microseconds, and the mean number of active constraints per arm.
+// Reported counters: min / median / p99 / max wall time of Mpc::Solve (both arms: condensing +
+// factorisation + solve + KKT check) in microseconds, the median / p99 thread CPU time of the same
+// call, and the mean number of active constraints per arm.
 #include <benchmark/benchmark.h>
+
+#include <time.h>
 
 #include <algorithm>
 #include <string>
@@ -15,6 +18,14 @@
 namespace slb::mpc {
 namespace {
 
+// Thread CPU time (us): unlike the wall clock it excludes time the scheduler gave to other
+// processes, which dominates the tail on a shared 2-vCPU machine.
+double ThreadCpuUs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
+
 void BM_DualArmMpc(benchmark::State& state) {
   MpcConfig c = LoadMpcConfig(std::string(SLB_SOURCE_DATA_DIR_FOR_BENCH) + "/mpc.toml");
   c.horizon = static_cast<int>(state.range(0));
@@ -22,13 +33,16 @@ void BM_DualArmMpc(benchmark::State& state) {
   mpc.Setup(c, 2);
   SyntheticBowTrial trial(c.horizon, c.stage_dt_s, 2);
   std::vector<ArmInput> inputs = trial.MakeInputs();
-  std::vector<double> times;
+  std::vector<double> times, cpu;
   times.reserve(1 << 20);
+  cpu.reserve(1 << 20);
   double active = 0.0;
   int failures = 0;
   for (auto _ : state) {
     trial.FillInputs(inputs);
+    const double c0 = ThreadCpuUs();
     const MpcOutput& out = mpc.Solve(inputs, 0.5);
+    cpu.push_back(ThreadCpuUs() - c0);
     benchmark::DoNotOptimize(out.arms[0].u0_rad_s2.data());
     times.push_back(out.solve_us);
     active += out.arms[0].result.num_active + out.arms[1].result.num_active;
@@ -36,11 +50,14 @@ void BM_DualArmMpc(benchmark::State& state) {
     trial.Advance(out);
   }
   std::sort(times.begin(), times.end());
+  std::sort(cpu.begin(), cpu.end());
   const auto q = [&](double f) { return times[std::min(times.size() - 1, static_cast<size_t>(f * times.size()))]; };
   state.counters["min_us"] = times.front();
   state.counters["median_us"] = q(0.5);
   state.counters["p99_us"] = q(0.99);
   state.counters["max_us"] = times.back();
+  state.counters["cpu_median_us"] = cpu[cpu.size() / 2];
+  state.counters["cpu_p99_us"] = cpu[std::min(cpu.size() - 1, static_cast<size_t>(0.99 * cpu.size()))];
   state.counters["active_per_arm"] = active / (2.0 * times.size());
   state.counters["failures"] = failures;
 }

@@ -52,6 +52,16 @@ TEST(Condensing, QuadraticFormEqualsSimulatedCost) {
     }
     b.Build(in, w, c, &qp);
     EXPECT_LT((qp.p - qp.p.transpose()).lpNorm<Eigen::Infinity>(), 1e-12);
+    // The structured product and the rebuilt dense P agree with the dense P of the builder.
+    ArmQp factors_only = qp;
+    factors_only.p.resize(0, 0);
+    EXPECT_LT((DenseHessian(s, factors_only) - qp.p).lpNorm<Eigen::Infinity>(), 1e-12 * qp.p.lpNorm<Eigen::Infinity>());
+    {
+      Eigen::VectorXd x(4 * c.horizon), px(4 * c.horizon), work(12 * c.horizon);
+      for (int i = 0; i < x.size(); ++i) x(i) = nd(rng);
+      s.MultiplyP(qp.mp, qp.mv, qp.mr, qp.mw, x, work, px);
+      EXPECT_LT((px - qp.p * x).lpNorm<Eigen::Infinity>(), 1e-12 * (qp.p * x).lpNorm<Eigen::Infinity>());
+    }
     for (int rep = 0; rep < 3; ++rep) {
       Eigen::VectorXd x(4 * c.horizon);
       for (int i = 0; i < x.size(); ++i) x(i) = nd(rng);

@@ -24,11 +24,11 @@ TEST(Mpc, AdaptiveWeightsScaleTheQp) {
   const ArmInput in = testing::RandomArmInput(&rng, c, 0.1);
   std::vector<ArmInput> v{in};
   mpc.Solve(v, 0.0);
-  const Eigen::MatrixXd p0 = mpc.qp(0).p;
+  const Eigen::MatrixXd p0 = DenseHessian(mpc.structure(), mpc.qp(0));
   mpc.Solve(v, 2.0);  // tracking x 0.5, effort x 1.5
-  const Eigen::MatrixXd p2 = mpc.qp(0).p;
+  const Eigen::MatrixXd p2 = DenseHessian(mpc.structure(), mpc.qp(0));
   mpc.Solve(v, 100.0);  // tracking at the floor 0.05, effort x 26
-  const Eigen::MatrixXd p100 = mpc.qp(0).p;
+  const Eigen::MatrixXd p100 = DenseHessian(mpc.structure(), mpc.qp(0));
   // Separate tracking T and effort E from P(0) = T + E with E = 2 kron(I, R0).
   Eigen::MatrixXd e = Eigen::MatrixXd::Zero(p0.rows(), p0.cols());
   for (int i = 0; i < c.horizon; ++i) e.block<4, 4>(4 * i, 4 * i) = 2.0 * c.r0_diag.asDiagonal();
@@ -111,7 +111,8 @@ TEST(Mpc, ClosedLoopTrialAllSolutionsPassKkt) {
     if (step % 50 == 0 || (any_active && step % 7 == 0)) {
       for (int arm = 0; arm < 2; ++arm) {
         const ArmQp& qp = mpc.qp(arm);
-        const testing::ReferenceQpResult ref = testing::SolveReferenceQp(qp.p, qp.g, a, qp.lo, qp.hi);
+        const testing::ReferenceQpResult ref =
+            testing::SolveReferenceQp(DenseHessian(mpc.structure(), qp), qp.g, a, qp.lo, qp.hi);
         ++checked;
         polished += ref.polished;
         if (!ref.polished) continue;  // IPM-only accuracy: not a 1e-6 reference
@@ -121,7 +122,8 @@ TEST(Mpc, ClosedLoopTrialAllSolutionsPassKkt) {
           KktWorkspace ws; ws.Resize(mpc.structure());
           const KktReport k1 = CheckKkt(mpc.structure(), qp, mpc.solver(arm).x(), mpc.solver(arm).y(), c.solver, &ws);
           const KktReport k2 = CheckKkt(mpc.structure(), qp, ref.x, ref.y, c.solver, &ws);
-          auto obj = [&](const Eigen::VectorXd& x) { return 0.5 * x.dot(qp.p * x) + qp.g.dot(x); };
+          const Eigen::MatrixXd pd = DenseHessian(mpc.structure(), qp);
+          auto obj = [&](const Eigen::VectorXd& x) { return 0.5 * x.dot(pd * x) + qp.g.dot(x); };
           std::printf("ours: obj %.15e pr %.2e du %.2e (scale %.2e) comp %.2e active %d\n", obj(mpc.solver(arm).x()), k1.primal_residual, k1.dual_residual, k1.dual_scale, k1.complementarity, out.arms[arm].result.num_active);
           std::printf("ref : obj %.15e pr %.2e du %.2e (scale %.2e) comp %.2e it %d ymin %.3e\n", obj(ref.x), k2.primal_residual, k2.dual_residual, k2.dual_scale, k2.complementarity, ref.iterations, ref.y.minCoeff());
           Eigen::VectorXd ax(qp.lo.size()); mpc.structure().MultiplyA(mpc.solver(arm).x(), ax);
