@@ -147,3 +147,34 @@ TEST(KktCheck, RejectsPerturbedSolutions) {
 
 }  // namespace
 }  // namespace slb::mpc
+
+namespace slb::mpc {
+namespace {
+
+TEST(DualActiveSetSolver, IterationCapIsReportedAndNotAccepted) {
+  MpcConfig c;
+  c.horizon = 20;
+  c.solver.max_iterations = 2;
+  const QpStructure s(c.horizon, c.stage_dt_s);
+  ArmQpBuilder b;
+  b.Setup(&s);
+  ArmQp qp;
+  qp.Resize(s);
+  DualActiveSetSolver solver;
+  solver.Setup(&s, c.solver);
+  std::mt19937 rng(33);
+  int capped = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const ArmInput in = testing::RandomArmInput(&rng, c, 9.0);
+    b.Build(in, StageWeights{c.q0_diag * 1000.0, c.r0_diag, c.w_diag}, c, &qp);
+    const QpResult r = solver.Solve(qp);
+    if (r.status == QpStatus::kMaxIterations) {
+      ++capped;
+      EXPECT_FALSE(r.ok());
+    }
+  }
+  EXPECT_GT(capped, 5);
+}
+
+}  // namespace
+}  // namespace slb::mpc
