@@ -54,12 +54,13 @@ void EstimatorConfig::Validate(const std::string& source) const {
   }
   RequireFinite(max_occlusion_s, false, source, "timing.max_occlusion");
   RequireFinite(gain_velocity_time_constant_s, true, source, "gain_norm.velocity_time_constant");
+  RequireFinite(innovation_gate_sigma, true, source, "gate.innovation_sigma");
 }
 
 EstimatorConfig EstimatorConfigFromDataFile(const DataFile& file) {
   const TableView root = file.root();
-  RejectUnknownKeys(root,
-                    {"units", "timing", "gain_norm", "com", "sup", "hcom", "shoulder", "elbow", "wrist"});
+  RejectUnknownKeys(
+      root, {"units", "timing", "gain_norm", "gate", "com", "sup", "hcom", "shoulder", "elbow", "wrist"});
   EstimatorConfig c;
   for (int i = 0; i < kNumNoiseGroups; ++i) {
     c.groups[static_cast<std::size_t>(i)] = ReadGroup(root, kGroupNames[static_cast<std::size_t>(i)]);
@@ -73,6 +74,12 @@ EstimatorConfig EstimatorConfigFromDataFile(const DataFile& file) {
   c.gain_velocity_time_constant_s = gain.Quantity("velocity_time_constant", Dimension::kTime);
   if (!(c.gain_velocity_time_constant_s >= 0.0)) {
     gain.Fail("velocity_time_constant", "expected a value >= 0 (0: position rows only)");
+  }
+  // [gate] is optional: without it the innovation gate is off.
+  if (const auto gate = root.OptionalTable("gate")) {
+    RejectUnknownKeys(*gate, {"innovation_sigma"});
+    c.innovation_gate_sigma = gate->Number("innovation_sigma");
+    if (!(c.innovation_gate_sigma >= 0.0)) gate->Fail("innovation_sigma", "expected a value >= 0 (0: off)");
   }
   c.Validate(file.name());
   return c;

@@ -53,6 +53,9 @@ struct EstimatorConfig {
   /// rows of K are in 1/s; tau = the mocap frame period makes each coordinate contribute
   /// alpha^2 + beta^2 of the equivalent alpha-beta filter; tau = 1 s gives the raw SI norm. >= 0.
   double gain_velocity_time_constant_s{0.01};
+  /// Innovation gate k: a row of a known coordinate with |z - x| > k sqrt(p00 + r) (a marker swap
+  /// or a ghost marker) is rejected like an occluded one. 0 disables the gate. >= 0.
+  double innovation_gate_sigma{0.0};
 
   const GroupNoise& group(NoiseGroup g) const { return groups[static_cast<std::size_t>(g)]; }
   GroupNoise& group(NoiseGroup g) { return groups[static_cast<std::size_t>(g)]; }

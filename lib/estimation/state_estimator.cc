@@ -67,6 +67,7 @@ UpdateResult StateEstimator::Update(const MeasurementVector& z, const ValidMask&
   SLB_DEMAND(z.size() == m_ && valid.size() == m_, "StateEstimator::Update: z / mask size != MeasurementDim");
   UpdateResult out;
   const double tau = config_.gain_velocity_time_constant_s;
+  const double gate_sigma = config_.innovation_gate_sigma;
   double k_f2 = 0.0;
   double used2 = 0.0;
   for (int i = 0; i < m_; ++i) {
@@ -87,6 +88,10 @@ UpdateResult StateEstimator::Update(const MeasurementVector& z, const ValidMask&
     const double zi = z(i);
     if (!std::isfinite(zi)) {
       ++out.rows_non_finite;
+      continue;
+    }
+    if (known_[u] && gate_sigma > 0.0 && std::abs(zi - s.x) > gate_sigma * std::sqrt(s.p00 + r_[u])) {
+      ++out.rows_gated;
       continue;
     }
     used_[u] = true;

@@ -8,6 +8,9 @@
 //   F(dt) = [1 dt; 0 1],   Q(dt) = q_g [dt^3/3  dt^2/2; dt^2/2  dt].
 // Measurement model: z_c = x_c + n_c, n_c ~ N(0, r_g), r_g = measurement_std_g^2, for the
 // coordinates flagged valid; occluded coordinates drop their rows (never replaced by old values).
+// Optional innovation gate (EstimatorConfig::innovation_gate_sigma = k > 0): a row of a known
+// coordinate with |z_c - x_c| > k sqrt(p00 + r_g) is rejected like an occluded one; the prior keeps
+// growing, so a real jump is accepted again once sqrt(p00) has grown enough (or goes stale).
 // F, Q, H and R are block diagonal with one 2x2 block per coordinate, so the 48-state filter is
 // exactly 24 independent 2-state filters; this class runs it that way (fixed-size storage for up to
 // kMaxArms arms, no allocation after Setup). tests/estimation checks it against a dense Kalman filter.
@@ -52,6 +55,7 @@ struct UpdateResult {
   int rows_used{0};         ///< valid, finite rows applied (including those that initialised)
   int rows_initialised{0};  ///< rows whose coordinate was unknown and was set from z
   int rows_non_finite{0};   ///< rows flagged valid but NaN / inf: dropped
+  int rows_gated{0};        ///< rows rejected by the innovation gate (treated as occluded)
   double k_f{0.0};          ///< published K_F after this update
 };
 

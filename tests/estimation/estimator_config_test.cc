@@ -89,6 +89,17 @@ TEST(EstimatorConfig, ShippedFileEqualsStructDefaults) {
   }
   EXPECT_NEAR(file.max_occlusion_s, defaults.max_occlusion_s, 1e-15);
   EXPECT_NEAR(file.gain_velocity_time_constant_s, defaults.gain_velocity_time_constant_s, 1e-15);
+  EXPECT_EQ(file.innovation_gate_sigma, defaults.innovation_gate_sigma);
+}
+
+TEST(EstimatorConfig, GateIsOptionalAndChecked) {
+  EXPECT_EQ(EstimatorConfigFromDataFile(DataFile::FromString(kGood, "est.toml")).innovation_gate_sigma, 0.0);
+  const std::string with_gate = std::string(kGood) + "[gate]\ninnovation_sigma = 6\n";
+  EXPECT_EQ(EstimatorConfigFromDataFile(DataFile::FromString(with_gate, "est.toml")).innovation_gate_sigma,
+            6.0);
+  const std::string e = LoadError(std::string(kGood) + "[gate]\ninnovation_sigma = -1\n");
+  EXPECT_NE(e.find("est.toml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("gate.innovation_sigma"), std::string::npos) << e;
 }
 
 TEST(EstimatorConfig, NegativeNoiseNamesFileAndField) {

@@ -330,6 +330,45 @@ TEST(StateEstimator, KfRisesWhileOccludedAndHoldsBetweenUpdates) {
   EXPECT_GT(est.age_s(0), 0.09);
 }
 
+TEST(StateEstimator, InnovationGateRejectsOutliersOnly) {
+  for (const double gate : {0.0, 6.0}) {
+    EstimatorConfig cfg = TestConfig();
+    cfg.innovation_gate_sigma = gate;
+    StateEstimator est;
+    est.Setup(cfg, 1);
+    const int m = est.measurement_dim();
+    MeasurementVector z = MeasurementVector::Zero(m);
+    const ValidMask valid = ValidMask::Constant(m, true);
+    est.Update(z, valid);
+    for (int f = 0; f < 100; ++f) {
+      for (int t = 0; t < 10; ++t) est.Predict(1e-3);
+      est.Update(z, valid);
+    }
+    for (int t = 0; t < 10; ++t) est.Predict(1e-3);
+    Eigen::MatrixXd p;
+    est.GetCovariance(&p);
+    const double r = std::pow(cfg.group(NoiseGroup::kElbow).measurement_std_m, 2);
+    const int c = PointMeasurementRow(ArmPointIndex(0, kElbow));
+    const double s = std::sqrt(p(PositionIndex(c), PositionIndex(c)) + r);
+    z(c) = 10.0 * s;     // a marker swap on one elbow coordinate
+    z(c + 1) = 2.0 * s;  // a plausible innovation on the next one
+    const UpdateResult res = est.Update(z, valid);
+    StateVector x;
+    est.GetStateVector(&x);
+    if (gate > 0.0) {
+      EXPECT_EQ(res.rows_gated, 1);
+      EXPECT_EQ(res.rows_used, m - 1);
+      EXPECT_NEAR(x(PositionIndex(c)), 0.0, 1e-15);  // unchanged: predicted from x = 0, v = 0
+      EXPECT_GT(est.age_s(c), 0.0);
+    } else {
+      EXPECT_EQ(res.rows_gated, 0);
+      EXPECT_EQ(res.rows_used, m);
+      EXPECT_GT(x(PositionIndex(c)), 1.0 * s);
+    }
+    EXPECT_GT(x(PositionIndex(c + 1)), 0.5 * s);  // accepted either way
+  }
+}
+
 TEST(StateEstimator, StaleAfterMaxOcclusion) {
   EstimatorConfig cfg = TestConfig();
   cfg.max_occlusion_s = 0.05;
