@@ -1,6 +1,6 @@
 # slb_protocol: protocol files, the session runner and its operator console interface.
 slb_add_library(NAME slb_protocol
-  SOURCES protocol.cc progress.cc session_runner.cc
+  SOURCES protocol.cc progress.cc session_runner.cc marker_mirror.cc
   DEPS slb_common slb_store tomlplusplus::tomlplusplus Threads::Threads)
 # The virtual-lab executor (the lead's sim_trial.cc) joins the library once it exists.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/sim_trial.cc)

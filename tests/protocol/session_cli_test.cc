@@ -1,0 +1,158 @@
+// The built `slb` binary: `session status --json` shape and counts on a database filled by the
+// runner, `--help`, and bad input (unknown participant, malformed protocol, a file that is not a
+// database, bad options) exits non-zero and leaves the database file byte-for-byte unchanged.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "protocol/session_runner.h"
+#include "tests/protocol/fakes.h"
+
+namespace slb::protocol {
+namespace {
+
+using testing::FakeExecutor;
+using testing::ReadBytes;
+using testing::ScriptedConsole;
+using A = OperatorAction;
+
+const std::string kSlb = SLB_BINARY_DIR "/apps/slb/slb";
+const std::string kProtocolsDir = SLB_TEST_PROTOCOLS_DIR;
+
+struct Result {
+  int exit_code{-1};
+  std::string out;
+};
+
+// Runs `slb <args>` with stderr folded into the output.
+Result Slb(const std::string& args) {
+  Result r;
+  FILE* pipe = ::popen((kSlb + " " + args + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+class SessionCliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    db_path_ = dir_.File("study.db");
+    store::Database db(db_path_);
+    db.AddParticipant(testing::TestParticipant("P01"));
+    db.AddParticipant(testing::TestParticipant("P02"));
+    // P01: trial 0 completed (button release, 2.5 s), 1 skipped, 2 faulted, then quit.
+    store::Recorder recorder(&db);
+    ScriptedConsole console({A::kStart, A::kSkip, A::kStart, A::kQuit});
+    FakeExecutor executor(5);
+    executor.Script({{store::StopReason::kButtonRelease, 2.5, ""}, {store::StopReason::kFault, 0.25, "arm lost"}});
+    RunnerOptions options;
+    options.real_time = false;
+    SessionRunner runner(&db, &recorder, &executor, &console, options);
+    runner.Run(LoadProtocol(kProtocolsDir + "/balance_study.toml"), "P01");
+  }
+
+  testing::TempDir dir_;
+  std::string db_path_;
+};
+
+TEST_F(SessionCliTest, StatusJsonShape) {
+  const Result r = Slb("session status --db " + db_path_ + " --participant P01 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);  // exactly one object
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j["participant"], "P01");
+  EXPECT_EQ(j["total"], 30);
+  EXPECT_EQ(j["completed"], 1);
+  EXPECT_EQ(j["skipped"], 1);
+  EXPECT_EQ(j["incomplete"], 1);
+  EXPECT_EQ(j["remaining"], 28);
+  ASSERT_EQ(j["trials"].size(), 30u);
+  const auto& t0 = j["trials"][0];
+  for (const char* key : {"index", "task", "condition", "repetition", "status", "stop_reason", "duration_s"}) {
+    EXPECT_TRUE(t0.contains(key)) << key;
+  }
+  EXPECT_EQ(t0["index"], 0);
+  EXPECT_EQ(t0["task"], "frontal_bow");
+  EXPECT_EQ(t0["condition"], "HOnly");
+  EXPECT_EQ(t0["repetition"], 1);
+  EXPECT_EQ(t0["status"], "completed");
+  EXPECT_EQ(t0["stop_reason"], "button_release");
+  EXPECT_DOUBLE_EQ(t0["duration_s"].get<double>(), 2.5);
+  EXPECT_EQ(j["trials"][1]["status"], "skipped");
+  EXPECT_EQ(j["trials"][2]["status"], "incomplete");
+  EXPECT_EQ(j["trials"][2]["stop_reason"], "fault");
+  EXPECT_EQ(j["trials"][3]["status"], "pending");
+  EXPECT_TRUE(j["trials"][3]["stop_reason"].is_null());
+  EXPECT_EQ(j["trials"][29]["task"], "lateral_bow");
+  EXPECT_EQ(j["trials"][29]["condition"], "Comp");
+  EXPECT_EQ(j["trials"][29]["repetition"], 5);
+
+  // A participant without sessions: everything pending under the default protocol.
+  const Result fresh = Slb("session status --db " + db_path_ + " --participant P02 --json");
+  ASSERT_EQ(fresh.exit_code, 0) << fresh.out;
+  const auto k = nlohmann::json::parse(fresh.out);
+  EXPECT_EQ(k["remaining"], 30);
+  EXPECT_EQ(k["completed"], 0);
+
+  const Result text = Slb("session status --db " + db_path_ + " --participant P01");
+  ASSERT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("button_release"), std::string::npos) << text.out;
+}
+
+TEST_F(SessionCliTest, Help) {
+  for (const char* args : {"session --help", "session run --help", "session status --help", "simulate-study --help"}) {
+    const Result r = Slb(args);
+    EXPECT_EQ(r.exit_code, 0) << args;
+    EXPECT_NE(r.out.find("usage"), std::string::npos) << args;
+  }
+}
+
+TEST_F(SessionCliTest, BadInputLeavesTheDatabaseUnchanged) {
+  const std::string bad_protocol = dir_.File("bad.toml");
+  std::string demo = ReadBytes(kProtocolsDir + "/short_demo.toml");
+  demo.replace(demo.find("\"NoComp\""), 8, "\"Sideways\"");
+  testing::WriteBytes(bad_protocol, demo);
+  const std::string not_db = dir_.File("notes.db");
+  testing::WriteBytes(not_db, "these are my notes, not a database\n");
+  const std::string before = ReadBytes(db_path_);
+  const std::string not_db_before = ReadBytes(not_db);
+  struct Case {
+    std::string args;
+    std::string expect;  // part of the message
+  };
+  const std::vector<Case> cases = {
+      {"session run --db " + db_path_ + " --participant P99 --yes --fast", "no participant 'P99'"},
+      {"session run --db " + db_path_ + " --participant P01 --yes --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+      {"session run --db " + db_path_ + " --participant P01 --lab moon", "--lab"},
+      {"session run --db " + db_path_ + " --participant P01 --seed -3", "--seed"},
+      {"session run --db " + db_path_ + " --participant P01 --bogus", "bogus"},
+      {"session run --db " + db_path_, "participant"},
+      {"session status --db " + db_path_ + " --participant P99 --json", "no participant 'P99'"},
+      {"session status --db " + db_path_ + " --participant P01 --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+      {"session run --db " + not_db + " --participant P01 --yes --fast", "notes.db"},
+      {"session status --db " + not_db + " --participant P01", "notes.db"},
+      {"session run --db " + dir_.File("missing.db") + " --participant P01", "no such database"},
+      {"session frobnicate", "unknown sub-command"},
+      {"simulate-study --participants 0 --seed 1 --db " + db_path_, "--participants"},
+      {"simulate-study --participants 2 --seed 1 --db " + db_path_ + " --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+  };
+  for (const auto& c : cases) {
+    const Result r = Slb(c.args);
+    EXPECT_NE(r.exit_code, 0) << c.args << "\n" << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
+    EXPECT_EQ(ReadBytes(db_path_), before) << c.args;
+    EXPECT_EQ(ReadBytes(not_db), not_db_before) << c.args;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("missing.db")));
+}
+
+}  // namespace
+}  // namespace slb::protocol
