@@ -45,7 +45,14 @@ store::ArmStatusSample ArmStatusOf(std::int64_t trial_id, std::int64_t utime, in
 SimTrialExecutor::SimTrialExecutor(const SimTrialOptions& options)
     : options_(options),
       resources_(sim::LabResources::Load(options.data_dir.empty() ? DataDir() : options.data_dir)),
-      controller_config_(control::ControllerConfig::Load(options.data_dir.empty() ? DataDir() : options.data_dir)) {}
+      controller_config_(control::ControllerConfig::Load(options.data_dir.empty() ? DataDir() : options.data_dir)) {
+  if (options.horizon > 0) controller_config_.mpc.horizon = options.horizon;
+  if (options.num_arms >= 0) {
+    if (options.num_arms < 1 || options.num_arms > model::kMaxArms) throw Error("arms: expected 1 to 4");
+    const auto dir = options.data_dir.empty() ? DataDir() : options.data_dir;
+    resources_.backpack = model::LoadBackpack(dir / "backpack.toml", options.num_arms);
+  }
+}
 
 sim::ParticipantTraits SimTrialExecutor::TraitsOf(const store::Participant& participant) const {
   sim::Rng rng(Mix(Fnv1a(participant.id), options_.seed));

@@ -26,6 +26,8 @@ struct SimTrialOptions {
   std::filesystem::path data_dir;  // empty: slb::DataDir()
   bool real_time{false};           // pace the 1 ms steps at wall-clock time
   std::uint64_t seed{1};
+  int horizon{0};    // MPC stages; 0 = data/mpc.toml's
+  int num_arms{-1};  // arms on the backpack; -1 = every mount of data/backpack.toml
 };
 
 /// Timing and quality figures of one simulated trial (controller steps only in Comp).

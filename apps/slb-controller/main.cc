@@ -1,0 +1,181 @@
+// slb-controller: the 1 kHz balance controller as a process over LCM. Absolute-deadline loop,
+// real-time priority and memory locking when permitted (a warning when not), overruns counted.
+// Subscribes motion capture and arm status, publishes arm commands and its status every step. The
+// controller step holds the arms when motion capture or arm status goes stale (its watchdogs).
+#include <lcm/lcm-cpp.hpp>
+
+#include <boost/program_options.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+#include "comm/channels.h"
+#include "comm/runtime.h"
+#include "comm/translate.h"
+#include "common/data_file.h"
+#include "common/error.h"
+#include "control/balance_controller.h"
+#include "model/anthropometrics.h"
+#include "slb_lcm/controller_status_t.hpp"
+
+namespace po = boost::program_options;
+using namespace slb;
+
+namespace {
+
+std::int64_t WallUs() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+struct Inbox {
+  const model::MarkerSet* markers{nullptr};
+  int num_arms{0};
+  model::MarkerFrame frame;
+  bool new_frame{false};
+  std::array<drivers::ArmState, model::kMaxArms> arms{};
+  std::array<bool, model::kMaxArms> have_arm{};
+  long mocap{0}, arm_status{0}, rejected{0};
+  void OnMocap(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::mocap_frame_t* m) {
+    if (!comm::FromMessage(*m, *markers, &frame)) {
+      ++rejected;
+      return;
+    }
+    new_frame = true;
+    ++mocap;
+  }
+  void OnArm(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::arm_status_t* m) {
+    if (!comm::FromMessage(*m, num_arms, &arms[m->arm])) {
+      ++rejected;
+      return;
+    }
+    have_arm[m->arm] = true;
+    ++arm_status;
+  }
+};
+
+int Run(int argc, char** argv) {
+  std::string url = comm::kDefaultLcmUrl;
+  double duration = 10, height = 1.74, mass = 73.7;
+  int horizon = 0, priority = 80;
+  po::options_description opts("slb-controller [options]: the 1 kHz balance controller over LCM");
+  opts.add_options()("help,h", "this help")
+      ("lcm-url", po::value(&url)->default_value(url), "LCM provider URL")
+      ("duration", po::value(&duration)->default_value(10), "seconds to run (0 = until SIGINT/SIGTERM)")
+      ("height", po::value(&height)->default_value(1.74), "participant height, m (the controller's model)")
+      ("mass", po::value(&mass)->default_value(73.7), "participant mass, kg")
+      ("horizon", po::value(&horizon)->default_value(0), "MPC stages (0 = data/mpc.toml)")
+      ("rt-priority", po::value(&priority)->default_value(80), "SCHED_FIFO priority when permitted")
+      ("summary-json", "print a JSON summary at exit");
+  po::variables_map vm;
+  try {
+    po::store(po::parse_command_line(argc, argv, opts), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw Error(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << opts;
+    return 0;
+  }
+  const auto dir = DataDir();
+  const model::AnthropometricTable table = model::LoadAnthropometricTable(dir / "anthropometrics/winter.toml");
+  const model::MarkerSet markers = model::LoadMarkerSet(dir / "markersets/muve.toml");
+  model::SystemModel sys{model::ComputeHumanSegments(table, height, mass), model::LoadBackpack(dir / "backpack.toml"),
+                         model::HumanComMode::kTrunkAndLegs};
+  control::ControllerConfig cfg = control::ControllerConfig::Load(dir);
+  if (horizon > 0) cfg.mpc.horizon = horizon;
+  control::BalanceController controller;
+  controller.Setup(sys, markers, cfg);
+
+  lcm::LCM lcm(url);
+  if (!lcm.good()) throw Error("--lcm-url: cannot open LCM at '" + url + "'");
+  Inbox in;
+  in.markers = &markers;
+  in.num_arms = sys.num_arms();
+  in.frame = model::MarkerFrame(markers.size());
+  lcm.subscribe(comm::kMocapChannel, &Inbox::OnMocap, &in);
+  lcm.subscribe(comm::kArmStatusChannel, &Inbox::OnArm, &in);
+
+  comm::InstallStopHandlers();
+  const std::string rt = comm::TryRealtime(priority);
+  if (!rt.empty()) std::fprintf(stderr, "slb-controller: warning: %s\n", rt.c_str());
+
+  comm::DeadlineLoop loop(std::chrono::microseconds(1000));
+  std::vector<float> step_us;
+  step_us.reserve(static_cast<std::size_t>(std::max(1.0, duration) * 1000) + 16);
+  long steps = 0, holds = 0, active = 0, commands = 0;
+  bool started = false;
+  control::ControllerInputs ci;
+  const std::int64_t t0 = WallUs();
+  while (!comm::StopRequested() && (duration <= 0 || WallUs() - t0 < duration * 1e6)) {
+    while (lcm.handleTimeout(0) > 0) {
+    }
+    const bool all_arms = std::all_of(in.have_arm.begin(), in.have_arm.begin() + in.num_arms, [](bool b) { return b; });
+    if (all_arms) {
+      ci.now_us = WallUs();
+      ci.mocap = in.new_frame ? &in.frame : nullptr;
+      in.new_frame = false;
+      for (int a = 0; a < in.num_arms; ++a) {
+        ci.arms[a] = control::ArmFeedbackIn{in.arms[a].utime_us, in.arms[a].q, in.arms[a].qd};
+      }
+      if (!started) {
+        controller.Reset(ci);
+        started = true;
+      }
+      const control::ControllerOutput& out = controller.Step(ci);
+      ++steps;
+      step_us.push_back(static_cast<float>(out.status.step_us));
+      const bool hold = out.status.flags & control::kStatusHold;
+      hold ? ++holds : ++active;
+      for (int a = 0; a < in.num_arms; ++a) {
+        drivers::ArmCommand c{ci.now_us, out.commands[a].q, out.commands[a].qd, out.commands[a].qdd};
+        const slb_lcm::arm_command_t m = comm::ToMessage(a, c, false);
+        lcm.publish(comm::kArmCommandChannel, &m);
+        ++commands;
+      }
+      const slb_lcm::controller_status_t st = comm::ToMessage(steps, out.status, static_cast<int>(loop.overruns()));
+      lcm.publish(comm::kControllerStatusChannel, &st);
+    }
+    loop.Wait();
+  }
+  if (vm.count("summary-json")) {
+    const double secs = (WallUs() - t0) * 1e-6;
+    std::vector<float> sorted = step_us;
+    std::sort(sorted.begin(), sorted.end());
+    auto pct = [&](double p) { return sorted.empty() ? 0.0 : sorted[static_cast<std::size_t>(p * (sorted.size() - 1))]; };
+    nlohmann::json j{{"seconds", secs},
+                     {"steps", steps},
+                     {"active_steps", active},
+                     {"hold_steps", holds},
+                     {"overruns", loop.overruns()},
+                     {"mocap_frames", in.mocap},
+                     {"arm_status_messages", in.arm_status},
+                     {"rejected_messages", in.rejected},
+                     {"arm_commands_sent", commands},
+                     {"mocap_hz", in.mocap / secs},
+                     {"arm_status_hz_per_arm", in.arm_status / secs / std::max(1, in.num_arms)},
+                     {"step_us", {{"p50", pct(0.5)}, {"p99", pct(0.99)}, {"max", pct(1.0)}}},
+                     {"realtime", rt.empty()}};
+    std::cout << j.dump() << std::endl;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const slb::Error& e) {
+    std::fprintf(stderr, "slb-controller: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "slb-controller: error: %s\n", e.what());
+    return 1;
+  }
+}

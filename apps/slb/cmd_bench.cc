@@ -1,0 +1,123 @@
+// `slb bench controller`: the whole 1 kHz step (estimate + plan + MPC) in closed loop with the
+// virtual lab's participant doing frontal bows (Comp), timed per step and per QP.
+#include <boost/program_options.hpp>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+
+#include "command.h"
+#include "common/error.h"
+#include "protocol/sim_trial.h"
+
+namespace po = boost::program_options;
+
+namespace slb::cli {
+namespace {
+
+template <typename T>
+double Percentile(std::vector<T> v, double p) {
+  if (v.empty()) return 0;
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return static_cast<double>(v[k]);
+}
+
+int RunBenchController(const std::vector<std::string>& args) {
+  int horizon = 20, arms = 2;
+  long steps = 100000;
+  std::uint64_t seed = 1;
+  po::options_description opts(
+      "slb bench controller [options]: closed-loop timing of the controller step on simulated frontal bows");
+  opts.add_options()("help,h", "this help")
+      ("horizon", po::value(&horizon)->default_value(20), "MPC stages")
+      ("steps", po::value(&steps)->default_value(100000), "controller steps to time (1 kHz)")
+      ("arms", po::value(&arms)->default_value(2), "arms on the backpack (1 or 2 with data/backpack.toml)")
+      ("seed", po::value(&seed)->default_value(1), "virtual participant seed")
+      ("json", "one JSON object instead of text");
+  po::variables_map vm;
+  try {
+    po::store(po::command_line_parser(args).options(opts).run(), vm);
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw Error(e.what());
+  }
+  if (vm.count("help")) {
+    std::cout << opts;
+    return 0;
+  }
+  if (horizon < 1 || horizon > 64) throw Error("--horizon: expected 1 to 64");
+  if (steps < 1) throw Error("--steps: expected >= 1");
+  protocol::SimTrialOptions o;
+  o.seed = seed;
+  o.horizon = horizon;
+  o.num_arms = arms;
+  protocol::SimTrialExecutor exec(o);
+  protocol::TrialPlan plan;
+  plan.task = "frontal_bow";
+  plan.condition = "Comp";
+  store::Participant participant{"bench", 1.74, 73.7, std::nullopt, std::nullopt, ""};
+  std::vector<float> step_us, qp_us;
+  std::vector<int> iterations;
+  double max_kkt = 0;
+  long holds = 0, failures = 0, trials = 0;
+  while (static_cast<long>(step_us.size()) < steps) {
+    plan.index = static_cast<int>(trials++);
+    protocol::SimTrialStats s;
+    const protocol::TrialOutcome out = exec.RunUnrecorded(plan, participant, &s);
+    if (out.reason == store::StopReason::kFault) throw Error("simulated trial failed: " + out.detail);
+    step_us.insert(step_us.end(), s.step_us.begin(), s.step_us.end());
+    qp_us.insert(qp_us.end(), s.qp_us.begin(), s.qp_us.end());
+    iterations.insert(iterations.end(), s.iterations.begin(), s.iterations.end());
+    max_kkt = std::max(max_kkt, s.max_kkt_residual);
+    holds += s.holds;
+    failures += s.qp_failures;
+  }
+  step_us.resize(steps);
+  qp_us.resize(steps);
+  iterations.resize(steps);
+  auto stats = [](const std::vector<float>& v) {
+    return nlohmann::json{{"p50", Percentile(v, 0.5)}, {"p99", Percentile(v, 0.99)}, {"p999", Percentile(v, 0.999)},
+                          {"max", Percentile(v, 1.0)}};
+  };
+  nlohmann::json j{{"step_us", stats(step_us)},
+                   {"qp_us", stats(qp_us)},
+                   {"iterations", {{"p50", Percentile(iterations, 0.5)}, {"max", Percentile(iterations, 1.0)}}},
+                   {"max_kkt_residual", max_kkt},
+                   {"horizon", horizon},
+                   {"arms", arms},
+                   {"steps", steps},
+                   {"trials", trials},
+                   {"hold_steps", holds},
+                   {"qp_failures", failures}};
+  if (vm.count("json")) {
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::printf("controller step, %d arms, horizon %d, %ld steps over %ld simulated frontal bows (Comp)\n", arms, horizon,
+              steps, trials);
+  for (const char* k : {"step_us", "qp_us"}) {
+    std::printf("  %-8s p50 %8.1f  p99 %8.1f  p99.9 %8.1f  max %8.1f us\n", k, j[k]["p50"].get<double>(),
+                j[k]["p99"].get<double>(), j[k]["p999"].get<double>(), j[k]["max"].get<double>());
+  }
+  std::printf("  QP iterations p50 %.0f max %.0f; largest KKT residual %.3g; hold steps %ld; QP failures %ld\n",
+              j["iterations"]["p50"].get<double>(), j["iterations"]["max"].get<double>(), max_kkt, holds, failures);
+  return 0;
+}
+
+int RunBench(const std::vector<std::string>& args) {
+  std::string sub;
+  std::vector<std::string> rest;
+  if (!SplitSubcommand(args, &sub, &rest)) {
+    std::printf("usage: slb bench controller [--horizon N] [--steps K] [--arms A] [--json]\n");
+    return args.empty() ? 2 : 0;
+  }
+  if (sub == "controller") return RunBenchController(rest);
+  throw Error("bench: unknown benchmark '" + sub + "' (expected: controller)");
+}
+
+const Registrar kRegistrar({"bench", "benchmarks: the closed-loop controller step (slb bench controller)", RunBench});
+
+}  // namespace
+}  // namespace slb::cli

@@ -1,0 +1,30 @@
+// LCM channels of the lab (readable with lcm-spy / lcm-logger; types in protocols/lcm/*.lcm).
+//
+// | channel                | type                  | from            | rate        |
+// | SLB_MOCAP              | mocap_frame_t         | lab (Vicon)     | 100 Hz      |
+// | SLB_FORCE_PLATE        | force_plate_t         | lab             | 100 Hz/plate|
+// | SLB_TREADMILL_STATUS   | treadmill_t           | lab             | 100 Hz      |
+// | SLB_TREADMILL_COMMAND  | treadmill_t           | session runner  | on change   |
+// | SLB_BUTTON             | button_t              | lab             | 100 Hz      |
+// | SLB_ARM_STATUS         | arm_status_t          | arm drivers     | 1 kHz/arm   |
+// | SLB_ARM_COMMAND        | arm_command_t         | controller      | 1 kHz/arm   |
+// | SLB_CONTROLLER_STATUS  | controller_status_t   | controller      | 1 kHz       |
+// | SLB_TRIAL_EVENT        | trial_event_t         | runner, lab     | on event    |
+// Force-plate messages carry the ground reaction force on the body and its moment about the
+// plate origin (world frame, z up).
+#pragma once
+
+namespace slb::comm {
+
+inline constexpr const char* kDefaultLcmUrl = "udpm://239.255.76.67:7667?ttl=0";
+inline constexpr const char* kMocapChannel = "SLB_MOCAP";
+inline constexpr const char* kForcePlateChannel = "SLB_FORCE_PLATE";
+inline constexpr const char* kTreadmillStatusChannel = "SLB_TREADMILL_STATUS";
+inline constexpr const char* kTreadmillCommandChannel = "SLB_TREADMILL_COMMAND";
+inline constexpr const char* kButtonChannel = "SLB_BUTTON";
+inline constexpr const char* kArmStatusChannel = "SLB_ARM_STATUS";
+inline constexpr const char* kArmCommandChannel = "SLB_ARM_COMMAND";
+inline constexpr const char* kControllerStatusChannel = "SLB_CONTROLLER_STATUS";
+inline constexpr const char* kTrialEventChannel = "SLB_TRIAL_EVENT";
+
+}  // namespace slb::comm

@@ -1,0 +1,62 @@
+#include "comm/runtime.h"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstring>
+#include <thread>
+
+namespace slb::comm {
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop.store(true); }
+}  // namespace
+
+void InstallStopHandlers() {
+  struct sigaction sa;
+  std::memset(&sa, 0, sizeof sa);
+  sa.sa_handler = OnSignal;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+bool StopRequested() { return g_stop.load(); }
+
+std::string TryRealtime(int priority) {
+  std::string warning;
+  sched_param p{};
+  p.sched_priority = priority;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0) {
+    warning += "real-time priority (SCHED_FIFO " + std::to_string(priority) + ") not permitted; ";
+  }
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) warning += "memory locking (mlockall) not permitted; ";
+  if (!warning.empty()) warning += "running with normal scheduling (overruns are counted)";
+  return warning;
+}
+
+DeadlineLoop::DeadlineLoop(std::chrono::microseconds period)
+    : period_(period), start_(std::chrono::steady_clock::now()), next_(start_) {}
+
+int DeadlineLoop::Wait() {
+  next_ += period_;
+  ++ticks_;
+  const auto now = std::chrono::steady_clock::now();
+  int missed = 0;
+  if (now > next_) {
+    missed = static_cast<int>((now - next_) / period_);
+    next_ += missed * period_;
+    overruns_ += 1;
+    ticks_ += missed;
+  }
+  std::this_thread::sleep_until(next_);
+  return missed;
+}
+
+std::int64_t DeadlineLoop::ElapsedUs() const {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start_).count();
+}
+
+}  // namespace slb::comm

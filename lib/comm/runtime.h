@@ -1,0 +1,36 @@
+// Process runtime for the 1 kHz processes: a stop flag set by SIGINT/SIGTERM, real-time priority
+// and memory locking when the system permits (a warning when not), and an absolute-deadline loop
+// (next += period; sleep_until(next); overruns counted, missed slots skipped, no drift).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace slb::comm {
+
+/// Installs SIGINT/SIGTERM handlers that set the flag StopRequested() reads.
+void InstallStopHandlers();
+bool StopRequested();
+
+/// SCHED_FIFO at `priority` and mlockall; returns a warning ("" when both worked).
+std::string TryRealtime(int priority);
+
+class DeadlineLoop {
+ public:
+  explicit DeadlineLoop(std::chrono::microseconds period);
+  /// Sleeps until the next slot. Returns the number of slots missed (0 when on time); missed slots
+  /// are skipped so the loop never drifts.
+  int Wait();
+  std::int64_t overruns() const { return overruns_; }
+  std::int64_t ticks() const { return ticks_; }
+  /// Microseconds since the loop started (steady clock).
+  std::int64_t ElapsedUs() const;
+
+ private:
+  std::chrono::microseconds period_;
+  std::chrono::steady_clock::time_point start_, next_;
+  std::int64_t overruns_{0}, ticks_{0};
+};
+
+}  // namespace slb::comm

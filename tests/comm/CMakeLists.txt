@@ -1,0 +1,5 @@
+slb_add_test(NAME comm_test SOURCES translate_test.cc DEPS slb_comm LABELS unit)
+# Real processes over LCM (needs the two executables built first).
+slb_add_test(NAME comm_multiprocess_test SOURCES multiprocess_test.cc DEPS slb_common nlohmann_json::nlohmann_json
+             LABELS integration)
+add_dependencies(comm_multiprocess_test slb-lab slb-controller)

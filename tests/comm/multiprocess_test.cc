@@ -1,0 +1,73 @@
+// The real processes over LCM: slb-lab and slb-controller on private URLs, a short frontal bow.
+// One lab runs Comp with the controller, another (on its own URL) NoComp with the arms held.
+// Checks: motion capture reaches the controller at ~100 Hz and arm status at ~1 kHz per arm, the
+// controller counts its overruns and drives the arms, and the arms held give a larger CoM-SUP.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+const std::string kApps = std::string(SLB_BINARY_DIR) + "/apps/";
+
+pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_file) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::freopen(out_file.c_str(), "w", stdout);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+nlohmann::json WaitJson(pid_t pid, const std::string& file) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << file;
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return nlohmann::json::parse(s.str());
+}
+
+TEST(MultiProcess, LabAndControllerOverLcm) {
+  const int port = 7700 + static_cast<int>(getpid() % 200);
+  const std::string url_comp = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+  const std::string url_held = "udpm://239.255.76.67:" + std::to_string(port + 1) + "?ttl=0";
+  const std::string dir = testing::TempDir();
+  const pid_t ctl = Spawn({kApps + "slb-controller/slb-controller", "--lcm-url", url_comp, "--duration", "6.5",
+                           "--summary-json"},
+                          dir + "ctl.json");
+  usleep(300000);
+  const pid_t lab = Spawn({kApps + "slb-lab/slb-lab", "--lcm-url", url_comp, "--duration", "6", "--condition", "Comp",
+                           "--start-belt", "0.04", "--summary-json"},
+                          dir + "lab_comp.json");
+  const pid_t held = Spawn({kApps + "slb-lab/slb-lab", "--lcm-url", url_held, "--duration", "6", "--condition",
+                            "NoComp", "--start-belt", "0.04", "--summary-json"},
+                           dir + "lab_held.json");
+  const nlohmann::json lab_comp = WaitJson(lab, dir + "lab_comp.json");
+  const nlohmann::json lab_held = WaitJson(held, dir + "lab_held.json");
+  const nlohmann::json c = WaitJson(ctl, dir + "ctl.json");
+  std::printf("controller: %s\nlab (Comp): %s\nlab (NoComp): %s\n", c.dump().c_str(), lab_comp.dump().c_str(),
+              lab_held.dump().c_str());
+
+  EXPECT_NEAR(c["mocap_hz"].get<double>(), 100.0, 15.0);
+  EXPECT_NEAR(c["arm_status_hz_per_arm"].get<double>(), 1000.0, 150.0);
+  EXPECT_TRUE(c.contains("overruns"));
+  EXPECT_GT(c["active_steps"].get<long>(), 3000);
+  EXPECT_GT(lab_comp["arm_commands_received"].get<long>(), 6000);
+  EXPECT_EQ(lab_comp["arm_commands_rejected"].get<long>(), 0);
+  EXPECT_LT(lab_comp["mean_com_sup_model_m"].get<double>(), lab_held["mean_com_sup_model_m"].get<double>());
+}
+
+}  // namespace
