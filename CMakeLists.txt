@@ -19,9 +19,10 @@ option(SLB_BUILD_TESTS "Build the test suite" ON)
 option(SLB_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
-# GCC 12 reports false -Wrestrict on std::string concatenation at -O2/-O3 (GCC bug 105329).
+# GCC 12 reports false -Wrestrict on std::string concatenation at -O2/-O3 (GCC bug 105329) and
+# false -Wmaybe-uninitialized inside Eigen's and lcm-gen's inlined code with AVX-512.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  add_compile_options(-Wno-restrict)
+  add_compile_options(-Wno-restrict -Wno-maybe-uninitialized)
 endif()
 if(SLB_WERROR)
   add_compile_options(-Werror)
