@@ -24,7 +24,6 @@ void ArmQpBuilder::Setup(const QpStructure* structure) {
   const int n = structure->horizon();
   ep_.setZero(6, n);
   ev_.setZero(6, n);
-  h_.setZero(6, n);
 }
 
 void ArmQpBuilder::Build(const ArmInput& in, const StageWeights& w, const MpcConfig& limits, ArmQp* qp) {
@@ -92,9 +91,17 @@ void ArmQpBuilder::LinearTermAndBounds(const ArmInput& in, const StageWeights& w
     ev_.col(k) = qv_diag.cwiseProduct(ev);
     constant += ep.dot(ep_.col(k)) + ev.dot(ev_.col(k));
   }
-  h_.noalias() = ep_ * s_->cq();
-  h_.noalias() += ev_ * s_->cv();
-  for (int i = 0; i < n; ++i) qp->g.segment<4>(4 * i) = 2.0 * jac.transpose() * h_.col(i);
+  // g_i = 2 J' (Cq' Gp + Cv' Gv)_i by backward sums (O(N)): with S_i = sum_{k>=i} Gp_k and
+  // T_i = sum_{k>=i} (k - i) Gp_k = T_{i+1} + S_{i+1}, (Cq'Gp)_i = dt^2 (T_i + S_i / 2) and
+  // (Cv'Gv)_i = dt sum_{k>=i} Gv_k.
+  Vector6 sum_p = Vector6::Zero(), tri_p = Vector6::Zero(), sum_v = Vector6::Zero();
+  for (int i = n - 1; i >= 0; --i) {
+    tri_p += sum_p;
+    sum_p += ep_.col(i);
+    sum_v += ev_.col(i);
+    const Vector6 h = (dt * dt) * (tri_p + 0.5 * sum_p) + dt * sum_v;
+    qp->g.segment<4>(4 * i).noalias() = 2.0 * jac.transpose() * h;
+  }
   const Eigen::Vector4d wu = w.w_diag.cwiseProduct(in.u_prev_rad_s2) / (dt * dt);
   qp->g.segment<4>(0) -= 2.0 * wu;
   constant += in.u_prev_rad_s2.dot(wu);

@@ -58,7 +58,7 @@ class ArmQpBuilder {
   void LinearTermAndBounds(const ArmInput& in, const StageWeights& w, const MpcConfig& limits,
                            const Vector6& qp_diag, const Vector6& qv_diag, ArmQp* qp);
   const QpStructure* s_{nullptr};
-  Eigen::Matrix<double, 6, Eigen::Dynamic> ep_, ev_, h_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> ep_, ev_;  // Qp e^p_k and Qv e^v_k per stage
 };
 
 }  // namespace slb::mpc

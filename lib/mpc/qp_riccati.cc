@@ -9,6 +9,28 @@ namespace slb::mpc {
 using Mat12 = Eigen::Matrix<double, 12, 12>;
 using Vec12 = Eigen::Matrix<double, 12, 1>;
 
+namespace {
+
+// B <- L^{-1} B for a 4x4 lower-triangular L, written out (Eigen's generic triangular solver is
+// slow for these tiny fixed sizes).
+template <typename Derived>
+void LowerSolve4(const Eigen::Matrix4d& l, Eigen::MatrixBase<Derived>& b) {
+  b.row(0) /= l(0, 0);
+  b.row(1) = (b.row(1) - l(1, 0) * b.row(0)) / l(1, 1);
+  b.row(2) = (b.row(2) - l(2, 0) * b.row(0) - l(2, 1) * b.row(1)) / l(2, 2);
+  b.row(3) = (b.row(3) - l(3, 0) * b.row(0) - l(3, 1) * b.row(1) - l(3, 2) * b.row(2)) / l(3, 3);
+}
+
+// b <- L^{-T} b.
+void UpperSolve4(const Eigen::Matrix4d& l, Eigen::Vector4d& b) {
+  b(3) /= l(3, 3);
+  b(2) = (b(2) - l(3, 2) * b(3)) / l(2, 2);
+  b(1) = (b(1) - l(2, 1) * b(2) - l(3, 1) * b(3)) / l(1, 1);
+  b(0) = (b(0) - l(1, 0) * b(1) - l(2, 0) * b(2) - l(3, 0) * b(3)) / l(0, 0);
+}
+
+}  // namespace
+
 void RiccatiFactor::Setup(int horizon, double dt_s) {
   SLB_DEMAND(horizon >= 1 && dt_s > 0.0, "RiccatiFactor needs N >= 1 and dt > 0");
   n_ = horizon;
@@ -35,7 +57,7 @@ bool RiccatiFactor::Factorize(const Eigen::Matrix4d& mp, const Eigen::Matrix4d& 
     if (chol.info() != Eigen::Success) return false;
     c_[k] = chol.matrixL();
     y_[k] = hus;
-    chol.matrixL().solveInPlace(y_[k]);
+    LowerSolve4(c_[k], y_[k]);
     if (k == 0) break;  // s_0 = 0: P_0 is never used
     // P_k = A'P A + diag(Mp, Mv, Mw) - Y'Y, in place (A'PA only mixes the q and qd blocks).
     const Eigen::Matrix4d pqq = p.block<4, 4>(0, 0), pqv = p.block<4, 4>(0, 4);
@@ -56,7 +78,7 @@ void RiccatiFactor::ApplyM(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Re
   Vec12 p = Vec12::Zero();
   for (int k = n_ - 1; k >= 0; --k) {
     Eigen::Vector4d hu = b1 * p.head<4>() + b2 * p.segment<4>(4) + p.tail<4>() + b.segment<4>(4 * k);
-    c_[k].triangularView<Eigen::Lower>().solveInPlace(hu);
+    LowerSolve4(c_[k], hu);
     w.segment<4>(4 * k) = hu;
     Vec12 pn;
     pn.head<4>() = p.head<4>();
@@ -73,7 +95,7 @@ void RiccatiFactor::ApplyMt(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::R
   for (int k = 0; k < n_; ++k) {
     Eigen::Vector4d u = v.segment<4>(4 * k);
     u.noalias() -= y_[k] * s;
-    c_[k].transpose().triangularView<Eigen::Upper>().solveInPlace(u);
+    UpperSolve4(c_[k], u);
     x.segment<4>(4 * k) = u;
     s.head<4>() += dt_ * s.segment<4>(4) + b1 * u;
     s.segment<4>(4) += dt_ * u;
