@@ -33,8 +33,13 @@ struct MpcOutput {
   double solve_us{0.0};  // all arms: condensing + solving
 };
 
+/// Non-copyable: the per-arm builders and solvers point into this object's QpStructure.
 class Mpc {
  public:
+  Mpc() = default;
+  Mpc(const Mpc&) = delete;
+  Mpc& operator=(const Mpc&) = delete;
+
   /// Validates the configuration, allocates and precomputes everything for `num_arms` arms.
   void Setup(const MpcConfig& config, int num_arms);
 
