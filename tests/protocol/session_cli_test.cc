@@ -154,5 +154,60 @@ TEST_F(SessionCliTest, BadInputLeavesTheDatabaseUnchanged) {
   EXPECT_FALSE(std::filesystem::exists(dir_.File("missing.db")));
 }
 
+
+// A simulated study is deterministic for its seed whatever the number of workers, and every
+// stream of every trial is stored (no rejected mocap rows: the marker mirror ids match).
+TEST(SimulateStudyCliTest, DeterministicAcrossJobs) {
+  testing::TempDir dir;
+  const Result probe = Slb("simulate-study --participants 1 --seed 1 --db " + dir.File("probe.db") +
+                           " --protocol " + kProtocolsDir + "/short_demo.toml");
+  if (probe.out.find("not available") != std::string::npos) GTEST_SKIP() << "no virtual lab in this build";
+  ASSERT_EQ(probe.exit_code, 0) << probe.out;
+  auto summary = [&](const std::string& path) {
+    store::OpenOptions ro;
+    ro.read_only = true;
+    store::Database db(path, ro);
+    store::Statement s(db.connection(),
+                       "SELECT participant_id, idx, status, stop_reason, duration_s, "
+                       "(SELECT count(*) FROM mocap_samples m WHERE m.trial_id = t.trial_id), "
+                       "(SELECT count(*) FROM force_plate_samples m WHERE m.trial_id = t.trial_id), "
+                       "(SELECT sum(fz) FROM force_plate_samples m WHERE m.trial_id = t.trial_id), "
+                       "(SELECT count(*) FROM controller_samples m WHERE m.trial_id = t.trial_id) "
+                       "FROM trial_overview t ORDER BY participant_id, idx, attempt");
+    std::vector<std::string> rows;
+    while (s.Step()) {
+      std::string row;
+      for (int c = 0; c < 9; ++c) row += (s.IsNull(c) ? std::string("NULL") : s.ColumnText(c)) + "|";
+      rows.push_back(row);
+      EXPECT_GT(s.ColumnInt64(5), 0) << row;
+      EXPECT_GT(s.ColumnInt64(6), 0) << row;
+    }
+    return rows;
+  };
+  const std::string one = dir.File("one.db"), two = dir.File("two.db");
+  const Result a = Slb("simulate-study --participants 3 --seed 11 --jobs 1 --db " + one + " --protocol " +
+                       kProtocolsDir + "/short_demo.toml");
+  const Result b = Slb("simulate-study --participants 3 --seed 11 --jobs 2 --db " + two + " --protocol " +
+                       kProtocolsDir + "/short_demo.toml");
+  ASSERT_EQ(a.exit_code, 0) << a.out;
+  ASSERT_EQ(b.exit_code, 0) << b.out;
+  const auto rows = summary(one);
+  ASSERT_EQ(rows.size(), 9u);
+  EXPECT_EQ(rows, summary(two));
+  EXPECT_EQ(rows[0].rfind("sim1|0|completed|", 0), std::string::npos);  // ids are zero-padded
+  EXPECT_EQ(rows[0].rfind("sim01|0|completed|", 0), 0u) << rows[0];
+  // Another seed draws other participants.
+  const Result c = Slb("simulate-study --participants 3 --seed 12 --db " + dir.File("three.db") + " --protocol " +
+                       kProtocolsDir + "/short_demo.toml");
+  ASSERT_EQ(c.exit_code, 0) << c.out;
+  EXPECT_NE(summary(dir.File("three.db")), rows);
+  // Running again resumes: nothing left to run, nothing added.
+  const Result again = Slb("simulate-study --participants 3 --seed 11 --db " + one + " --protocol " +
+                           kProtocolsDir + "/short_demo.toml");
+  ASSERT_EQ(again.exit_code, 0) << again.out;
+  EXPECT_NE(again.out.find("0 trial(s) run"), std::string::npos) << again.out;
+  EXPECT_EQ(summary(one), rows);
+}
+
 }  // namespace
 }  // namespace slb::protocol
