@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "store/sample_io.h"
+#include "store/sqlite.h"
 
 namespace slb::analysis {
 namespace {
@@ -33,6 +34,25 @@ struct Accumulator {
     return out;
   }
 };
+
+// The arm joints of a trial (utime, arm, q1..q7) in time order. Only the columns the metrics use:
+// decoding the velocities and torques as well (store::ReadArmStatus) doubles the cost of the
+// largest stream (1 kHz x 2 arms). Same order as the store's readers (utime, then rowid).
+std::vector<ArmJointSample> ReadArmJoints(store::Statement* s, std::int64_t trial_id) {
+  s->Reset();
+  s->Bind(1, trial_id);
+  std::vector<ArmJointSample> out;
+  out.reserve(1 << 14);
+  while (s->Step()) {
+    ArmJointSample a;
+    a.utime = s->ColumnInt64(0);
+    a.arm = s->ColumnInt(1);
+    for (int j = 0; j < 7; ++j) a.q_rad[j] = s->ColumnDouble(2 + j);
+    out.push_back(a);
+  }
+  s->Reset();
+  return out;
+}
 
 std::string Describe(const TrialRecord& t) {
   return "trial " + std::to_string(t.trial_id) + " (" + t.participant + " " + t.task + " " + t.condition + " rep " +
@@ -82,6 +102,11 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
   }
 
   std::vector<std::string> tasks, conditions, used_participants;
+  // Memory-mapped reads: the sample tables are read once, sequentially (hundreds of MB for a study).
+  db->connection()->Exec("PRAGMA mmap_size = 1073741824", "enable memory-mapped reads");
+  store::Statement arm_joints(db->connection(),
+                              "SELECT utime, arm, q1, q2, q3, q4, q5, q6, q7 FROM arm_status_samples "
+                              "WHERE trial_id = ? ORDER BY utime, rowid");
   for (const auto& [key, sel] : selected) {
     const auto& [pid, task, condition, repetition] = key;
     const store::Participant& p = by_id.at(pid);
@@ -97,7 +122,7 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
     TrialInputs in;
     in.mocap = store::ReadMocapFrames(db->connection(), rec.trial_id);
     in.plates = store::ReadForcePlate(db->connection(), rec.trial_id);
-    if (with_backpack) in.arms = store::ReadArmStatus(db->connection(), rec.trial_id);
+    if (with_backpack) in.arms = ReadArmJoints(&arm_joints, rec.trial_id);
     in.start_utime = sel.trial.spec.start_utime.value_or(in.mocap.empty() ? 0 : in.mocap.front().utime);
     try {
       rec.series = ComputeTrialMetrics(models, params, p.height_m, p.mass_kg, with_backpack, in);

@@ -135,7 +135,7 @@ TrialSeries ComputeTrialMetrics(const StudyModels& models, const MetricsParams& 
   const int num_arms = with_backpack ? static_cast<int>(models.backpack.arms.size()) : 0;
   std::vector<std::vector<std::int64_t>> arm_t(num_arms);
   std::vector<std::vector<model::FullJoints>> arm_q(num_arms);
-  for (const store::ArmStatusSample& a : inputs.arms) {
+  for (const ArmJointSample& a : inputs.arms) {
     if (a.arm < 0 || a.arm >= num_arms) continue;
     if (!arm_t[a.arm].empty() && a.utime < arm_t[a.arm].back()) throw Error("arm_status samples are not in time order");
     arm_t[a.arm].push_back(a.utime);

@@ -20,6 +20,7 @@
 // NaN and the reason says why). Units: m, N, s.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -41,11 +42,18 @@ struct StudyModels {
 };
 StudyModels LoadStudyModels(const MetricsParams& params);
 
+/// One arm_status row as the metrics use it (joint positions only; 1 kHz, the largest stream).
+struct ArmJointSample {
+  std::int64_t utime{0};
+  int arm{0};
+  std::array<double, 7> q_rad{};
+};
+
 /// The raw streams of one trial, as read from the store.
 struct TrialInputs {
   std::vector<store::MocapFrame> mocap;
   std::vector<store::ForcePlateSample> plates;
-  std::vector<store::ArmStatusSample> arms;
+  std::vector<ArmJointSample> arms;
   std::int64_t start_utime{0};  // t = 0 of the series (trial start, or the first frame)
 };
 

@@ -1,0 +1,67 @@
+// The automated report of a study database (`slb report`), the re-analysis (`slb reanalyze`) and
+// the CSV export (`slb export csv`). Outputs of WriteReport in `out_dir`:
+//   stats.json   statistics per task and metric (analysis/metrics/study_stats.h), metres;
+//   figures/     <name>.png and <name>.svg of every figure (analysis/figures/study_figures.h);
+//   report.md    tables and captions, images linked from figures/;
+//   index.html   self-contained: the same content with every image embedded as a base64 PNG data
+//                URI (no external src or href).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "analysis/figures/figure.h"
+#include "analysis/metrics/params.h"
+#include "analysis/metrics/study.h"
+
+namespace slb::analysis {
+
+struct ReportRequest {
+  std::string db_path;
+  std::filesystem::path out_dir;
+  std::optional<std::int64_t> analysis_id;  // reuse this analysis's parameters
+  RenderOptions render;
+};
+
+struct ReportSummary {
+  std::optional<std::int64_t> analysis_id;  // the analysis the report shows (null: computed, not stored)
+  bool stored_new{false};                   // a new analysis was stored by this run
+  std::string provenance;                   // one sentence: where the parameters came from
+  int trials{0};
+  int figures{0};
+  double seconds{0.0};                      // wall time of GenerateReport
+  std::vector<std::string> notes;
+};
+
+/// `slb report`: with analysis_id, recomputes with that analysis's stored parameters (and checks the
+/// stored per-participant means against the recomputation); without, computes with the default
+/// parameters and, when the database has no analysis yet, stores the run as analysis 1 (opening it
+/// read-write); when analyses exist it cites the latest one whose parameters are the defaults, or
+/// says the run was not stored. Throws slb::Error for a missing or foreign database, an unknown id.
+ReportSummary GenerateReport(const ReportRequest& request);
+
+/// Writes stats.json, figures/, report.md and index.html for `study` into `out_dir`; returns the
+/// number of figures.
+int WriteReport(const StudyMetrics& study, const nlohmann::json& stats, const ReportSummary& summary,
+                 const std::filesystem::path& out_dir, const RenderOptions& render);
+
+/// `slb reanalyze`: recomputes from the raw streams with `params` and stores a new analysis;
+/// returns its id. Earlier analyses are kept.
+std::int64_t Reanalyze(const std::string& db_path, const MetricsParams& params);
+
+/// `slb export csv`: out_dir/metrics.csv (one row per completed trial) and
+/// out_dir/trials/trial_<id>.csv (t, SUP, CoM, CoP, distances, GRF per mocap frame; empty cells
+/// where a value is invalid). Uses the parameters of `analysis_id` when given, else the defaults.
+/// Returns the number of trials written.
+int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
+              std::optional<std::int64_t> analysis_id);
+
+/// RFC 4648 base64 of `bytes`.
+std::string Base64(const std::string& bytes);
+
+}  // namespace slb::analysis
