@@ -197,7 +197,10 @@ void VirtualBody::Step(double dt_s, const BodyInputs& in) {
   const double front = s.support_max.x() - hip_mid.x();
   s.balance_limit_x_m = hip_mid.x() + (1.0 - behaviour_.balance_margin) * front;
   s.theta_balance_rad = ThetaBalance(hip_mid, s.balance_limit_x_m);
-  const double target = std::min(s.theta_reach_rad, s.theta_balance_rad) + behaviour_.sway.At(s.t_s);
+  // Sway fades in over the first second (the participant starts still): 1 - exp(-(t/1 s)^2) has
+  // zero value and slope at t = 0, so the start is not a step.
+  const double fade = 1.0 - std::exp(-s.t_s * s.t_s);
+  const double target = std::min(s.theta_reach_rad, s.theta_balance_rad) + fade * behaviour_.sway.At(s.t_s);
   const double w = 2.0 * M_PI * traits_.bend_bandwidth_hz;
   const double acc = w * w * (target - s.bend_rad) - 2.0 * w * s.bend_rate_radps;
   s.bend_rate_radps += acc * dt_s;
