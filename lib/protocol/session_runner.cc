@@ -167,6 +167,8 @@ RunSummary SessionRunner::Run(const Protocol& protocol, const std::string& parti
         continue;
       }
       index = *redo_index;
+      console_->OnMessage("redo: trial " + std::to_string(index + 1) + " again as attempt " +
+                          std::to_string(progress.trials[static_cast<std::size_t>(index)].max_attempt + 1));
       Supersede(progress.trials[static_cast<std::size_t>(index)],
                 progress.trials[static_cast<std::size_t>(index)].max_attempt + 1);
       ++summary.redos;
