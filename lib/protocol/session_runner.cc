@@ -240,6 +240,7 @@ TrialResult SessionRunner::RunTrial(const Protocol& protocol, const store::Parti
                   Describe(plan) + " attempt " + std::to_string(attempt));
   }
   ++summary->trials_run;
+  const store::Recorder::Stats before = recorder_->GetStats();
   console_->OnTrialStarted(plan, result.trial_id, attempt);
   const std::function<void(const LiveStatus&)> live = [this](const LiveStatus& s) { console_->OnLive(s); };
   try {
@@ -270,6 +271,14 @@ TrialResult SessionRunner::RunTrial(const Protocol& protocol, const store::Parti
     std::string detail = "after " + FormatSeconds(duration.value_or(0.0));
     if (!result.outcome.detail.empty()) detail += ": " + result.outcome.detail;
     db_->AddEvent(session_id_, result.trial_id, NowUs(), store::ToString(result.outcome.reason), detail);
+    // The recorder drops samples rather than block a producer; say so on the trial if it did.
+    const store::Recorder::Stats after = recorder_->GetStats();
+    std::string dropped;
+    for (std::size_t k = 0; k < store::kNumStreams; ++k) {
+      const std::int64_t n = after.dropped[k] - before.dropped[k];
+      if (n > 0) dropped += (dropped.empty() ? "" : ", ") + std::to_string(n) + " " + store::StreamTable(static_cast<store::Stream>(k));
+    }
+    if (!dropped.empty()) db_->AddEvent(session_id_, result.trial_id, NowUs(), "samples_dropped", "recorder queue full: " + dropped);
   }
   switch (status) {
     case store::TrialStatus::kCompleted: ++summary->completed; break;

@@ -11,7 +11,8 @@
 //           `trial_start`, executor.Run, recorder->Flush, then FinishTrial:
 //             timeout / button_release / foot_lift -> completed, with stop reason and duration;
 //             operator_abort -> aborted;  fault -> incomplete (stop reason fault) + event `fault`;
-//           and an event named after the stop reason (`timeout`, `button_release`, ...).
+//           and an event named after the stop reason (`timeout`, `button_release`, ...), plus
+//           `samples_dropped` (per stream) when the recorder's queue overflowed during the trial.
 // redo:     the previous trial's done attempt (completed or skipped) is superseded first: its
 //           status becomes `aborted` (stop reason and duration kept) and an event `superseded`
 //           names it, in one transaction; then it is run again as attempt + 1. A crash during

@@ -383,5 +383,35 @@ TEST_F(RunnerTest, CountdownAndRestInRealTime) {
   EXPECT_GE(elapsed, 2 * 0.1 + 0.05);  // two countdowns and one rest (none after the last trial)
 }
 
+
+TEST_F(RunnerTest, DroppedSamplesAreReportedOnTheTrial) {
+  ScriptedConsole console({A::kStart, A::kQuit});
+  FakeExecutor executor(2000);
+  store::RecorderOptions tiny;
+  tiny.queue_capacity = 4;
+  store::Recorder recorder(db_.get(), tiny);
+  RunnerOptions options;
+  options.real_time = false;
+  SessionRunner runner(db_.get(), &recorder, &executor, &console, options);
+  const RunSummary summary = runner.Run(protocol_, "P01");
+  const auto stats = recorder.GetStats();
+  std::int64_t dropped = 0;
+  for (auto n : stats.dropped) dropped += n;
+  ASSERT_GT(dropped, 0);  // 6000 pushes into 4 slots without waiting
+  const auto trials = AllTrials();
+  ASSERT_EQ(trials.size(), 1u);
+  EXPECT_EQ(Rows("treadmill_samples", trials[0].id) + Rows("button_samples", trials[0].id) +
+                Rows("mocap_samples", trials[0].id),
+            executor.last_accepted);
+  bool reported = false;
+  for (const auto& e : db_->ListEvents(summary.session_id)) {
+    if (e.kind != "samples_dropped") continue;
+    reported = true;
+    EXPECT_EQ(e.trial_id, trials[0].id);
+    EXPECT_NE(e.detail.find("recorder queue full: "), std::string::npos) << e.detail;
+  }
+  EXPECT_TRUE(reported);
+}
+
 }  // namespace
 }  // namespace slb::protocol
