@@ -6,7 +6,10 @@
 namespace slb::analysis {
 namespace {
 
-constexpr std::size_t kMaxScatterPoints = 2000;
+constexpr std::size_t kMaxScatterPoints = 1000;
+// Thin participant curves are drawn with at most this many points each (gnuplot time is
+// proportional to the points; at figure width the thinned curve is indistinguishable).
+constexpr std::size_t kMaxCurvePoints = 250;
 
 FigureSpec MeansFigure(const StudyMetrics& study, const std::string& task, const char* metric,
                        const std::string& name, const std::string& label, const std::string& caption) {
@@ -96,7 +99,8 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
           s.title = first ? "participants" : "";
           first = false;
           s.style = "lines lw 1 lc rgb '#aaaaaa'";
-          for (std::size_t k = 0; k < curve.value.size(); ++k) {
+          const std::size_t stride = curve.value.size() / kMaxCurvePoints + 1;
+          for (std::size_t k = 0; k < curve.value.size(); k += stride) {
             s.x.push_back(static_cast<double>(k) / curve.fs_hz);
             s.y.push_back(curve.value[k]);
           }
@@ -155,7 +159,7 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
     }
     g.caption = "Horizontal ground reaction force on the body (the negative of the plates' summed Fx, Fy), " + task +
                 ". Dots: every sample of the representative participant " + representative +
-                " (thinned to at most 2000 per condition); ellipses: " +
+                " (thinned to at most 1000 per condition); ellipses: " +
                 std::to_string(static_cast<int>(std::lround(100.0 * study.params.ellipse_level))) +
                 " % prediction ellipse of all samples of all participants in the condition.";
     out.push_back(std::move(g));

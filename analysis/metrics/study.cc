@@ -1,6 +1,10 @@
 #include "analysis/metrics/study.h"
 
 #include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <thread>
 #include <cmath>
 #include <limits>
 #include <set>
@@ -102,38 +106,73 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
   }
 
   std::vector<std::string> tasks, conditions, used_participants;
-  // Memory-mapped reads: the sample tables are read once, sequentially (hundreds of MB for a study).
-  db->connection()->Exec("PRAGMA mmap_size = 1073741824", "enable memory-mapped reads");
-  store::Statement arm_joints(db->connection(),
-                              "SELECT utime, arm, q1, q2, q3, q4, q5, q6, q7 FROM arm_status_samples "
-                              "WHERE trial_id = ? ORDER BY utime, rowid");
-  for (const auto& [key, sel] : selected) {
-    const auto& [pid, task, condition, repetition] = key;
-    const store::Participant& p = by_id.at(pid);
-    TrialRecord rec;
-    rec.trial_id = sel.trial.id;
-    rec.participant = pid;
-    rec.task = task;
-    rec.condition = condition;
-    rec.repetition = repetition;
-    rec.attempt = sel.trial.spec.attempt;
-    const auto& no_bp = params.conditions_without_backpack;
-    const bool with_backpack = std::find(no_bp.begin(), no_bp.end(), condition) == no_bp.end();
-    TrialInputs in;
-    in.mocap = store::ReadMocapFrames(db->connection(), rec.trial_id);
-    in.plates = store::ReadForcePlate(db->connection(), rec.trial_id);
-    if (with_backpack) in.arms = ReadArmJoints(&arm_joints, rec.trial_id);
-    in.start_utime = sel.trial.spec.start_utime.value_or(in.mocap.empty() ? 0 : in.mocap.front().utime);
-    try {
-      rec.series = ComputeTrialMetrics(models, params, p.height_m, p.mass_kg, with_backpack, in);
-    } catch (const Error& e) {
-      throw Error(db->path() + ": " + Describe(rec) + ": " + e.what());
+  std::vector<const std::pair<const std::tuple<std::string, std::string, std::string, int>, Selected>*> work;
+  for (const auto& entry : selected) work.push_back(&entry);
+  std::vector<TrialRecord> records(work.size());
+  std::vector<std::string> errors(work.size());
+
+  // One worker per connection: the trials are independent, so a file database is read by up to
+  // two threads, each on its own read-only connection (an in-memory database by the caller's).
+  auto worker = [&](store::Connection* connection, std::atomic<std::size_t>* next) {
+    // Memory-mapped reads: the sample tables are read once, sequentially (hundreds of MB per study).
+    connection->Exec("PRAGMA mmap_size = 1073741824", "enable memory-mapped reads");
+    store::Statement arm_joints(connection,
+                                "SELECT utime, arm, q1, q2, q3, q4, q5, q6, q7 FROM arm_status_samples "
+                                "WHERE trial_id = ? ORDER BY utime, rowid");
+    for (std::size_t i = (*next)++; i < work.size(); i = (*next)++) {
+      const auto& [key, sel] = *work[i];
+      const auto& [pid, task, condition, repetition] = key;
+      const store::Participant& p = by_id.at(pid);
+      TrialRecord& rec = records[i];
+      rec.trial_id = sel.trial.id;
+      rec.participant = pid;
+      rec.task = task;
+      rec.condition = condition;
+      rec.repetition = repetition;
+      rec.attempt = sel.trial.spec.attempt;
+      const auto& no_bp = params.conditions_without_backpack;
+      const bool with_backpack = std::find(no_bp.begin(), no_bp.end(), condition) == no_bp.end();
+      try {
+        TrialInputs in;
+        in.mocap = store::ReadMocapFrames(connection, rec.trial_id);
+        in.plates = store::ReadForcePlate(connection, rec.trial_id);
+        if (with_backpack) in.arms = ReadArmJoints(&arm_joints, rec.trial_id);
+        in.start_utime = sel.trial.spec.start_utime.value_or(in.mocap.empty() ? 0 : in.mocap.front().utime);
+        rec.series = ComputeTrialMetrics(models, params, p.height_m, p.mass_kg, with_backpack, in);
+      } catch (const std::exception& e) {
+        errors[i] = db->path() + ": " + Describe(rec) + ": " + e.what();
+      }
     }
+  };
+  std::atomic<std::size_t> next{0};
+  const bool on_disk = db->path() != ":memory:" && !db->path().empty() && std::filesystem::exists(db->path());
+  const unsigned threads = on_disk && work.size() > 1 ? std::min(2u, std::max(1u, std::thread::hardware_concurrency())) : 1u;
+  std::vector<std::unique_ptr<store::Database>> extra;
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) {
+    store::OpenOptions ro;
+    ro.read_only = true;
+    extra.push_back(std::make_unique<store::Database>(db->path(), ro));
+    pool.emplace_back(worker, extra.back()->connection(), &next);
+  }
+  std::string own_error;
+  try {
+    worker(db->connection(), &next);
+  } catch (const std::exception& e) {
+    own_error = e.what();
+    next = work.size();
+  }
+  for (auto& th : pool) th.join();
+  if (!own_error.empty()) throw Error(db->path() + ": " + own_error);
+  for (const std::string& e : errors) {
+    if (!e.empty()) throw Error(e);
+  }
+  for (TrialRecord& rec : records) {
     if (rec.series.com_excluded) study.notes.push_back(Describe(rec) + ": CoM-SUP excluded: " + rec.series.com_reason);
     if (rec.series.cop_excluded) study.notes.push_back(Describe(rec) + ": CoP-SUP excluded: " + rec.series.cop_reason);
-    tasks.push_back(task);
-    conditions.push_back(condition);
-    used_participants.push_back(pid);
+    tasks.push_back(rec.task);
+    conditions.push_back(rec.condition);
+    used_participants.push_back(rec.participant);
     study.trials.push_back(std::move(rec));
   }
   study.tasks = OrderNames(tasks, {"frontal_bow", "lateral_bow"});

@@ -87,11 +87,15 @@ ReportSummary GenerateReport(const ReportRequest& request) {
       }
     }
   }
+  const auto computed = std::chrono::steady_clock::now();
+  summary.compute_seconds = std::chrono::duration<double>(computed - start).count();
   summary.trials = static_cast<int>(study.trials.size());
   summary.notes.insert(summary.notes.end(), study.notes.begin(), study.notes.end());
   const nlohmann::json stats = StatsJson(study, summary.analysis_id);
   summary.figures = WriteReport(study, stats, summary, request.out_dir, request.render);
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto end = std::chrono::steady_clock::now();
+  summary.seconds = std::chrono::duration<double>(end - start).count();
+  summary.write_seconds = std::chrono::duration<double>(end - computed).count();
   return summary;
 }
 

@@ -35,6 +35,8 @@ struct ReportSummary {
   int trials{0};
   int figures{0};
   double seconds{0.0};                      // wall time of GenerateReport
+  double compute_seconds{0.0};              // of which: metrics from the raw streams (+ storing)
+  double write_seconds{0.0};                // of which: statistics, figures (gnuplot), report files
   std::vector<std::string> notes;
 };
 

@@ -13,13 +13,14 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: slb report --db FILE --out DIR [--analysis ID] [--png-terminal pngcairo|png]\n"
+    "usage: slb report --db FILE --out DIR [--analysis ID] [--png-terminal pngcairo|png] [--gnuplot CMD]\n"
     "\n"
     "  Recomputes the metrics from the raw streams of FILE and writes DIR/index.html (self-contained),\n"
     "  DIR/report.md, DIR/stats.json and DIR/figures/*.png|svg.\n"
     "  --analysis ID  use the parameters of stored analysis ID (see slb reanalyze)\n"
     "  without it     default parameters (2 Hz, order 1, MATLAB padding); stored as analysis 1 when the\n"
-    "                 database has no analysis yet\n";
+    "                 database has no analysis yet\n"
+    "  --gnuplot CMD  command that starts gnuplot (default: gnuplot)\n";
 
 int Run(const std::vector<std::string>& args) {
   std::map<std::string, std::string> o;
@@ -29,7 +30,7 @@ int Run(const std::vector<std::string>& args) {
       std::printf("%s", kUsage);
       return 0;
     }
-    if (a != "--db" && a != "--out" && a != "--analysis" && a != "--png-terminal") {
+    if (a != "--db" && a != "--out" && a != "--analysis" && a != "--png-terminal" && a != "--gnuplot") {
       throw slb::Error("unknown argument '" + a + "' (slb report --help)");
     }
     if (o.count(a)) throw slb::Error(a + " given twice");
@@ -42,6 +43,7 @@ int Run(const std::vector<std::string>& args) {
   request.db_path = o["--db"];
   request.out_dir = o["--out"];
   if (o.count("--png-terminal")) request.render.png_terminal = o["--png-terminal"];
+  if (o.count("--gnuplot")) request.render.gnuplot = o["--gnuplot"];
   if (o.count("--analysis")) {
     const std::string& text = o["--analysis"];
     std::int64_t id = 0;
@@ -53,8 +55,9 @@ int Run(const std::vector<std::string>& args) {
   }
   const slb::analysis::ReportSummary s = slb::analysis::GenerateReport(request);
   for (const auto& note : s.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
-  std::printf("report of %d trials, %d figures in %s (%.2f s); analysis %s: %s\n", s.trials, s.figures,
-              request.out_dir.c_str(), s.seconds,
+  std::printf("report of %d trials, %d figures in %s (%.2f s: metrics %.2f s, statistics/figures/files %.2f s); "
+              "analysis %s: %s\n",
+              s.trials, s.figures, request.out_dir.c_str(), s.seconds, s.compute_seconds, s.write_seconds,
               s.analysis_id ? std::to_string(*s.analysis_id).c_str() : "-", s.provenance.c_str());
   return 0;
 }
