@@ -110,6 +110,14 @@ class TerminalConsole : public slb::protocol::OperatorConsole {
 
   slb::protocol::OperatorAction Decide(const slb::protocol::OperatorPrompt& p) override {
     using A = slb::protocol::OperatorAction;
+    if (p.plan == nullptr) {
+      if (!ask_) return A::kQuit;
+      std::printf("\nall %d trials done. r = redo trial %d, Enter = finish > ", p.total, *p.redo_index + 1);
+      std::fflush(stdout);
+      std::string line;
+      if (std::getline(std::cin, line) && line == "r") return A::kRedo;
+      return A::kQuit;
+    }
     const auto& plan = *p.plan;
     std::printf("\n[%d/%d] %s (attempt %d)   %d of %d done\n", plan.index + 1, p.total, Describe(plan).c_str(),
                 p.attempt, p.done, p.total);

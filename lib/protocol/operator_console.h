@@ -19,9 +19,10 @@ enum class OperatorAction {
   kQuit,   // end the session cleanly; `slb session run` resumes it
 };
 
-/// The question before a trial.
+/// The question before a trial. After the last trial of a run that handled any trial, the
+/// console is asked once more with `plan` null: kRedo repeats `redo_index`, anything else ends.
 struct OperatorPrompt {
-  const TrialPlan* plan{nullptr};  // the trial that kStart runs
+  const TrialPlan* plan{nullptr};  // the trial that kStart runs; null: every trial is done
   int total{0};                    // trials in the protocol
   int done{0};                     // trials done (completed or skipped) so far
   int attempt{1};                  // the attempt number kStart would get
@@ -58,7 +59,7 @@ class OperatorConsole {
 class AutoOperator : public OperatorConsole {
  public:
   OperatorAction Decide(const OperatorPrompt& prompt) override {
-    if (prompt.after_abort) return OperatorAction::kQuit;
+    if (prompt.plan == nullptr || prompt.after_abort) return OperatorAction::kQuit;
     if (prompt.faults_in_a_row >= 2) return OperatorAction::kNext;
     return OperatorAction::kStart;
   }

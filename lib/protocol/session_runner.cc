@@ -122,7 +122,32 @@ RunSummary SessionRunner::Run(const Protocol& protocol, const std::string& parti
     after_abort = result.outcome.reason == store::StopReason::kOperatorAbort;
   };
 
-  while (cursor >= 0) {
+  bool handled_any = false;  // a trial was run or skipped in this run
+  for (;;) {
+    if (cursor < 0) {
+      // Every trial is done: one last chance to redo the last one.
+      if (!handled_any || !redo_index) break;
+      OperatorPrompt last;
+      last.total = total;
+      last.done = total - progress.remaining;
+      last.redo_index = redo_index;
+      last.after_abort = after_abort;
+      if (console_->Decide(last) != OperatorAction::kRedo) break;
+      const int index = *redo_index;
+      console_->OnMessage("redo: trial " + std::to_string(index + 1) + " again as attempt " +
+                          std::to_string(progress.trials[static_cast<std::size_t>(index)].max_attempt + 1));
+      Supersede(progress.trials[static_cast<std::size_t>(index)],
+                progress.trials[static_cast<std::size_t>(index)].max_attempt + 1);
+      ++summary.redos;
+      const TrialPlan plan = progress.trials[static_cast<std::size_t>(index)].plan;
+      const TrialResult result =
+          RunTrial(protocol, participant, plan, progress.trials[static_cast<std::size_t>(index)].max_attempt + 1, &summary);
+      note_result(index, result);
+      refresh();
+      cursor = progress.NextUndone(index);  // -1 again unless the redo did not complete
+      continue;
+    }
+    handled_any = true;
     IndexProgress& current = progress.trials[static_cast<std::size_t>(cursor)];
     OperatorPrompt prompt;
     prompt.plan = &current.plan;

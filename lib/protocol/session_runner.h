@@ -17,6 +17,8 @@
 //           status becomes `aborted` (stop reason and duration kept) and an event `superseded`
 //           names it, in one transaction; then it is run again as attempt + 1. A crash during
 //           the redo therefore leaves the index undone (never two completed attempts).
+//           After the last trial the console is asked once more (plan null) so the last trial
+//           can be redone too.
 // skip:     AddSkippedTrial + event `skip`.
 // quit/end: event `session_end`, EndSession. The next run resumes.
 // Events carry the session clock (µs since this run started); StartTrial gets it as start_utime.

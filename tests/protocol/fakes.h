@@ -116,7 +116,7 @@ class ScriptedConsole : public OperatorConsole {
       : actions_(actions.begin(), actions.end()), quit_at_end_(quit_at_end) {}
   OperatorAction Decide(const OperatorPrompt& prompt) override {
     prompts.push_back(prompt);
-    shown.push_back(prompt.plan->index);
+    shown.push_back(prompt.plan != nullptr ? prompt.plan->index : -1);
     if (actions_.empty()) return quit_at_end_ ? OperatorAction::kQuit : OperatorAction::kStart;
     const OperatorAction a = actions_.front();
     actions_.pop_front();

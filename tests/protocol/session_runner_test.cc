@@ -413,5 +413,30 @@ TEST_F(RunnerTest, DroppedSamplesAreReportedOnTheTrial) {
   EXPECT_TRUE(reported);
 }
 
+
+TEST_F(RunnerTest, TheLastTrialCanBeRedone) {
+  protocol_ = LoadProtocol(kProtocolsDir + "/short_demo.toml");
+  ScriptedConsole console({A::kStart, A::kStart, A::kStart, A::kRedo});  // then "finish"
+  FakeExecutor executor;
+  const RunSummary summary = RunWith(&console, &executor);
+  EXPECT_EQ(console.shown, (std::vector<int>{0, 1, 2, -1, -1}));
+  ASSERT_EQ(executor.calls.size(), 4u);
+  EXPECT_EQ(executor.calls[3].plan.index, 2);
+  EXPECT_EQ(summary.redos, 1);
+  EXPECT_EQ(summary.remaining, 0);
+  EXPECT_FALSE(summary.quit);
+  const auto trials = AllTrials();
+  ASSERT_EQ(trials.size(), 4u);
+  EXPECT_EQ(trials[2].status, TrialStatus::kAborted);
+  EXPECT_EQ(trials[3].spec.attempt, 2);
+  EXPECT_EQ(trials[3].status, TrialStatus::kCompleted);
+  EXPECT_EQ(CompletedByIndex().size(), 3u);
+  // --yes never redoes: the end prompt finishes.
+  OperatorPrompt end;
+  end.redo_index = 2;
+  AutoOperator automatic;
+  EXPECT_NE(automatic.Decide(end), A::kRedo);
+}
+
 }  // namespace
 }  // namespace slb::protocol
