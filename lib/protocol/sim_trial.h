@@ -7,7 +7,8 @@
 // Comp = backpack, arms commanded by the balance controller.
 // A simulated participant's behavioural traits are drawn deterministically from its id and the
 // executor's seed (the database stores only height and mass, which override the drawn ones); a
-// trial's variation from the participant, the trial index and the attempt.
+// trial's variation from the participant and the trial index (a redo replays the same trial, so
+// conditions can be compared trial for trial).
 #pragma once
 
 #include <cstdint>
