@@ -110,6 +110,7 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
   for (const auto& entry : selected) work.push_back(&entry);
   std::vector<TrialRecord> records(work.size());
   std::vector<std::string> errors(work.size());
+  std::vector<std::string> clock_notes(work.size());
 
   // One worker per connection: the trials are independent, so a file database is read by up to
   // two threads, each on its own read-only connection (an in-memory database by the caller's).
@@ -137,7 +138,20 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
         in.mocap = store::ReadMocapFrames(connection, rec.trial_id);
         in.plates = store::ReadForcePlate(connection, rec.trial_id);
         if (with_backpack) in.arms = ReadArmJoints(&arm_joints, rec.trial_id);
-        in.start_utime = sel.trial.spec.start_utime.value_or(in.mocap.empty() ? 0 : in.mocap.front().utime);
+        // t = 0 at the trial's start_utime when it lies on the mocap clock (at most 1 s before the
+        // first frame, not after the last); otherwise (absent, or a recorder that restarted its
+        // clock) at the first frame, and the report says so.
+        in.start_utime = in.mocap.empty() ? 0 : in.mocap.front().utime;
+        if (sel.trial.spec.start_utime && !in.mocap.empty()) {
+          const std::int64_t s0 = *sel.trial.spec.start_utime;
+          if (s0 >= in.mocap.front().utime - 1'000'000 && s0 <= in.mocap.back().utime) {
+            in.start_utime = s0;
+          } else {
+            clock_notes[i] = Describe(rec) + ": start_utime " + std::to_string(s0) +
+                             " us is not on the motion-capture clock (frames " + std::to_string(in.mocap.front().utime) +
+                             ".." + std::to_string(in.mocap.back().utime) + " us); time courses start at the first frame";
+          }
+        }
         rec.series = ComputeTrialMetrics(models, params, p.height_m, p.mass_kg, with_backpack, in);
       } catch (const std::exception& e) {
         errors[i] = db->path() + ": " + Describe(rec) + ": " + e.what();
@@ -166,6 +180,9 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
   if (!own_error.empty()) throw Error(db->path() + ": " + own_error);
   for (const std::string& e : errors) {
     if (!e.empty()) throw Error(e);
+  }
+  for (const std::string& n : clock_notes) {
+    if (!n.empty()) study.notes.push_back(n);
   }
   for (TrialRecord& rec : records) {
     if (rec.series.com_excluded) study.notes.push_back(Describe(rec) + ": CoM-SUP excluded: " + rec.series.com_reason);

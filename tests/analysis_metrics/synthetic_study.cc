@@ -27,7 +27,7 @@ std::int64_t WriteTrial(store::Database* db, std::int64_t session_id, int idx, c
   spec.task = trial.task;
   spec.condition = trial.condition;
   spec.repetition = trial.repetition;
-  spec.start_utime = trial.start_utime;
+  spec.start_utime = trial.stored_start_utime.value_or(trial.start_utime);
   const std::int64_t id = db->StartTrial(spec);
   std::vector<std::int64_t> marker_ids;
   for (const auto& m : set.markers) marker_ids.push_back(db->MarkerId(m.name));

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -33,6 +34,7 @@ struct SyntheticTrial {
   int frames{200};
   double fs_hz{100.0};
   std::int64_t start_utime{1'000'000};
+  std::optional<std::int64_t> stored_start_utime;     // trials.start_utime if not start_utime
   double tilt_rad{0.0};                               // trunk rotation about world y
   model::Vec3 hip_mid{0.0, 0.0, 0.92};
   double hip_width_m{0.33};

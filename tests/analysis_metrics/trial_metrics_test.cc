@@ -220,6 +220,20 @@ TEST_F(TrialMetricsTest, MarkersAreFilteredPerRunBeforeTheSupIsDerived) {
   }
 }
 
+TEST_F(TrialMetricsTest, TimeStartsAtTheTrialStartOrAtTheFirstFrameWhenThatIsOffTheMocapClock) {
+  SyntheticTrial on_clock;
+  on_clock.stored_start_utime = on_clock.start_utime - 250'000;  // belt started 0.25 s before the first frame
+  EXPECT_NEAR(Run(on_clock).series.t_s[0], 0.25, 1e-12);
+  EXPECT_TRUE(study_.notes.empty() || study_.notes[0].find("start_utime") == std::string::npos);
+  SyntheticTrial off_clock;
+  off_clock.repetition = 2;
+  off_clock.stored_start_utime = on_clock.start_utime + 90'000'000;  // after the last frame
+  EXPECT_NEAR(Run(off_clock).series.t_s[0], 0.0, 1e-12);
+  bool noted = false;
+  for (const auto& n : study_.notes) noted = noted || n.find("not on the motion-capture clock") != std::string::npos;
+  EXPECT_TRUE(noted);
+}
+
 TEST_F(TrialMetricsTest, ACutoffAboveNyquistIsABadParameter) {
   params_.cutoff_hz = 60.0;
   SyntheticTrial trial;
