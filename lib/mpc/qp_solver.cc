@@ -32,6 +32,10 @@ void DualActiveSetSolver::Setup(const QpStructure* structure, const SolverSettin
   rr_.setZero(n_);
   v_.setZero(n_);
   z_.setZero(n_);
+  xi_.setZero(n_);
+  prev_active_.assign(n_, -1);
+  prev_q_ = 0;
+  warm_fallbacks_ = 0;
   kkt_ws_.Resize(*structure);
 }
 
@@ -172,11 +176,96 @@ QpStatus DualActiveSetSolver::Iterate(const ArmQp& qp, int* iterations) {
   }
 }
 
+bool DualActiveSetSolver::WarmStart(const ArmQp& qp, int* iterations) {
+  // The dual steps of Iterate() in M-space: with x = M'xi, the slack of n_p'x >= b is w'xi - b
+  // (w = M n_p) and the primal step x += t M'v is xi += t v, so no M' product is needed per step.
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double add_tol = 0.5 * settings_.primal_tolerance_abs;
+  for (int i = 0; i < prev_q_; ++i) {
+    const int p = prev_active_[i];
+    if (is_active_[p] || is_active_[p ^ 1]) continue;
+    const int row = p >> 1;
+    const double sign = Sign(p);
+    const double bound = Bound(qp, p);
+    if (std::abs(bound) >= kInfinity) continue;
+    np_.setZero();
+    s_->AddRow(row, sign, np_);
+    w_ = np_;
+    ApplyM(&w_);  // w = M n_p (unchanged by drops)
+    // Only a violated constraint gets a positive multiplier (t2 > 0); the others are skipped.
+    if (!(-(w_.dot(xi_) - bound) / s_->RowNorm(row) > add_tol)) continue;
+    u_(q_) = 0.0;
+    bool first = true;
+    while (true) {
+      if (++*iterations > settings_.max_iterations) return false;
+      s_vec_.head(q_).noalias() = g_.leftCols(q_).transpose() * w_;
+      r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().transpose().solveInPlace(s_vec_.head(q_));
+      rr_.head(q_) = s_vec_.head(q_);
+      r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rr_.head(q_));
+      v_ = w_;
+      v_.noalias() -= g_.leftCols(q_) * rr_.head(q_);
+      const double v_norm = v_.norm();
+      if (!(v_norm > 1e-10 * w_.norm())) {
+        if (first) break;  // dependent on the set added so far: skip it
+        return false;      // drops only enlarge v: this should not happen
+      }
+      first = false;
+      double t1 = kInf;
+      int k = -1;
+      for (int j = 0; j < q_; ++j) {
+        if (rr_(j) > 0.0) {
+          const double ratio = u_(j) / rr_(j);
+          if (ratio < t1) {
+            t1 = ratio;
+            k = j;
+          }
+        }
+      }
+      const double slack = w_.dot(xi_) - bound;
+      const double t2 = -slack / (v_norm * v_norm);
+      if (!(t2 >= 0.0) || !std::isfinite(t2)) return false;
+      const double t = std::min(t1, t2);
+      xi_.noalias() += t * v_;
+      u_.head(q_) -= t * rr_.head(q_);
+      u_(q_) += t;
+      if (t2 <= t1) {
+        if (q_ >= n_) return false;
+        g_.col(q_) = w_;
+        r_.col(q_).head(q_) = s_vec_.head(q_);
+        r_(q_, q_) = v_norm;
+        active_[q_] = p;
+        is_active_[p] = 1;
+        ++q_;
+        break;
+      }
+      Drop(k);
+    }
+  }
+  return true;
+}
+
+void DualActiveSetSolver::ClearActive() {
+  for (int i = 0; i < q_; ++i) is_active_[active_[i]] = 0;
+  q_ = 0;
+}
+
+QpStatus DualActiveSetSolver::Run(const ArmQp& qp, bool warm, int* iterations) {
+  ClearActive();
+  x_ = -qp.g;  // x = -P^{-1} g = -M'M g
+  ApplyM(&x_);
+  if (warm) {
+    xi_ = x_;
+    if (!WarmStart(qp, iterations)) return QpStatus::kNumerical;
+    x_ = xi_;
+  }
+  ApplyMt(&x_);
+  return Iterate(qp, iterations);
+}
+
 QpResult DualActiveSetSolver::Solve(const ArmQp& qp) {
   const auto t0 = std::chrono::steady_clock::now();
   QpResult res;
-  for (int i = 0; i < q_; ++i) is_active_[active_[i]] = 0;
-  q_ = 0;
+  ClearActive();
   use_riccati_ = qp.structured && !force_dense_;
   bool factorised;
   if (use_riccati_) {
@@ -186,19 +275,32 @@ QpResult DualActiveSetSolver::Solve(const ArmQp& qp) {
     llt_.compute(qp.p);
     factorised = llt_.info() == Eigen::Success;
   }
+  auto finish = [&] {
+    y_.setZero();
+    for (int i = 0; i < q_; ++i) y_(active_[i] >> 1) -= Sign(active_[i]) * u_(i);
+    res.num_active = q_;
+    res.kkt = CheckKkt(*s_, qp, x_, y_, settings_, &kkt_ws_);
+    if (res.status == QpStatus::kSolved && !res.kkt.passed) res.status = QpStatus::kNumerical;
+  };
   if (!factorised) {
     res.status = QpStatus::kNumerical;
+    finish();
   } else {
-    x_ = -qp.g;  // x = -P^{-1} g = -M'M g
-    ApplyM(&x_);
-    ApplyMt(&x_);
-    res.status = Iterate(qp, &res.iterations);
+    const bool warm = warm_start_ && prev_q_ > 0;
+    res.status = Run(qp, warm, &res.iterations);
+    finish();
+    if (warm && !res.ok()) {  // anything wrong on the warm path: the cold start decides
+      ++warm_fallbacks_;
+      res.status = Run(qp, false, &res.iterations);
+      finish();
+    }
   }
-  y_.setZero();
-  for (int i = 0; i < q_; ++i) y_(active_[i] >> 1) -= Sign(active_[i]) * u_(i);
-  res.num_active = q_;
-  res.kkt = CheckKkt(*s_, qp, x_, y_, settings_, &kkt_ws_);
-  if (res.status == QpStatus::kSolved && !res.kkt.passed) res.status = QpStatus::kNumerical;
+  // Remember the accepted working set for the next solve (a failed solve forgets it).
+  prev_q_ = 0;
+  if (warm_start_ && res.ok()) {
+    for (int i = 0; i < q_; ++i) prev_active_[i] = active_[i];
+    prev_q_ = q_;
+  }
   res.solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

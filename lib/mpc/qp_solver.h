@@ -12,6 +12,12 @@
 // always dual feasible and the method ends at the exact optimum (or proves infeasibility) in a
 // finite number of steps. Products with A use its cumulative-sum structure (O(N) per product).
 //
+// Warm start (default on): each solve first re-adds the previous solve's working set, in order, by
+// the same dual steps (a constraint is added only if it is violated at the current iterate, so its
+// multiplier comes out positive; linearly dependent ones are skipped; blocking multipliers are
+// dropped as usual), then continues with the most-violated rule. Every iterate stays dual feasible,
+// so the result is the same exact optimum; any failure of the warm path reruns the cold start.
+//
 // Setup allocates; Solve allocates nothing. Multipliers follow P x + g + A'y = 0 (y_r > 0 only at
 // an active upper bound, y_r < 0 only at an active lower bound). Every result carries the KKT check.
 #pragma once
@@ -43,6 +49,16 @@ class DualActiveSetSolver {
   const SolverSettings& settings() const { return settings_; }
   /// Use the dense Cholesky factor even for structured QPs (cross-checks and timing comparisons).
   void set_force_dense(bool dense) { force_dense_ = dense; }
+  /// Warm start from the previous solve's working set (default on); off: every solve starts cold.
+  void set_warm_start(bool on) {
+    warm_start_ = on;
+    prev_q_ = 0;
+  }
+  bool warm_start() const { return warm_start_; }
+  /// Forgets the remembered working set (the next solve starts cold).
+  void ResetWarmStart() { prev_q_ = 0; }
+  /// Solves whose warm path failed and were rerun from the cold start (since Setup).
+  long warm_fallbacks() const { return warm_fallbacks_; }
 
  private:
   // Constraint c = 2 r + side: side 0 is  a_r'x >= lo_r, side 1 is  -a_r'x >= -hi_r.
@@ -50,6 +66,11 @@ class DualActiveSetSolver {
   double Sign(int c) const { return (c & 1) ? -1.0 : 1.0; }
   void Drop(int k);
   QpStatus Iterate(const ArmQp& qp, int* iterations);
+  // Re-adds the previous working set starting from xi_ = -M g (x = M'xi). False: give up (cold).
+  bool WarmStart(const ArmQp& qp, int* iterations);
+  // Factorised P: from the unconstrained optimum (optionally warm) to a status.
+  QpStatus Run(const ArmQp& qp, bool warm, int* iterations);
+  void ClearActive();
 
   const QpStructure* s_{nullptr};
   SolverSettings settings_;
@@ -57,6 +78,10 @@ class DualActiveSetSolver {
   void ApplyM(Eigen::VectorXd* v);   // v <- M v
   void ApplyMt(Eigen::VectorXd* v);  // v <- M'v
   bool force_dense_{false};
+  bool warm_start_{true};
+  int prev_q_{0};
+  long warm_fallbacks_{0};
+  std::vector<int> prev_active_;  // working set of the last accepted solve, in order
   bool use_riccati_{false};
   Eigen::LLT<Eigen::MatrixXd> llt_;
   RiccatiFactor riccati_;
@@ -67,6 +92,7 @@ class DualActiveSetSolver {
   std::vector<char> is_active_;
   Eigen::VectorXd u_;   // multipliers of the active constraints (+ the one being added)
   Eigen::VectorXd x_, y_, ax_, np_, w_, s_vec_, rr_, v_, z_;
+  Eigen::VectorXd xi_;  // warm phase: x = M'xi (slacks as w'xi, no M' per step)
   KktWorkspace kkt_ws_;
 };
 

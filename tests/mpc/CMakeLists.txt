@@ -6,7 +6,7 @@ endif()
 
 slb_add_test(NAME mpc_test
   SOURCES mpc_config_test.cc qp_structure_test.cc condensing_test.cc qp_solver_test.cc mpc_test.cc
-          qp_riccati_test.cc dump_test.cc reference_qp.cc
+          qp_riccati_test.cc dump_test.cc reference_qp.cc qp_warm_start_test.cc
   DEPS slb_mpc nlohmann_json::nlohmann_json
   LABELS mpc)
 target_compile_options(mpc_test PRIVATE ${SLB_MPC_TEST_FLAGS})
