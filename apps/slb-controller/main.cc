@@ -27,11 +27,6 @@ using namespace slb;
 
 namespace {
 
-std::int64_t WallUs() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 struct Inbox {
   const model::MarkerSet* markers{nullptr};
   int num_arms{0};
@@ -107,17 +102,19 @@ int Run(int argc, char** argv) {
 
   comm::DeadlineLoop loop(std::chrono::microseconds(1000));
   std::vector<float> step_us;
-  step_us.reserve(static_cast<std::size_t>(std::max(1.0, duration) * 1000) + 16);
+  // Step timings for the summary, reserved up front (at most 10 min of steps when running until a
+  // signal) so the 1 kHz loop never reallocates.
+  step_us.reserve(static_cast<std::size_t>((duration > 0 ? duration : 600.0) * 1000) + 16);
   long steps = 0, holds = 0, active = 0, commands = 0;
   bool started = false;
   control::ControllerInputs ci;
-  const std::int64_t t0 = WallUs();
-  while (!comm::StopRequested() && (duration <= 0 || WallUs() - t0 < duration * 1e6)) {
+  const std::int64_t t0 = comm::WallClockUs();
+  while (!comm::StopRequested() && (duration <= 0 || comm::WallClockUs() - t0 < duration * 1e6)) {
     while (lcm.handleTimeout(0) > 0) {
     }
     const bool all_arms = std::all_of(in.have_arm.begin(), in.have_arm.begin() + in.num_arms, [](bool b) { return b; });
     if (all_arms) {
-      ci.now_us = WallUs();
+      ci.now_us = comm::WallClockUs();
       ci.mocap = in.new_frame ? &in.frame : nullptr;
       in.new_frame = false;
       for (int a = 0; a < in.num_arms; ++a) {
@@ -129,7 +126,7 @@ int Run(int argc, char** argv) {
       }
       const control::ControllerOutput& out = controller.Step(ci);
       ++steps;
-      step_us.push_back(static_cast<float>(out.status.step_us));
+      if (step_us.size() < step_us.capacity()) step_us.push_back(static_cast<float>(out.status.step_us));
       const bool hold = out.status.flags & control::kStatusHold;
       hold ? ++holds : ++active;
       for (int a = 0; a < in.num_arms; ++a) {
@@ -144,7 +141,7 @@ int Run(int argc, char** argv) {
     loop.Wait();
   }
   if (vm.count("summary-json")) {
-    const double secs = (WallUs() - t0) * 1e-6;
+    const double secs = (comm::WallClockUs() - t0) * 1e-6;
     std::vector<float> sorted = step_us;
     std::sort(sorted.begin(), sorted.end());
     auto pct = [&](double p) { return sorted.empty() ? 0.0 : sorted[static_cast<std::size_t>(p * (sorted.size() - 1))]; };

@@ -27,11 +27,6 @@ using namespace slb;
 
 namespace {
 
-std::int64_t WallUs() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 struct Handler {
   int num_arms{0};
   std::vector<drivers::ArmCommand> commands;
@@ -121,7 +116,7 @@ int Run(int argc, char** argv) {
   model::SystemModel paper_model{model::ComputeHumanSegments(res.anthropometrics, height, mass), std::nullopt,
                                  model::HumanComMode::kTrunkAndLegs};
   if (*condition != sim::Condition::kHOnly) paper_model.backpack = res.backpack;
-  const std::int64_t wall0 = WallUs();
+  const std::int64_t wall0 = comm::WallClockUs();
   comm::DeadlineLoop loop(std::chrono::microseconds(1000));
   model::MarkerFrame frame(res.markers.size());
   sim::PlateSample plates;

@@ -107,21 +107,7 @@ int List(const std::vector<std::string>& args) {
 }
 
 int Run(const std::vector<std::string>& args) {
-  std::string sub;
-  std::vector<std::string> rest;
-  if (!slb::cli::SplitSubcommand(args, &sub, &rest)) {
-    std::printf("%s", kUsage);
-    return args.empty() ? 2 : 0;
-  }
-  for (const auto& a : rest) {
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", kUsage);
-      return 0;
-    }
-  }
-  if (sub == "add") return Add(rest);
-  if (sub == "list") return List(rest);
-  throw slb::Error("unknown sub-command '" + sub + "', expected add or list (slb participant --help)");
+  return slb::cli::RunSubcommands(args, "participant", kUsage, {{"add", Add}, {"list", List}});
 }
 
 const slb::cli::Registrar kRegistrar({"participant", "add or list the participants of a study database", Run});

@@ -330,21 +330,7 @@ int Status(const std::vector<std::string>& args) {
 }
 
 int Run(const std::vector<std::string>& args) {
-  std::string sub;
-  std::vector<std::string> rest;
-  if (!slb::cli::SplitSubcommand(args, &sub, &rest)) {
-    std::printf("%s", kUsage);
-    return args.empty() ? 2 : 0;
-  }
-  for (const auto& a : rest) {
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", kUsage);
-      return 0;
-    }
-  }
-  if (sub == "run") return RunSession(rest);
-  if (sub == "status") return Status(rest);
-  throw slb::Error("unknown sub-command '" + sub + "', expected run or status (slb session --help)");
+  return slb::cli::RunSubcommands(args, "session", kUsage, {{"run", RunSession}, {"status", Status}});
 }
 
 const slb::cli::Registrar kRegistrar({"session", "run (or resume) a study protocol for a participant; show its status", Run});

@@ -1,5 +1,9 @@
 #include "command.h"
 
+#include <cstdio>
+
+#include "common/error.h"
+
 #include <algorithm>
 
 namespace slb::cli {
@@ -24,6 +28,28 @@ bool SplitSubcommand(const std::vector<std::string>& args, std::string* sub, std
   *sub = args[0];
   rest->assign(args.begin() + 1, args.end());
   return true;
+}
+
+int RunSubcommands(const std::vector<std::string>& args, const char* command, const char* usage,
+                   const std::vector<Subcommand>& subs) {
+  std::string sub;
+  std::vector<std::string> rest;
+  if (!SplitSubcommand(args, &sub, &rest)) {
+    std::printf("%s", usage);
+    return args.empty() ? 2 : 0;
+  }
+  for (const auto& a : rest) {
+    if (a == "--help" || a == "-h") {
+      std::printf("%s", usage);
+      return 0;
+    }
+  }
+  std::string expected;
+  for (const Subcommand& s : subs) {
+    if (sub == s.name) return s.run(rest);
+    expected += (expected.empty() ? "" : " or ") + std::string(s.name);
+  }
+  throw Error("unknown sub-command '" + sub + "', expected " + expected + " (slb " + command + " --help)");
 }
 
 }  // namespace slb::cli

@@ -27,4 +27,15 @@ const std::vector<Command>& Commands();
 /// `slb stats friedman FILE`); prints `usage` and returns false when args is empty or asks for help.
 bool SplitSubcommand(const std::vector<std::string>& args, std::string* sub, std::vector<std::string>* rest);
 
+struct Subcommand {
+  const char* name;
+  std::function<int(const std::vector<std::string>& args)> run;
+};
+
+/// Two-level dispatch (`slb <command> <sub> ...`): prints `usage` for no arguments (exit 2) or for
+/// --help / -h anywhere (exit 0), runs the matching sub-command, and throws slb::Error naming
+/// `command` and the expected words for an unknown one.
+int RunSubcommands(const std::vector<std::string>& args, const char* command, const char* usage,
+                   const std::vector<Subcommand>& subs);
+
 }  // namespace slb::cli

@@ -25,6 +25,11 @@ void InstallStopHandlers() {
 
 bool StopRequested() { return g_stop.load(); }
 
+std::int64_t WallClockUs() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 std::string TryRealtime(int priority) {
   std::string warning;
   sched_param p{};

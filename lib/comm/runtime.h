@@ -13,6 +13,10 @@ namespace slb::comm {
 void InstallStopHandlers();
 bool StopRequested();
 
+/// Wall-clock microseconds since the epoch: the time stamp on the wire (the processes of one
+/// machine share this clock).
+std::int64_t WallClockUs();
+
 /// SCHED_FIFO at `priority` and mlockall; returns a warning ("" when both worked).
 std::string TryRealtime(int priority);
 
