@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <vector>
@@ -106,6 +107,7 @@ int Run(int argc, char** argv) {
   // signal) so the 1 kHz loop never reallocates.
   step_us.reserve(static_cast<std::size_t>((duration > 0 ? duration : 600.0) * 1000) + 16);
   long steps = 0, holds = 0, active = 0, commands = 0;
+  long not_init = 0, mocap_stale = 0, arm_stale = 0, occlusion_stale = 0, qp_failed = 0;
   bool started = false;
   control::ControllerInputs ci;
   const std::int64_t t0 = comm::WallClockUs();
@@ -129,6 +131,12 @@ int Run(int argc, char** argv) {
       if (step_us.size() < step_us.capacity()) step_us.push_back(static_cast<float>(out.status.step_us));
       const bool hold = out.status.flags & control::kStatusHold;
       hold ? ++holds : ++active;
+      const std::uint32_t f = out.status.flags;
+      not_init += (f & control::kStatusNotInitialised) != 0;
+      mocap_stale += (f & control::kStatusMocapStale) != 0;
+      arm_stale += (f & control::kStatusArmStale) != 0;
+      occlusion_stale += (f & control::kStatusOcclusionStale) != 0;
+      qp_failed += (f & control::kStatusQpFailed) != 0;
       for (int a = 0; a < in.num_arms; ++a) {
         drivers::ArmCommand c{ci.now_us, out.commands[a].q, out.commands[a].qd, out.commands[a].qdd};
         const slb_lcm::arm_command_t m = comm::ToMessage(a, c, false);
@@ -149,6 +157,12 @@ int Run(int argc, char** argv) {
                      {"steps", steps},
                      {"active_steps", active},
                      {"hold_steps", holds},
+                     {"hold_reasons",
+                      {{"not_initialised", not_init},
+                       {"mocap_stale", mocap_stale},
+                       {"arm_stale", arm_stale},
+                       {"occlusion_stale", occlusion_stale},
+                       {"qp_failed", qp_failed}}},
                      {"overruns", loop.overruns()},
                      {"mocap_frames", in.mocap},
                      {"arm_status_messages", in.arm_status},

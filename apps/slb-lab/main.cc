@@ -173,7 +173,9 @@ int Run(int argc, char** argv) {
       com_sup_phys += (model::Horizontal(body.com) - sup).norm();
       ++n;
     }
-    loop.Wait();
+    // The simulated world runs on the wall clock: after a late tick the missed milliseconds are
+    // simulated back to back, so the time stamps the controller sees never fall behind.
+    loop.WaitCatchUp();
   }
   for (auto& a : arms) a->Deactivate();
   if (vm.count("summary-json")) {

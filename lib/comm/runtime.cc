@@ -60,6 +60,21 @@ int DeadlineLoop::Wait() {
   return missed;
 }
 
+int DeadlineLoop::WaitCatchUp() {
+  next_ += period_;
+  ++ticks_;
+  const auto now = std::chrono::steady_clock::now();
+  if (now > next_) {
+    const int behind = static_cast<int>((now - next_) / period_);
+    if (!behind_) overruns_ += 1;
+    behind_ = true;
+    return behind;
+  }
+  behind_ = false;
+  std::this_thread::sleep_until(next_);
+  return 0;
+}
+
 std::int64_t DeadlineLoop::ElapsedUs() const {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start_).count();
 }

@@ -26,6 +26,11 @@ class DeadlineLoop {
   /// Sleeps until the next slot. Returns the number of slots missed (0 when on time); missed slots
   /// are skipped so the loop never drifts.
   int Wait();
+  /// For a simulation whose clock must stay on the wall clock (the virtual lab: one call = one
+  /// simulated tick). Sleeps until the next slot when on time; when late, returns at once so the
+  /// caller runs the missed ticks back to back and catches up, never skipping one. Returns how many
+  /// slots the loop is behind (0 when on time); an overrun is counted each time it falls behind.
+  int WaitCatchUp();
   std::int64_t overruns() const { return overruns_; }
   std::int64_t ticks() const { return ticks_; }
   /// Microseconds since the loop started (steady clock).
@@ -35,6 +40,7 @@ class DeadlineLoop {
   std::chrono::microseconds period_;
   std::chrono::steady_clock::time_point start_, next_;
   std::int64_t overruns_{0}, ticks_{0};
+  bool behind_{false};
 };
 
 }  // namespace slb::comm
