@@ -3,12 +3,18 @@
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include "command.h"
 #include "common/error.h"
+#include "planning/com_planner.h"
 #include "protocol/sim_trial.h"
 
 namespace po = boost::program_options;
@@ -24,17 +30,34 @@ double Percentile(std::vector<T> v, double p) {
   return static_cast<double>(v[k]);
 }
 
+// SCHED_FIFO at `priority` and mlockall for this thread / process, as slb-controller does
+// (lib/comm/runtime's TryRealtime); "" when both worked, else what was refused.
+std::string RequestRealtime(int priority) {
+  std::string refused;
+  sched_param p{};
+  p.sched_priority = priority;
+  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0) refused += "SCHED_FIFO not permitted; ";
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) refused += "mlockall not permitted; ";
+  return refused;
+}
+
 int RunBenchController(const std::vector<std::string>& args) {
-  int horizon = 20, arms = 2;
+  int horizon = 20, arms = 2, rt_priority = 0;
   long steps = 100000;
   std::uint64_t seed = 1;
+  std::string backpack;
   po::options_description opts(
       "slb bench controller [options]: closed-loop timing of the controller step on simulated frontal bows");
   opts.add_options()("help,h", "this help")
       ("horizon", po::value(&horizon)->default_value(20), "MPC stages")
       ("steps", po::value(&steps)->default_value(100000), "controller steps to time (1 kHz)")
-      ("arms", po::value(&arms)->default_value(2), "arms on the backpack (1 or 2 with data/backpack.toml)")
+      ("arms", po::value(&arms)->default_value(2),
+       "arms on the backpack, 1 to 4 (3 or 4: data/backpack_4arms.toml unless --backpack)")
+      ("backpack", po::value(&backpack), "backpack file (relative: to the data directory; default data/backpack.toml)")
       ("seed", po::value(&seed)->default_value(1), "virtual participant seed")
+      ("realtime", po::value(&rt_priority)->implicit_value(80),
+       "time under SCHED_FIFO at this priority (default 80) with mlockall, as the real controller loop runs; "
+       "refused (not root): an error")
       ("json", "one JSON object instead of text");
   po::variables_map vm;
   try {
@@ -47,12 +70,23 @@ int RunBenchController(const std::vector<std::string>& args) {
     std::cout << opts;
     return 0;
   }
-  if (horizon < 1 || horizon > 64) throw Error("--horizon: expected 1 to 64");
+  if (horizon < 1 || horizon > planning::kMaxHorizon) {
+    throw Error("--horizon: expected 1 to " + std::to_string(planning::kMaxHorizon));
+  }
   if (steps < 1) throw Error("--steps: expected >= 1");
+  if (arms < 1 || arms > 4) throw Error("--arms: expected 1 to 4");
+  if (vm.count("realtime") && (rt_priority < 1 || rt_priority > 99)) throw Error("--realtime: priority 1 to 99");
+  if (backpack.empty()) backpack = arms > 2 ? "backpack_4arms.toml" : "backpack.toml";
   protocol::SimTrialOptions o;
   o.seed = seed;
   o.horizon = horizon;
   o.num_arms = arms;
+  o.backpack_file = backpack;
+  const bool realtime = vm.count("realtime") > 0;
+  if (realtime) {
+    const std::string refused = RequestRealtime(rt_priority);
+    if (!refused.empty()) throw Error("--realtime: " + refused + "run as root or without --realtime");
+  }
   protocol::SimTrialExecutor exec(o);
   protocol::TrialPlan plan;
   plan.task = "frontal_bow";
@@ -87,6 +121,9 @@ int RunBenchController(const std::vector<std::string>& args) {
                    {"max_kkt_residual", max_kkt},
                    {"horizon", horizon},
                    {"arms", arms},
+                   {"backpack", backpack},
+                   {"realtime", realtime},
+                   {"rt_priority", realtime ? rt_priority : 0},
                    {"steps", steps},
                    {"trials", trials},
                    {"hold_steps", holds},
@@ -95,8 +132,9 @@ int RunBenchController(const std::vector<std::string>& args) {
     std::cout << j.dump() << "\n";
     return 0;
   }
-  std::printf("controller step, %d arms, horizon %d, %ld steps over %ld simulated frontal bows (Comp)\n", arms, horizon,
-              steps, trials);
+  std::printf("controller step, %d arms (%s), horizon %d, %ld steps over %ld simulated frontal bows (Comp), %s\n",
+              arms, backpack.c_str(), horizon, steps, trials,
+              realtime ? ("SCHED_FIFO " + std::to_string(rt_priority) + " + mlockall").c_str() : "normal scheduling");
   for (const char* k : {"step_us", "qp_us"}) {
     std::printf("  %-8s p50 %8.1f  p99 %8.1f  p99.9 %8.1f  max %8.1f us\n", k, j[k]["p50"].get<double>(),
                 j[k]["p99"].get<double>(), j[k]["p999"].get<double>(), j[k]["max"].get<double>());
@@ -110,7 +148,7 @@ int RunBench(const std::vector<std::string>& args) {
   std::string sub;
   std::vector<std::string> rest;
   if (!SplitSubcommand(args, &sub, &rest)) {
-    std::printf("usage: slb bench controller [--horizon N] [--steps K] [--arms A] [--json]\n");
+    std::printf("usage: slb bench controller [--horizon N] [--steps K] [--arms A] [--backpack FILE] [--realtime [P]] [--json]\n");
     return args.empty() ? 2 : 0;
   }
   if (sub == "controller") return RunBenchController(rest);

@@ -22,12 +22,15 @@ ControllerConfig ControllerConfig::Load(const std::filesystem::path& data_dir) {
 void BalanceController::Setup(const model::SystemModel& model, const model::MarkerSet& markers,
                               const ControllerConfig& config) {
   if (model.num_arms() < 1) throw Error("the balance controller needs at least one arm on the backpack");
-  if (config.mpc.horizon > planning::kMaxHorizon) throw Error("mpc.horizon: at most 64 stages");
+  if (config.mpc.horizon > planning::kMaxHorizon) {
+    throw Error("mpc.horizon: at most " + std::to_string(planning::kMaxHorizon) + " stages");
+  }
   model_ = &model;
   markers_ = &markers;
   config_ = config;
   num_arms_ = model.num_arms();
   estimator_.Setup(config.estimation, num_arms_);
+  horizon_.Reserve(num_arms_, config.mpc.horizon);
   planner_.Setup(config.planning);
   references_.Setup(config.planning);
   mpc_.Setup(config.mpc, num_arms_);

@@ -104,6 +104,8 @@ class BalanceController {
   const ControllerOutput& output() const { return out_; }
   int num_arms() const { return num_arms_; }
   const ControllerConfig& config() const { return config_; }
+  /// The MPC of the last step (per-arm QPs, solvers and their working sets): diagnostics, benches.
+  const mpc::Mpc& mpc() const { return mpc_; }
 
  private:
   void FuseMocap(const model::MarkerFrame& frame, const ControllerInputs& in);

@@ -162,6 +162,7 @@ bool StateEstimator::AnyStale() const {
 void StateEstimator::PredictHorizon(int n, double stage_dt_s, Horizon* out) const {
   SLB_DEMAND(out != nullptr && n >= 0 && n <= kMaxHorizon, "PredictHorizon: n must be in 0..kMaxHorizon");
   SLB_DEMAND(stage_dt_s > 0.0 && std::isfinite(stage_dt_s), "PredictHorizon: stage_dt_s must be > 0");
+  if (out->x.rows() < state_dim() || out->x.cols() < n + 1) out->Reserve(num_arms_, n);
   out->num_stages = n;
   out->num_arms = num_arms_;
   out->stage_dt_s = stage_dt_s;

@@ -41,12 +41,16 @@ namespace slb::estimation {
 
 /// Predicted mean states over a horizon: column k of x is the state at t + k * stage_dt_s,
 /// k = 0..num_stages (column 0 is the current estimate). Rows 0..StateDim(num_arms)-1 are used.
-/// ~44 kB: keep one per controller (heap or static), not on a small stack.
+/// x lives on the heap (up to 84 x 129 doubles, 87 kB at 4 arms and 128 stages): Reserve() it once
+/// at setup, then PredictHorizon never allocates.
 struct Horizon {
-  Eigen::Matrix<double, kMaxStateDim, kMaxHorizon + 1> x;
+  Eigen::MatrixXd x;
   int num_stages{0};
   int num_arms{0};
   double stage_dt_s{0.0};
+
+  /// Sizes x for `num_arms` arms and up to `max_stages` stages (allocates).
+  void Reserve(int num_arms_max, int max_stages) { x.setZero(StateDim(num_arms_max), max_stages + 1); }
 
   auto stage(int k) const { return x.col(k).head(StateDim(num_arms)); }
 };
@@ -77,7 +81,8 @@ class StateEstimator {
   UpdateResult Update(const MeasurementVector& z, const ValidMask& valid);
 
   /// Constant-velocity extrapolation of the mean, x_k = F(k stage_dt_s) x for k = 0..n
-  /// (0 <= n <= kMaxHorizon, stage_dt_s > 0). No allocation.
+  /// (0 <= n <= kMaxHorizon, stage_dt_s > 0). No allocation when `out` has been reserved for at
+  /// least this many arms and stages (otherwise it is resized first).
   void PredictHorizon(int n, double stage_dt_s, Horizon* out) const;
 
   /// Published K_F (dimensionless, see the file comment).

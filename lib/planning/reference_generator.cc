@@ -12,6 +12,8 @@ namespace slb::planning {
 void ReferenceGenerator::Setup(const PlannerConfig& config) {
   config.Validate();
   config_ = config;
+  dq_.setZero(kMaxJoints, kMaxHorizon);
+  r_.setZero(kReferenceRowsPerArm * kMaxArms, kMaxHorizon);
   setup_ = true;
 }
 

@@ -33,9 +33,10 @@ using JointVector = Eigen::Matrix<double, kMaxJoints, 1>;
 using ComJacobian = Eigen::Matrix<double, 2, kMaxJoints>;
 /// Elbow (rows 0..2) and wrist (rows 3..5) position Jacobian w.r.t. the arm's J1..J4 [m/rad].
 using ArmJacobian = Eigen::Matrix<double, 6, kJointsPerArm>;
-/// Column k - 1 = stage k.
-using JointMatrix = Eigen::Matrix<double, kMaxJoints, kMaxHorizon>;
-using ReferenceMatrix = Eigen::Matrix<double, kReferenceRowsPerArm * kMaxArms, kMaxHorizon>;
+/// Column k - 1 = stage k; kMaxHorizon columns, allocated by Setup (16 x 128 and 48 x 128 doubles,
+/// 66 kB together: heap, not inside the object).
+using JointMatrix = Eigen::Matrix<double, kMaxJoints, Eigen::Dynamic>;
+using ReferenceMatrix = Eigen::Matrix<double, kReferenceRowsPerArm * kMaxArms, Eigen::Dynamic>;
 
 /// Kinematic state of the arms at the current instant (from the model library). Entries beyond
 /// 4 num_arms are ignored.
@@ -58,7 +59,7 @@ struct ReferenceResult {
 
 class ReferenceGenerator {
  public:
-  /// Validates `config` (slb::Error if invalid).
+  /// Validates `config` (slb::Error if invalid); allocates dq() and r() for kMaxHorizon stages.
   void Setup(const PlannerConfig& config);
 
   /// Joint changes and references for the first n stages of `dp` (ComPlanner::dp()), stage
@@ -78,8 +79,8 @@ class ReferenceGenerator {
  private:
   PlannerConfig config_{};
   bool setup_ = false;
-  JointMatrix dq_{JointMatrix::Zero()};
-  ReferenceMatrix r_{ReferenceMatrix::Zero()};
+  JointMatrix dq_;
+  ReferenceMatrix r_;
   Eigen::Matrix<double, kMaxJoints, 2> task_map_{Eigen::Matrix<double, kMaxJoints, 2>::Zero()};
   Eigen::Matrix<double, kMaxJoints, kMaxJoints> null_{
       Eigen::Matrix<double, kMaxJoints, kMaxJoints>::Identity()};

@@ -47,10 +47,13 @@ SimTrialExecutor::SimTrialExecutor(const SimTrialOptions& options)
       resources_(sim::LabResources::Load(options.data_dir.empty() ? DataDir() : options.data_dir)),
       controller_config_(control::ControllerConfig::Load(options.data_dir.empty() ? DataDir() : options.data_dir)) {
   if (options.horizon > 0) controller_config_.mpc.horizon = options.horizon;
-  if (options.num_arms >= 0) {
-    if (options.num_arms < 1 || options.num_arms > model::kMaxArms) throw Error("arms: expected 1 to 4");
+  if (options.num_arms >= 0 || !options.backpack_file.empty()) {
+    if (options.num_arms >= 0 && (options.num_arms < 1 || options.num_arms > model::kMaxArms)) {
+      throw Error("arms: expected 1 to 4");
+    }
     const auto dir = options.data_dir.empty() ? DataDir() : options.data_dir;
-    resources_.backpack = model::LoadBackpack(dir / "backpack.toml", options.num_arms);
+    const auto file = options.backpack_file.empty() ? std::filesystem::path("backpack.toml") : options.backpack_file;
+    resources_.backpack = model::LoadBackpack(dir / file, options.num_arms);
   }
 }
 

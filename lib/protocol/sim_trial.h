@@ -28,7 +28,8 @@ struct SimTrialOptions {
   bool real_time{false};           // pace the 1 ms steps at wall-clock time
   std::uint64_t seed{1};
   int horizon{0};    // MPC stages; 0 = data/mpc.toml's
-  int num_arms{-1};  // arms on the backpack; -1 = every mount of data/backpack.toml
+  int num_arms{-1};  // arms on the backpack; -1 = every mount of the backpack file
+  std::filesystem::path backpack_file;  // empty: data/backpack.toml (relative: to the data dir)
 };
 
 /// Timing and quality figures of one simulated trial (controller steps only in Comp).

@@ -441,6 +441,7 @@ TEST(StateEstimator, HotPathAllocatesNothing) {
   est.Setup(TestConfig(), 2);
   const int m = est.measurement_dim();
   auto horizon = std::make_unique<Horizon>();
+  horizon->Reserve(2, kMaxHorizon);  // once, at setup (the heap matrix); then no allocation
   Scene scene(m, 3u);
   MeasurementVector z;
   ValidMask valid;
@@ -452,13 +453,26 @@ TEST(StateEstimator, HotPathAllocatesNothing) {
     for (int t = 0; t < 1000; ++t) {
       est.Predict(1e-3);
       if (t % 10 == 0) sink += est.Update(z, valid).k_f;
-      est.PredictHorizon(20, 0.02, horizon.get());
+      est.PredictHorizon(t % 2 == 0 ? 20 : kMaxHorizon, 0.02, horizon.get());
       est.GetStateVector(&x);
       sink += est.k_f() + est.NominalGainNorm() + (est.AnyStale() ? 1.0 : 0.0);
     }
     EXPECT_EQ(counter.count(), 0);
   }
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+// An unreserved (or too small) horizon is sized by the first PredictHorizon, which then fills it.
+TEST(StateEstimator, PredictHorizonSizesAnUnreservedHorizon) {
+  StateEstimator est;
+  est.Setup(TestConfig(), 4);
+  Horizon small;
+  small.Reserve(1, 10);
+  est.PredictHorizon(kMaxHorizon, 0.02, &small);
+  EXPECT_GE(small.x.rows(), StateDim(4));
+  EXPECT_GE(small.x.cols(), kMaxHorizon + 1);
+  EXPECT_EQ(small.num_stages, kMaxHorizon);
+  EXPECT_EQ(small.stage(kMaxHorizon).size(), StateDim(4));
 }
 
 TEST(StateEstimator, BadArmsCountIsAnError) {

@@ -14,7 +14,7 @@ namespace slb::mpc {
 namespace {
 
 TEST(NoMalloc, MpcSolveAndTrialStepDoNotAllocate) {
-  for (int n : {10, 20, 40}) {
+  for (int n : {10, 20, 40, 80}) {
     MpcConfig c = LoadMpcConfig(std::string(SLB_TEST_DATA_DIR) + "/mpc.toml");
     c.horizon = n;
     Mpc mpc;
