@@ -73,10 +73,13 @@ bool RiccatiFactor::Factorize(const Eigen::Matrix4d& mp, const Eigen::Matrix4d& 
   return true;
 }
 
-void RiccatiFactor::ApplyM(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> w) const {
+void RiccatiFactor::ApplyM(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> w,
+                          int last_stage) const {
   const double b1 = 0.5 * dt_ * dt_, b2 = dt_;
+  // Stages after last_stage: b = 0 and p_N = 0 give hu = 0 and p = 0 all the way down to it.
+  if (last_stage < n_ - 1) w.tail(4 * (n_ - 1 - last_stage)).setZero();
   Vec12 p = Vec12::Zero();
-  for (int k = n_ - 1; k >= 0; --k) {
+  for (int k = last_stage; k >= 0; --k) {
     Eigen::Vector4d hu = b1 * p.head<4>() + b2 * p.segment<4>(4) + p.tail<4>() + b.segment<4>(4 * k);
     LowerSolve4(c_[k], hu);
     w.segment<4>(4 * k) = hu;

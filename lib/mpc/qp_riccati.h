@@ -26,7 +26,13 @@ class RiccatiFactor {
   bool Factorize(const Eigen::Matrix4d& mp, const Eigen::Matrix4d& mv, const Eigen::Vector4d& mr,
                  const Eigen::Vector4d& mw);
   /// w = M b (size 4N each). No allocation.
-  void ApplyM(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> w) const;
+  void ApplyM(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> w) const {
+    ApplyM(b, w, n_ - 1);
+  }
+  /// The same for b whose stages after `last_stage` are zero (a constraint row of stage k touches
+  /// u_0..u_k only): M is block lower triangular in this backward order, so w is zero after
+  /// last_stage too and the pass starts there (O(last_stage) instead of O(N)).
+  void ApplyM(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> w, int last_stage) const;
   /// x = M' v. No allocation.
   void ApplyMt(const Eigen::Ref<const Eigen::VectorXd>& v, Eigen::Ref<Eigen::VectorXd> x) const;
 

@@ -48,6 +48,17 @@ void DualActiveSetSolver::ApplyM(Eigen::VectorXd* v) {
   }
 }
 
+int DualActiveSetSolver::ApplyMToNormal(int row) {
+  if (use_riccati_) {
+    const int stage = (row % (4 * s_->horizon())) / 4;
+    riccati_.ApplyM(np_, w_, stage);
+    return 4 * (stage + 1);
+  }
+  w_ = np_;
+  llt_.matrixL().solveInPlace(w_);
+  return n_;
+}
+
 void DualActiveSetSolver::ApplyMt(Eigen::VectorXd* v) {
   if (use_riccati_) {
     riccati_.ApplyMt(*v, tmp_);
@@ -115,15 +126,14 @@ QpStatus DualActiveSetSolver::Iterate(const ArmQp& qp, int* iterations) {
     const double bound = Bound(qp, p);
     np_.setZero();
     s_->AddRow(row, sign, np_);
+    const int len = ApplyMToNormal(row);  // w = M n_p (unchanged by drops); zero after len
     u_(q_) = 0.0;
 
     // Step 2: move along the primal direction z and the dual direction (-r, 1) until p is
     // satisfied (full step, add p) or an active multiplier reaches zero (partial step, drop it).
     while (true) {
       if (++*iterations > settings_.max_iterations) return QpStatus::kMaxIterations;
-      w_ = np_;
-      ApplyM(&w_);                                                   // w = M n_p
-      s_vec_.head(q_).noalias() = g_.leftCols(q_).transpose() * w_;  // G'w
+      s_vec_.head(q_).noalias() = g_.topLeftCorner(len, q_).transpose() * w_.head(len);  // G'w
       r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().transpose().solveInPlace(s_vec_.head(q_));
       rr_.head(q_) = s_vec_.head(q_);
       r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rr_.head(q_));  // (G'G)^{-1} G'w
@@ -190,15 +200,14 @@ bool DualActiveSetSolver::WarmStart(const ArmQp& qp, int* iterations) {
     if (std::abs(bound) >= kInfinity) continue;
     np_.setZero();
     s_->AddRow(row, sign, np_);
-    w_ = np_;
-    ApplyM(&w_);  // w = M n_p (unchanged by drops)
+    const int len = ApplyMToNormal(row);  // w = M n_p (unchanged by drops); zero after len
     // Only a violated constraint gets a positive multiplier (t2 > 0); the others are skipped.
-    if (!(-(w_.dot(xi_) - bound) / s_->RowNorm(row) > add_tol)) continue;
+    if (!(-(w_.head(len).dot(xi_.head(len)) - bound) / s_->RowNorm(row) > add_tol)) continue;
     u_(q_) = 0.0;
     bool first = true;
     while (true) {
       if (++*iterations > settings_.max_iterations) return false;
-      s_vec_.head(q_).noalias() = g_.leftCols(q_).transpose() * w_;
+      s_vec_.head(q_).noalias() = g_.topLeftCorner(len, q_).transpose() * w_.head(len);
       r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().transpose().solveInPlace(s_vec_.head(q_));
       rr_.head(q_) = s_vec_.head(q_);
       r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rr_.head(q_));
@@ -221,7 +230,7 @@ bool DualActiveSetSolver::WarmStart(const ArmQp& qp, int* iterations) {
           }
         }
       }
-      const double slack = w_.dot(xi_) - bound;
+      const double slack = w_.head(len).dot(xi_.head(len)) - bound;
       const double t2 = -slack / (v_norm * v_norm);
       if (!(t2 >= 0.0) || !std::isfinite(t2)) return false;
       const double t = std::min(t1, t2);

@@ -76,6 +76,9 @@ class DualActiveSetSolver {
   SolverSettings settings_;
   int n_{0}, m_{0}, q_{0};
   void ApplyM(Eigen::VectorXd* v);   // v <- M v
+  // w_ <- M np_ for the normal of constraint row `row`; returns how many leading entries of w_ can
+  // be non-zero (Riccati: 4 (stage + 1), the row touches u_0..u_stage only; dense: n).
+  int ApplyMToNormal(int row);
   void ApplyMt(Eigen::VectorXd* v);  // v <- M'v
   bool force_dense_{false};
   bool warm_start_{true};

@@ -46,6 +46,44 @@ TEST(RiccatiFactor, InverseFactorOfTheCondensedHessian) {
   }
 }
 
+// ApplyM started at the last non-zero stage of b (what the solver does for a constraint normal of
+// stage k) must give M b exactly as the full pass, with zeros after that stage; and M b for the
+// random b must equal the dense inverse factor times b (the full pass is checked above).
+TEST(RiccatiFactor, StageLimitedPassEqualsTheFullPass) {
+  for (int n : {1, 3, 20, 80}) {
+    MpcConfig c;
+    c.horizon = n;
+    const QpStructure s(n, c.stage_dt_s);
+    ArmQpBuilder b;
+    b.Setup(&s);
+    ArmQp qp;
+    qp.Resize(s, false);
+    std::mt19937 rng(11 + n);
+    b.Build(testing::RandomArmInput(&rng, c, 1.0), StageWeights{c.q0_diag * 300.0, c.r0_diag, c.w_diag}, c, &qp);
+    RiccatiFactor f;
+    f.Setup(n, c.stage_dt_s);
+    ASSERT_TRUE(f.Factorize(qp.mp, qp.mv, qp.mr, qp.mw));
+    std::normal_distribution<double> normal;
+    for (int last = 0; last < n; last += std::max(1, n / 7)) {
+      Eigen::VectorXd v = Eigen::VectorXd::Zero(4 * n);
+      for (int i = 0; i < 4 * (last + 1); ++i) v(i) = normal(rng);
+      Eigen::VectorXd full(4 * n), limited = Eigen::VectorXd::Constant(4 * n, 7.0);  // stale entries
+      f.ApplyM(v, full);
+      f.ApplyM(v, limited, last);
+      EXPECT_EQ((full - limited).lpNorm<Eigen::Infinity>(), 0.0) << n << " " << last;
+      EXPECT_EQ(limited.tail(4 * (n - 1 - last)).lpNorm<Eigen::Infinity>(), 0.0) << n << " " << last;
+    }
+    // Every constraint row of the structure ends at its own stage: (row mod 4N) / 4.
+    for (int r = 0; r < s.num_constraints(); r += 5) {
+      Eigen::VectorXd a = Eigen::VectorXd::Zero(4 * n);
+      s.AddRow(r, 1.0, a);
+      const int stage = (r % (4 * n)) / 4;
+      EXPECT_EQ(a.tail(4 * (n - 1 - stage)).lpNorm<Eigen::Infinity>(), 0.0) << r;
+      EXPECT_NE(a.segment<4>(4 * stage).lpNorm<Eigen::Infinity>(), 0.0) << r;
+    }
+  }
+}
+
 TEST(RiccatiFactor, SolverGivesTheSameSolutionWithDenseCholesky) {
   MpcConfig c;
   c.horizon = 20;
