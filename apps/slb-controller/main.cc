@@ -2,6 +2,9 @@
 // real-time priority and memory locking when permitted (a warning when not), overruns counted.
 // Subscribes motion capture and arm status, publishes arm commands and its status every step. The
 // controller step holds the arms when motion capture or arm status goes stale (its watchdogs).
+// With --session it serves `slb session run --lab lcm`: idle until the runner's trial_start event
+// (lib/comm/trial_wire.h); in a Comp trial it sets itself up for that participant and drives the
+// arms until trial_end; in HOnly and NoComp trials it stays idle (the drivers hold the arms).
 #include <lcm/lcm-cpp.hpp>
 
 #include <boost/program_options.hpp>
@@ -9,6 +12,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
@@ -17,11 +21,13 @@
 #include "comm/channels.h"
 #include "comm/runtime.h"
 #include "comm/translate.h"
+#include "comm/trial_wire.h"
 #include "common/data_file.h"
 #include "common/error.h"
 #include "control/balance_controller.h"
 #include "model/anthropometrics.h"
 #include "slb_lcm/controller_status_t.hpp"
+#include "slb_lcm/trial_event_t.hpp"
 
 namespace po = boost::program_options;
 using namespace slb;
@@ -35,7 +41,21 @@ struct Inbox {
   bool new_frame{false};
   std::array<drivers::ArmState, model::kMaxArms> arms{};
   std::array<bool, model::kMaxArms> have_arm{};
-  long mocap{0}, arm_status{0}, rejected{0};
+  long mocap{0}, arm_status{0}, rejected{0}, bad_events{0};
+  std::optional<comm::TrialStart> pending_start;
+  int ended_trial{-1};
+  void OnEvent(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::trial_event_t* m) {
+    if (m->kind == comm::kEventTrialStart) {
+      std::string why;
+      pending_start = comm::FromMessage(*m, &why);
+      if (!pending_start) {
+        ++bad_events;
+        std::fprintf(stderr, "slb-controller: ignored: %s\n", why.c_str());
+      }
+    } else if (m->kind == comm::kEventTrialEnd) {
+      ended_trial = m->trial;
+    }
+  }
   void OnMocap(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::mocap_frame_t* m) {
     if (!comm::FromMessage(*m, *markers, &frame)) {
       ++rejected;
@@ -66,6 +86,7 @@ int Run(int argc, char** argv) {
       ("mass", po::value(&mass)->default_value(73.7), "participant mass, kg")
       ("horizon", po::value(&horizon)->default_value(0), "MPC stages (0 = data/mpc.toml)")
       ("rt-priority", po::value(&priority)->default_value(80), "SCHED_FIFO priority when permitted")
+      ("session", "serve `slb session run --lab lcm`: idle until the runner starts a Comp trial")
       ("summary-json", "print a JSON summary at exit");
   po::variables_map vm;
   try {
@@ -81,8 +102,8 @@ int Run(int argc, char** argv) {
   const auto dir = DataDir();
   const model::AnthropometricTable table = model::LoadAnthropometricTable(dir / "anthropometrics/winter.toml");
   const model::MarkerSet markers = model::LoadMarkerSet(dir / "markersets/muve.toml");
-  model::SystemModel sys{model::ComputeHumanSegments(table, height, mass), model::LoadBackpack(dir / "backpack.toml"),
-                         model::HumanComMode::kTrunkAndLegs};
+  const model::BackpackModel backpack = model::LoadBackpack(dir / "backpack.toml");
+  model::SystemModel sys{model::ComputeHumanSegments(table, height, mass), backpack, model::HumanComMode::kTrunkAndLegs};
   control::ControllerConfig cfg = control::ControllerConfig::Load(dir);
   if (horizon > 0) cfg.mpc.horizon = horizon;
   control::BalanceController controller;
@@ -96,6 +117,11 @@ int Run(int argc, char** argv) {
   in.frame = model::MarkerFrame(markers.size());
   lcm.subscribe(comm::kMocapChannel, &Inbox::OnMocap, &in);
   lcm.subscribe(comm::kArmStatusChannel, &Inbox::OnArm, &in);
+  lcm.subscribe(comm::kTrialEventChannel, &Inbox::OnEvent, &in);
+  const bool session = vm.count("session") > 0;
+  bool in_trial = !session;  // one-trial mode drives the arms from the first arm status on
+  int trial = -1;
+  long trials = 0;
 
   comm::InstallStopHandlers();
   const std::string rt = comm::TryRealtime(priority);
@@ -114,8 +140,23 @@ int Run(int argc, char** argv) {
   while (!comm::StopRequested() && (duration <= 0 || comm::WallClockUs() - t0 < duration * 1e6)) {
     while (lcm.handleTimeout(0) > 0) {
     }
+    if (session && in.pending_start) {
+      const comm::TrialStart start = *in.pending_start;
+      in.pending_start.reset();
+      trial = start.trial;
+      in_trial = start.condition == "Comp";
+      if (in_trial) {  // set up for this participant (allocates: between trials only)
+        sys.human = model::ComputeHumanSegments(table, start.height_m, start.mass_kg);
+        controller.Setup(sys, markers, cfg);
+        started = false;
+        in.have_arm.fill(false);
+        in.new_frame = false;
+        ++trials;
+      }
+    }
+    if (session && in_trial && in.ended_trial == trial) in_trial = false;
     const bool all_arms = std::all_of(in.have_arm.begin(), in.have_arm.begin() + in.num_arms, [](bool b) { return b; });
-    if (all_arms) {
+    if (in_trial && all_arms) {
       ci.now_us = comm::WallClockUs();
       ci.mocap = in.new_frame ? &in.frame : nullptr;
       in.new_frame = false;
@@ -155,6 +196,8 @@ int Run(int argc, char** argv) {
     auto pct = [&](double p) { return sorted.empty() ? 0.0 : sorted[static_cast<std::size_t>(p * (sorted.size() - 1))]; };
     nlohmann::json j{{"seconds", secs},
                      {"steps", steps},
+                     {"trials", trials},
+                     {"bad_events", in.bad_events},
                      {"active_steps", active},
                      {"hold_steps", holds},
                      {"hold_reasons",

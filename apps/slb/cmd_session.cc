@@ -49,7 +49,10 @@ constexpr const char* kUsage =
     "          is superseded), s = skip (stored as skipped), n = leave it for a later run, q = quit\n"
     "          (resume later with the same command). Ctrl-C during a trial aborts it.\n"
     "          --protocol  default: protocols/balance_study.toml\n"
-    "          --lab       sim (the virtual lab, default) or lcm (the real lab's processes)\n"
+    "          --lab       sim (the virtual lab in this process, default) or lcm (the lab's\n"
+    "                      processes over LCM: slb-lab --session and slb-controller --session,\n"
+    "                      or the real lab's bridges; this process records every stream)\n"
+    "          --lcm-url   LCM URL of the lcm lab (default udpm://239.255.76.67:7667?ttl=0)\n"
     "          --fast      do not pace the virtual lab, the countdown and the rest at real time\n"
     "          --yes       no questions: start every trial; after a fault retry once, then go on\n"
     "          --seed      random seed of the virtual lab (default 1), stored with the session\n"
@@ -198,7 +201,12 @@ std::unique_ptr<slb::protocol::TrialExecutor> MakeExecutor(const std::string& la
   }
   if (lab == "lcm") {
 #ifdef SLB_HAVE_LCM_TRIAL
-    return std::make_unique<slb::protocol::LcmTrialExecutor>(slb::protocol::LcmTrialOptions{lcm_url});
+    if (fast) throw slb::Error("--fast: the lcm lab runs in real time (--fast is for --lab sim)");
+    slb::protocol::LcmTrialOptions options;
+    options.lcm_url = lcm_url;
+    options.seed = seed;
+    options.data_dir = slb::DataDir();
+    return std::make_unique<slb::protocol::LcmTrialExecutor>(options);
 #else
     (void)lcm_url;
     throw slb::Error("--lab lcm is not available yet in this build");

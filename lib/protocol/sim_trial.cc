@@ -7,25 +7,10 @@
 #include "common/data_file.h"
 #include "common/error.h"
 #include "drivers/sim_gen3_driver.h"
+#include "protocol/virtual_trial.h"
 
 namespace slb::protocol {
 namespace {
-
-std::uint64_t Fnv1a(const std::string& s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::uint64_t Mix(std::uint64_t a, std::uint64_t b) {
-  std::uint64_t x = a ^ (b + 0x9e3779b97f4a7c15ull + (a << 6) + (a >> 2));
-  x ^= x >> 31;
-  x *= 0xbf58476d1ce4e5b9ull;
-  return x ^ (x >> 27);
-}
 
 store::ArmStatusSample ArmStatusOf(std::int64_t trial_id, std::int64_t utime, int arm, const drivers::ArmState& s) {
   store::ArmStatusSample r;
@@ -58,11 +43,7 @@ SimTrialExecutor::SimTrialExecutor(const SimTrialOptions& options)
 }
 
 sim::ParticipantTraits SimTrialExecutor::TraitsOf(const store::Participant& participant) const {
-  sim::Rng rng(Mix(Fnv1a(participant.id), options_.seed));
-  sim::ParticipantTraits t = sim::DrawParticipant(resources_.config.population, &rng);
-  t.height_m = participant.height_m;
-  t.mass_kg = participant.mass_kg;
-  return t;
+  return VirtualTraits(resources_, participant.id, participant.height_m, participant.mass_kg, options_.seed);
 }
 
 TrialOutcome SimTrialExecutor::Run(const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
@@ -81,20 +62,17 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
                                         const std::function<void(const LiveStatus&)>& live,
                                         const std::atomic<bool>* abort, SimTrialStats* stats, bool keep_timings) {
   TrialOutcome outcome;
-  const auto task = sim::ParseTask(plan.task);
-  const auto condition = sim::ParseCondition(plan.condition);
-  if (!task || !condition) {
+  // The participant and this trial's variation, deterministic for (id, seed, trial index).
+  const std::optional<sim::LabTrial> lab_trial =
+      VirtualTrial(resources_, plan.task, plan.condition, participant.id, participant.height_m, participant.mass_kg,
+                   options_.seed, plan.index, &outcome.detail);
+  if (!lab_trial) {
     outcome.reason = store::StopReason::kFault;
-    outcome.detail = "the virtual lab has no task '" + plan.task + "' or condition '" + plan.condition + "'";
     return outcome;
   }
+  const sim::Condition* condition = &lab_trial->condition;
   try {
-    // The participant and this trial's variation, deterministic for (id, seed, trial index).
-    const sim::ParticipantTraits traits = TraitsOf(participant);
-    sim::Rng trial_rng(Mix(Mix(Fnv1a(participant.id), options_.seed), static_cast<std::uint64_t>(plan.index) + 1));
-    sim::LabTrial lab_trial{*task, *condition, traits,
-                            sim::DrawTrial(traits, resources_.config.population, &trial_rng), trial_rng.Next()};
-    sim::VirtualLab lab(resources_, lab_trial);
+    sim::VirtualLab lab(resources_, *lab_trial);
 
     std::vector<std::unique_ptr<drivers::SimGen3Driver>> arms;
     for (int a = 0; a < lab.num_arms(); ++a) {

@@ -1,0 +1,356 @@
+#include "protocol/lcm_trial.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "comm/channels.h"
+#include "comm/runtime.h"
+#include "comm/translate.h"
+#include "comm/trial_wire.h"
+#include "common/data_file.h"
+#include "common/error.h"
+#include "model/body_pose.h"
+#include "model/system_model.h"
+#include "slb_lcm/button_t.hpp"
+#include "slb_lcm/treadmill_t.hpp"
+#include "slb_lcm/trial_event_t.hpp"
+
+namespace slb::protocol {
+
+// Everything heard on the bus, and the recording of it while a trial runs. The handlers run on
+// the runner's thread inside lcm.handleTimeout(), so the database lookups (marker ids) are safe.
+struct LcmTrialExecutor::Receiver {
+  const model::MarkerSet* markers{nullptr};
+  int num_arms{0};
+  // The trial being run.
+  int trial_index{-1};
+  std::int64_t trial_id{0};
+  store::Recorder* recorder{nullptr};
+  store::Database* database{nullptr};
+  bool recording{false};
+  std::int64_t t0_us{0};  // wall clock of the belt command: the trial clock's zero
+  double commanded_mps{0};
+  std::map<std::string, std::int64_t> marker_ids;
+  // What was heard (wall clock of arrival, µs).
+  bool lab_ready{false};
+  std::string lab_fault;
+  std::int64_t last_lab_us{0}, last_controller_us{0};
+  int controller_mode{-1};
+  double controller_com_sup{std::numeric_limits<double>::quiet_NaN()};
+  bool button_pressed{true}, button_seen{false}, foot_lift{false};
+  double belt_mps{0};
+  model::MarkerFrame frame;
+  bool have_frame{false};
+  std::array<model::FullJoints, model::kMaxArms> arm_q{};
+  long rejected{0};
+
+  void StartTrial(int index) {
+    trial_index = index;
+    recording = false;
+    lab_ready = false;
+    lab_fault.clear();
+    last_lab_us = last_controller_us = 0;
+    controller_mode = -1;
+    controller_com_sup = std::numeric_limits<double>::quiet_NaN();
+    button_pressed = true;
+    button_seen = foot_lift = false;
+    belt_mps = 0;
+    have_frame = false;
+    for (auto& q : arm_q) q.setZero();
+  }
+  std::int64_t TrialTime(std::int64_t utime) const { return utime - t0_us; }
+
+  void OnEvent(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::trial_event_t* m) {
+    if (m->trial != trial_index) return;
+    if (m->kind == comm::kEventLabReady) lab_ready = true;
+    if (m->kind == "fault") lab_fault = m->detail;
+  }
+  void OnMocap(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::mocap_frame_t* m) {
+    last_lab_us = comm::WallClockUs();
+    have_frame = comm::FromMessage(*m, *markers, &frame);
+    if (!have_frame) {
+      ++rejected;
+      return;
+    }
+    if (!recording) return;
+    for (int i = 0; i < m->num_markers; ++i) {
+      auto it = marker_ids.find(m->names[i]);
+      if (it == marker_ids.end()) it = marker_ids.emplace(m->names[i], database->MarkerId(m->names[i])).first;
+      store::MocapSample s;
+      s.trial_id = trial_id;
+      s.utime = TrialTime(m->utime);
+      s.frame = m->frame;
+      s.marker_id = it->second;
+      s.occluded = m->occluded[i] != 0;
+      for (int k = 0; k < 3; ++k) s.position_m[k] = s.occluded ? std::numeric_limits<double>::quiet_NaN() : m->position[i][k];
+      recorder->Push(s);
+    }
+  }
+  void OnPlate(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::force_plate_t* m) {
+    last_lab_us = comm::WallClockUs();
+    model::PlateReading r;
+    if (!comm::FromMessage(*m, &r) || m->plate < 0 || m->plate >= model::kMaxPlates) {
+      ++rejected;
+      return;
+    }
+    if (!recording) return;
+    store::ForcePlateSample s;
+    s.trial_id = trial_id;
+    s.utime = TrialTime(m->utime);
+    s.plate = m->plate;
+    for (int k = 0; k < 3; ++k) {
+      s.force_n[k] = m->force[k];
+      s.moment_nm[k] = m->moment[k];
+      s.origin_m[k] = m->origin[k];
+    }
+    recorder->Push(s);
+  }
+  void OnTreadmill(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::treadmill_t* m) {
+    last_lab_us = comm::WallClockUs();
+    if (!std::isfinite(m->belt_speed)) {
+      ++rejected;
+      return;
+    }
+    belt_mps = m->belt_speed;
+    if (recording) recorder->Push(store::TreadmillSample{trial_id, TrialTime(m->utime), -commanded_mps, m->belt_speed});
+  }
+  void OnButton(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::button_t* m) {
+    last_lab_us = comm::WallClockUs();
+    if (!recording) return;  // the stop rules watch the trial only
+    button_seen = true;
+    button_pressed = m->pressed;
+    foot_lift = foot_lift || m->foot_lift;
+    recorder->Push(store::ButtonSample{trial_id, TrialTime(m->utime), m->pressed != 0});
+  }
+  void OnArmStatus(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::arm_status_t* m) {
+    last_lab_us = comm::WallClockUs();
+    drivers::ArmState st;
+    if (!comm::FromMessage(*m, num_arms, &st)) {
+      ++rejected;
+      return;
+    }
+    arm_q[m->arm] = st.q;
+    if (!recording) return;
+    store::ArmStatusSample s;
+    s.trial_id = trial_id;
+    s.utime = TrialTime(m->utime);
+    s.arm = m->arm;
+    for (int j = 0; j < 7; ++j) {
+      s.q_rad[j] = m->position[j];
+      s.qd_rad_s[j] = m->velocity[j];
+      s.tau_nm[j] = m->torque[j];
+    }
+    recorder->Push(s);
+  }
+  void OnArmCommand(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::arm_command_t* m) {
+    drivers::ArmCommand c;
+    bool hold = false;
+    if (!comm::FromMessage(*m, num_arms, &c, &hold)) {
+      ++rejected;
+      return;
+    }
+    if (!recording) return;
+    store::ArmCommandSample s;
+    s.trial_id = trial_id;
+    s.utime = TrialTime(m->utime);
+    s.arm = m->arm;
+    for (std::size_t j = 0; j < store::kActiveJoints; ++j) {
+      s.q_rad[j] = m->position[j];
+      s.qd_rad_s[j] = m->velocity[j];
+      s.qdd_rad_s2[j] = m->acceleration[j];
+    }
+    s.flags = hold ? 1 : 0;
+    recorder->Push(s);
+  }
+  void OnController(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::controller_status_t* m) {
+    last_controller_us = comm::WallClockUs();
+    controller_mode = m->mode;
+    controller_com_sup = m->com_sup_distance;
+    if (!recording) return;
+    store::ControllerSample s;
+    s.trial_id = trial_id;
+    s.utime = TrialTime(m->utime);
+    s.mode = m->mode;
+    s.flags = m->flags;
+    s.k_f = m->kalman_gain_norm;
+    s.com_m = {m->com[0], m->com[1]};
+    s.sup_m = {m->sup[0], m->sup[1]};
+    s.hcom_m = {m->hcom[0], m->hcom[1]};
+    s.solve_us = m->solve_us;
+    s.iterations = m->iterations;
+    s.kkt_residual = m->kkt_residual;
+    s.overruns = m->overruns;
+    recorder->Push(s);
+  }
+};
+
+LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options)
+    : options_(options),
+      lcm_(options.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options.lcm_url),
+      receiver_(std::make_unique<Receiver>()) {
+  if (!lcm_.good()) throw Error("--lcm-url: cannot open LCM at '" + options_.lcm_url + "'");
+  const std::filesystem::path dir = options_.data_dir.empty() ? DataDir() : options_.data_dir;
+  markers_ = model::LoadMarkerSet(dir / "markersets/muve.toml");
+  backpack_ = model::LoadBackpack(dir / "backpack.toml");
+  anthropometrics_ = model::LoadAnthropometricTable(dir / "anthropometrics/winter.toml");
+  Receiver* r = receiver_.get();
+  r->markers = &markers_;
+  r->num_arms = static_cast<int>(backpack_.arms.size());
+  r->frame = model::MarkerFrame(markers_.size());
+  lcm_.subscribe(comm::kTrialEventChannel, &Receiver::OnEvent, r);
+  lcm_.subscribe(comm::kMocapChannel, &Receiver::OnMocap, r);
+  lcm_.subscribe(comm::kForcePlateChannel, &Receiver::OnPlate, r);
+  lcm_.subscribe(comm::kTreadmillStatusChannel, &Receiver::OnTreadmill, r);
+  lcm_.subscribe(comm::kButtonChannel, &Receiver::OnButton, r);
+  lcm_.subscribe(comm::kArmStatusChannel, &Receiver::OnArmStatus, r);
+  lcm_.subscribe(comm::kArmCommandChannel, &Receiver::OnArmCommand, r);
+  lcm_.subscribe(comm::kControllerStatusChannel, &Receiver::OnController, r);
+}
+
+LcmTrialExecutor::~LcmTrialExecutor() = default;
+
+TrialOutcome LcmTrialExecutor::Run(const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
+                                   store::Database* database, store::Recorder* recorder,
+                                   const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort) {
+  TrialOutcome outcome;
+  Receiver& r = *receiver_;
+  r.StartTrial(plan.index);
+  r.trial_id = trial_id;
+  r.recorder = recorder;
+  r.database = database;
+  const bool comp = plan.condition == "Comp";
+  auto publish_event = [&](const char* kind, const std::string& detail) {
+    const slb_lcm::trial_event_t e = comm::MakeEvent(comm::WallClockUs(), plan.index, kind, detail);
+    lcm_.publish(comm::kTrialEventChannel, &e);
+  };
+  auto stop_belt = [&] {
+    slb_lcm::treadmill_t t{comm::WallClockUs(), 0.0, 0.0};
+    lcm_.publish(comm::kTreadmillCommandChannel, &t);
+  };
+  auto fault = [&](const std::string& why) {
+    r.recording = false;
+    stop_belt();
+    publish_event(comm::kEventTrialEnd, "fault");
+    outcome.reason = store::StopReason::kFault;
+    outcome.detail = why;
+    return outcome;
+  };
+  const std::string where = " on " + (options_.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options_.lcm_url);
+  try {
+    // 1. Announce the trial; the lab puts the participant on the belt and answers lab_ready.
+    comm::TrialStart start;
+    start.trial = plan.index;
+    start.task = plan.task;
+    start.condition = plan.condition;
+    start.participant = participant.id;
+    start.height_m = participant.height_m;
+    start.mass_kg = participant.mass_kg;
+    start.seed = options_.seed;
+    start.max_duration_s = plan.max_duration_s;
+    const slb_lcm::trial_event_t announce = comm::ToMessage(comm::WallClockUs(), start);
+    lcm_.publish(comm::kTrialEventChannel, &announce);
+    const std::int64_t asked = comm::WallClockUs();
+    while (!r.lab_ready && r.lab_fault.empty()) {
+      if (comm::WallClockUs() - asked > options_.lab_timeout_s * 1e6) {
+        return fault("no lab answered the trial start within " + std::to_string(options_.lab_timeout_s) + " s" + where +
+                     " (is `slb-lab --session` running on that URL?)");
+      }
+      if (abort != nullptr && abort->load()) {
+        outcome = fault("");
+        outcome.reason = store::StopReason::kOperatorAbort;
+        return outcome;
+      }
+      lcm_.handleTimeout(20);
+    }
+    if (!r.lab_fault.empty()) return fault("the lab refused the trial: " + r.lab_fault);
+    // 2. Comp: the controller must be up and active (it needs a few motion-capture frames).
+    if (comp) {
+      while (r.controller_mode != 2) {
+        if (comm::WallClockUs() - asked > (options_.lab_timeout_s + options_.controller_timeout_s) * 1e6) {
+          return fault(std::string("the controller did not become active") + where +
+                       (r.controller_mode < 0 ? " (no controller status: is `slb-controller --session` running?)"
+                                              : " (it holds: stale inputs or rejected solutions)"));
+        }
+        lcm_.handleTimeout(20);
+      }
+    }
+    // 3. Belt on: the trial clock starts.
+    r.t0_us = comm::WallClockUs();
+    r.commanded_mps = plan.treadmill_speed_mps;
+    r.recording = true;
+    slb_lcm::treadmill_t belt{r.t0_us, -plan.treadmill_speed_mps, 0.0};
+    lcm_.publish(comm::kTreadmillCommandChannel, &belt);
+    publish_event(comm::kEventTreadmillOn, "");
+    const std::int64_t limit_us = static_cast<std::int64_t>(std::llround(plan.max_duration_s * 1e6));
+    const auto silence_us = static_cast<std::int64_t>(options_.silence_s * 1e6);
+    r.last_lab_us = r.last_controller_us = r.t0_us;
+
+    // The live line's CoM-SUP: the controller's estimate in Comp, else the model on the last frame.
+    model::SystemModel system{model::ComputeHumanSegments(anthropometrics_, participant.height_m, participant.mass_kg),
+                              std::nullopt, model::HumanComMode::kTrunkAndLegs};
+    if (plan.condition != "HOnly") system.backpack = backpack_;
+    model::BodyPose body;
+    model::SystemData data;
+    std::int64_t next_live = 0;
+    outcome.reason = store::StopReason::kTimeout;
+    std::int64_t t = 0;
+    while (true) {
+      lcm_.handleTimeout(2);
+      const std::int64_t now = comm::WallClockUs();
+      t = now - r.t0_us;
+      if (plan.stop_on_foot_lift && r.foot_lift) {
+        outcome.reason = store::StopReason::kFootLift;
+        break;
+      }
+      if (plan.stop_on_button_release && r.button_seen && !r.button_pressed) {
+        outcome.reason = store::StopReason::kButtonRelease;
+        break;
+      }
+      if (t >= limit_us) break;
+      if (abort != nullptr && abort->load()) {
+        outcome.reason = store::StopReason::kOperatorAbort;
+        break;
+      }
+      if (now - r.last_lab_us > silence_us) {
+        outcome.duration_s = t * 1e-6;
+        return fault("the lab stopped publishing (nothing for " + std::to_string(options_.silence_s) + " s)" + where);
+      }
+      if (comp && now - r.last_controller_us > silence_us) {
+        outcome.duration_s = t * 1e-6;
+        return fault("the controller stopped publishing its status (nothing for " + std::to_string(options_.silence_s) +
+                     " s)" + where);
+      }
+      if (live && t >= next_live) {
+        next_live += 100000;
+        double com_sup = r.controller_com_sup;
+        if (!comp) {
+          com_sup = std::numeric_limits<double>::quiet_NaN();
+          if (r.have_frame) {
+            model::EstimateBodyPose(markers_, backpack_.in_trunk, r.frame, &body);
+            if (body.hips_valid && body.trunk_valid) {
+              model::ComputeSystem(system, body, r.arm_q, &data);
+              com_sup = (model::Horizontal(data.com) - body.sup).norm();
+            }
+          }
+        }
+        const std::string state =
+            comp ? (r.controller_mode == 2 ? "active" : "safe-hold") : (plan.condition == "HOnly" ? "off" : "hold");
+        live(LiveStatus{t * 1e-6, -r.belt_mps, r.button_pressed, com_sup, state});
+      }
+    }
+    // 4. Belt off, trial over.
+    r.recording = false;
+    stop_belt();
+    publish_event(comm::kEventTrialEnd, store::ToString(outcome.reason));
+    outcome.duration_s = t * 1e-6;
+    if (r.rejected > 0) outcome.detail = std::to_string(r.rejected) + " malformed message(s) ignored";
+  } catch (const std::exception& e) {
+    r.recording = false;
+    return fault(std::string("lcm trial: ") + e.what());
+  }
+  return outcome;
+}
+
+}  // namespace slb::protocol

@@ -1,0 +1,60 @@
+// Trials in a lab of separate processes over LCM (`slb session run --lab lcm`): the lab (slb-lab
+// --session, or the real lab's device bridges), the controller (slb-controller --session) and this
+// executor, which is the runner's side and the recorder: it announces the trial (trial_start, see
+// lib/comm/trial_wire.h), waits for the lab (lab_ready) and, in Comp, for the controller to be
+// active, starts the belt, records every stream it hears into the database, watches the stop rules
+// on the button channel and the time limit on the wall clock, stops the belt and ends the trial.
+//
+// Time: stored samples are on the trial clock, microseconds since the belt command (as the
+// in-process lab stores them); the messages' own time stamps (wall clock, µs) minus that start.
+// Faults (the trial ends with stop reason "fault" and a detail saying which): no lab_ready within
+// lab_timeout_s; in Comp no active controller status within controller_timeout_s; during the trial
+// no message from the lab, or in Comp from the controller, for silence_s.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "model/backpack.h"
+#include "model/marker_set.h"
+#include "model/anthropometrics.h"
+#include "protocol/trial_executor.h"
+
+namespace slb::protocol {
+
+struct LcmTrialOptions {
+  std::string lcm_url;             // empty: comm::kDefaultLcmUrl
+  std::uint64_t seed{1};           // told to the virtual lab with every trial (a real lab ignores it)
+  std::filesystem::path data_dir;  // empty: slb::DataDir() (marker set and model for the live line)
+  double lab_timeout_s{3.0};
+  double controller_timeout_s{3.0};
+  double silence_s{0.5};
+};
+
+class LcmTrialExecutor final : public TrialExecutor {
+ public:
+  /// Throws slb::Error when LCM cannot be opened on the URL.
+  explicit LcmTrialExecutor(const LcmTrialOptions& options);
+  ~LcmTrialExecutor() override;
+  TrialOutcome Run(const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
+                   store::Database* database, store::Recorder* recorder,
+                   const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort) override;
+  std::string backend() const override { return "lcm"; }
+
+  struct Receiver;  // the subscriptions (lcm_trial.cc)
+
+ private:
+  LcmTrialOptions options_;
+  lcm::LCM lcm_;
+  model::MarkerSet markers_;
+  model::BackpackModel backpack_;
+  model::AnthropometricTable anthropometrics_;
+  std::unique_ptr<Receiver> receiver_;
+};
+
+}  // namespace slb::protocol

@@ -1,0 +1,214 @@
+// `slb session run --lab lcm` end to end with the real processes: slb-lab --session and
+// slb-controller --session on a private LCM URL, the session runner recording every stream into a
+// real SQLite file. A short protocol (frontal bow, HOnly / NoComp / Comp, 2 s each) must complete
+// with each stream at its device's rate, the controller driving the arms in Comp only; with no lab
+// on the URL the trial is a fault that says so and nothing is recorded for it.
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "store/database.h"
+#include "tests/protocol/fakes.h"
+
+namespace slb::protocol {
+namespace {
+
+const std::string kApps = std::string(SLB_BINARY_DIR) + "/apps/";
+
+std::string PrivateUrl() {
+  const int port = 9000 + static_cast<int>(getpid() % 1000) * 2;
+  return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+}
+
+pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_file) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::freopen(out_file.c_str(), "w", stdout);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+nlohmann::json StopAndRead(pid_t pid, const std::string& file) {
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << file;
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return nlohmann::json::parse(s.str(), nullptr, false);
+}
+
+struct Result {
+  int exit_code{-1};
+  std::string out;
+};
+
+Result Slb(const std::string& args) {
+  Result r;
+  FILE* pipe = ::popen((kApps + "slb/slb " + args + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buffer[4096];
+  std::size_t n = 0;
+  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
+  const int status = ::pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+double Scalar(sqlite3* db, const std::string& sql) {
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
+  double v = -1;
+  if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_double(st, 0);
+  sqlite3_finalize(st);
+  return v;
+}
+
+std::string Text(sqlite3* db, const std::string& sql) {
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
+  std::string v;
+  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0) != nullptr) {
+    v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+  }
+  sqlite3_finalize(st);
+  return v;
+}
+
+void WriteProtocol(const std::string& path, const std::string& conditions) {
+  std::ofstream f(path);
+  f << "name = \"lcm_test\"\n"
+       "description = \"frontal bow over LCM, 2 s per trial\"\n"
+       "conditions = [" << conditions << "]\n"
+       "trials_per_condition = 1\nmax_duration = 2\nrest = 0\ncountdown = 0\n"
+       "[units]\ntime = \"s\"\nvelocity = \"m/s\"\n"
+       "[treadmill]\nspeed = 0.04\ndirection = \"backward\"\n"
+       "[stop_rules]\nbutton_release = true\nfoot_lift = true\n"
+       "[[tasks]]\nname = \"frontal_bow\"\nstance = \"feet side by side\"\ndescription = \"keep the button pressed\"\n";
+}
+
+class LcmSession : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    db_path_ = dir_.File("study.db");
+    store::Database db(db_path_);
+    db.AddParticipant(testing::TestParticipant("P01"));
+  }
+  testing::TempDir dir_;
+  std::string db_path_;
+};
+
+TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
+  const std::string url = PrivateUrl();
+  const std::string protocol = dir_.File("lcm_test.toml");
+  WriteProtocol(protocol, "\"HOnly\", \"NoComp\", \"Comp\"");
+  const pid_t lab = Spawn({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url, "--duration", "0",
+                           "--summary-json"},
+                          dir_.File("lab.json"));
+  const pid_t ctl = Spawn({kApps + "slb-controller/slb-controller", "--session", "--lcm-url", url, "--duration", "0",
+                           "--summary-json"},
+                          dir_.File("ctl.json"));
+  usleep(300000);
+  const Result run = Slb("session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
+                         " --lab lcm --lcm-url '" + url + "' --yes");
+  const nlohmann::json l = StopAndRead(lab, dir_.File("lab.json"));
+  const nlohmann::json c = StopAndRead(ctl, dir_.File("ctl.json"));
+  std::printf("%s\nlab: %s\ncontroller: %s\n", run.out.c_str(), l.dump().c_str(), c.dump().c_str());
+  ASSERT_EQ(run.exit_code, 0) << run.out;
+  EXPECT_EQ(l["trials"].get<long>(), 3);
+  EXPECT_EQ(c["trials"].get<long>(), 1);  // the controller runs in Comp only
+  EXPECT_EQ(c["hold_reasons"]["qp_failed"].get<long>(), 0);
+
+  const Result status = Slb("session status --db " + db_path_ + " --participant P01 --protocol " + protocol + " --json");
+  const nlohmann::json s = nlohmann::json::parse(status.out, nullptr, false);
+  ASSERT_FALSE(s.is_discarded()) << status.out;
+  EXPECT_EQ(s["completed"].get<int>(), 3);
+  EXPECT_EQ(s["remaining"].get<int>(), 0);
+
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  EXPECT_EQ(Text(db, "SELECT lab_backend FROM sessions"), "lcm");
+  EXPECT_EQ(Text(db, "PRAGMA integrity_check"), "ok");
+  for (const std::string cond : {"HOnly", "NoComp", "Comp"}) {
+    SCOPED_TRACE(cond);
+    const std::string trial = "(SELECT id FROM trials WHERE condition = '" + cond + "' AND status = 'completed')";
+    const double d = Scalar(db, "SELECT duration_s FROM trials WHERE id = " + trial);
+    ASSERT_GT(d, 0.5);
+    ASSERT_LE(d, 2.1);
+    // Rows per second of trial per device (`devices` plates or arms).
+    auto rate = [&](const std::string& table, int devices) {
+      return Scalar(db, "SELECT COUNT(*) FROM " + table + " WHERE trial_id = " + trial) / devices / d;
+    };
+    // Per second of trial: 100 mocap frames (one row per marker), 2 plates x 100 Hz, 1 kHz per arm.
+    const double markers = Scalar(db, "SELECT COUNT(DISTINCT marker_id) FROM mocap_samples WHERE trial_id = " + trial);
+    EXPECT_GT(markers, 5);
+    EXPECT_NEAR(Scalar(db, "SELECT COUNT(DISTINCT frame) FROM mocap_samples WHERE trial_id = " + trial) / d, 100, 15);
+    EXPECT_NEAR(rate("force_plate_samples", 2), 100, 15);
+    EXPECT_NEAR(rate("button_samples", 1), 100, 15);
+    EXPECT_NEAR(rate("treadmill_samples", 1), 100, 15);
+    const double arm_hz = rate("arm_status_samples", 2);
+    const double command_hz = rate("arm_command_samples", 2);
+    const double controller_hz = rate("controller_samples", 1);
+    if (cond == "HOnly") {
+      EXPECT_EQ(arm_hz, 0);  // no backpack, no arms
+    } else {
+      EXPECT_NEAR(arm_hz, 1000, 150);
+    }
+    if (cond == "Comp") {
+      EXPECT_NEAR(command_hz, 1000, 150);
+      EXPECT_NEAR(controller_hz, 1000, 150);
+      EXPECT_GT(Scalar(db, "SELECT COUNT(*) FROM controller_samples WHERE mode = 2 AND trial_id = " + trial) / d, 800);
+    } else {
+      EXPECT_EQ(command_hz, 0);
+      EXPECT_EQ(controller_hz, 0);
+    }
+    // Samples are on the trial clock (the belt command is t = 0) and the belt moves backward.
+    EXPECT_GT(Scalar(db, "SELECT MIN(utime) FROM mocap_samples WHERE trial_id = " + trial), -20000);
+    EXPECT_LT(Scalar(db, "SELECT MAX(utime) FROM mocap_samples WHERE trial_id = " + trial), d * 1e6 + 20000);
+    EXPECT_LT(Scalar(db, "SELECT MIN(measured_mps) FROM treadmill_samples WHERE trial_id = " + trial), -0.03);
+    // The plates carry the participant's (and backpack's) weight, pressing down on them.
+    EXPECT_LT(Scalar(db, "SELECT AVG(fz) FROM force_plate_samples WHERE trial_id = " + trial), -150);
+  }
+  sqlite3_close(db);
+}
+
+TEST_F(LcmSession, NoLabOnTheUrlIsAFaultThatSaysSo) {
+  const std::string protocol = dir_.File("lcm_one.toml");
+  WriteProtocol(protocol, "\"HOnly\"");
+  const Result run = Slb("session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
+                         " --lab lcm --lcm-url '" + PrivateUrl() + "' --yes");
+  EXPECT_EQ(run.exit_code, 1) << run.out;  // trials remain after faults
+  EXPECT_NE(run.out.find("no lab answered"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("slb-lab --session"), std::string::npos) << run.out;
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  EXPECT_GE(Scalar(db, "SELECT COUNT(*) FROM trials WHERE stop_reason = 'fault'"), 1);
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM trials WHERE status = 'completed'"), 0);
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM mocap_samples"), 0);
+  sqlite3_close(db);
+}
+
+TEST_F(LcmSession, FastIsRefusedForTheLcmLab) {
+  const Result run = Slb("session run --db " + db_path_ + " --participant P01 --lab lcm --fast --yes");
+  EXPECT_EQ(run.exit_code, 2) << run.out;
+  EXPECT_NE(run.out.find("--fast"), std::string::npos) << run.out;
+}
+
+}  // namespace
+}  // namespace slb::protocol
