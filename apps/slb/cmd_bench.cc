@@ -8,9 +8,12 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <string>
+#include <thread>
 
 #include "command.h"
 #include "common/error.h"
@@ -56,8 +59,11 @@ int RunBenchController(const std::vector<std::string>& args) {
       ("backpack", po::value(&backpack), "backpack file (relative: to the data directory; default data/backpack.toml)")
       ("seed", po::value(&seed)->default_value(1), "virtual participant seed")
       ("realtime", po::value(&rt_priority)->implicit_value(80),
-       "time under SCHED_FIFO at this priority (default 80) with mlockall, as the real controller loop runs; "
-       "refused (not root): an error")
+       "time under SCHED_FIFO at this priority (default 80) with mlockall, as the real controller loop runs, "
+       "with a 40 ms pause between simulated trials (the kernel throttles a real-time task that never sleeps: "
+       "50 ms in every second by default); refused (not root): an error")
+      ("paced", "pace the simulated 1 ms steps at wall-clock time (absolute deadlines, like slb-controller); "
+                "10^6 steps take 1000 s")
       ("json", "one JSON object instead of text");
   po::variables_map vm;
   try {
@@ -82,6 +88,7 @@ int RunBenchController(const std::vector<std::string>& args) {
   o.horizon = horizon;
   o.num_arms = arms;
   o.backpack_file = backpack;
+  o.real_time = vm.count("paced") > 0;
   const bool realtime = vm.count("realtime") > 0;
   if (realtime) {
     const std::string refused = RequestRealtime(rt_priority);
@@ -97,6 +104,9 @@ int RunBenchController(const std::vector<std::string>& args) {
   double max_kkt = 0;
   long holds = 0, failures = 0, trials = 0;
   while (static_cast<long>(step_us.size()) < steps) {
+    // Under SCHED_FIFO a task that never sleeps loses the CPU for sched_rt_runtime's remainder
+    // (50 ms per 1 s by default) wherever it is, so sleep between trials (~0.4 s each unpaced).
+    if (realtime && trials > 0 && !o.real_time) std::this_thread::sleep_for(std::chrono::milliseconds(40));
     plan.index = static_cast<int>(trials++);
     protocol::SimTrialStats s;
     const protocol::TrialOutcome out = exec.RunUnrecorded(plan, participant, &s);
@@ -115,7 +125,15 @@ int RunBenchController(const std::vector<std::string>& args) {
     return nlohmann::json{{"p50", Percentile(v, 0.5)}, {"p99", Percentile(v, 0.99)}, {"p999", Percentile(v, 0.999)},
                           {"max", Percentile(v, 1.0)}};
   };
+  // The tail itself: how many steps took longer than the 1 ms period, and the five longest.
+  const long over_1ms = std::count_if(step_us.begin(), step_us.end(), [](float v) { return v > 1000.0f; });
+  std::vector<float> longest = step_us;
+  const std::size_t top = std::min<std::size_t>(5, longest.size());
+  std::partial_sort(longest.begin(), longest.begin() + static_cast<std::ptrdiff_t>(top), longest.end(), std::greater<>());
+  longest.resize(top);
   nlohmann::json j{{"step_us", stats(step_us)},
+                   {"steps_over_1ms", over_1ms},
+                   {"longest_steps_us", longest},
                    {"qp_us", stats(qp_us)},
                    {"iterations", {{"p50", Percentile(iterations, 0.5)}, {"max", Percentile(iterations, 1.0)}}},
                    {"max_kkt_residual", max_kkt},
@@ -124,6 +142,7 @@ int RunBenchController(const std::vector<std::string>& args) {
                    {"backpack", backpack},
                    {"realtime", realtime},
                    {"rt_priority", realtime ? rt_priority : 0},
+                   {"paced", o.real_time},
                    {"steps", steps},
                    {"trials", trials},
                    {"hold_steps", holds},
@@ -139,6 +158,7 @@ int RunBenchController(const std::vector<std::string>& args) {
     std::printf("  %-8s p50 %8.1f  p99 %8.1f  p99.9 %8.1f  max %8.1f us\n", k, j[k]["p50"].get<double>(),
                 j[k]["p99"].get<double>(), j[k]["p999"].get<double>(), j[k]["max"].get<double>());
   }
+  std::printf("  steps over 1 ms: %ld\n", over_1ms);
   std::printf("  QP iterations p50 %.0f max %.0f; largest KKT residual %.3g; hold steps %ld; QP failures %ld\n",
               j["iterations"]["p50"].get<double>(), j["iterations"]["max"].get<double>(), max_kkt, holds, failures);
   return 0;
