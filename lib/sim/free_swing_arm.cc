@@ -133,13 +133,16 @@ void FreeSwingArm::Step(const model::Pose& backpack_world) {
   const Vec3 g = Gravity(backpack_world);
   double remaining = dt_s_;
   // A step that crosses a limit is cut at the crossing (regula falsi on the first joint to cross),
-  // the joint stopped there, and the rest of the step integrated on; at most one event per joint.
+  // the joint stopped there, and the rest of the step integrated on.
   for (int event = 0; event <= kArmJoints && remaining > 0.0; ++event) {
     const JointMask moving = MovingJoints(g);
     const FullJoints q0 = q_, qd0 = qd_;
     const double loss0 = damping_loss_j_;
     Rk4(remaining, moving, g);
-    if (!config_.joint_limits) break;
+    if (!config_.joint_limits) {
+      remaining = 0.0;
+      break;
+    }
     int hit = -1;
     double frac = 1.0, limit = 0.0;
     for (int j = 0; j < kArmJoints; ++j) {
@@ -154,7 +157,10 @@ void FreeSwingArm::Step(const model::Pose& backpack_world) {
         limit = lim;
       }
     }
-    if (hit < 0) break;
+    if (hit < 0) {
+      remaining = 0.0;
+      break;
+    }
     double a = 0.0, b = 1.0, qa = q0[hit], qb = q_[hit], at = 1.0;  // the state at b is past the limit
     for (int it = 0; it < 4; ++it) {
       q_ = q0;
@@ -179,10 +185,23 @@ void FreeSwingArm::Step(const model::Pose& backpack_world) {
     Stop(hit, moving);
     remaining -= at * remaining;
   }
+  if (config_.joint_limits && remaining > 0.0) {
+    // More events in one step than joints (not seen in practice): finish the step and stop every
+    // joint past a limit where it is.
+    const JointMask moving = MovingJoints(g);
+    Rk4(remaining, moving, g);
+    for (int j = 0; j < kArmJoints; ++j) {
+      const model::JointLimits& l = dynamics_.model().limits[j];
+      if (!moving[j] || l.continuous() || (q_[j] > l.lower_rad && q_[j] < l.upper_rad)) continue;
+      q_[j] = std::clamp(q_[j], l.lower_rad, l.upper_rad);
+      Stop(j, moving);
+    }
+  }
   time_s_ += dt_s_;
 
-  // Joint torques: what the brakes carry on locked joints, the damping torque on free ones.
-  const FullJoints qdd = Acceleration(q_, qd_, g, config_.free);
+  // Joint torques: what the brakes carry on locked joints, the damping torque on free ones
+  // (a joint resting on a limit is held by the limit, not by its motor).
+  const FullJoints qdd = Acceleration(q_, qd_, g, MovingJoints(g));
   const FullJoints tau = dynamics_.InverseDynamics(q_, qd_, qdd, g);
   feedback_.q = q_;
   feedback_.qd = qd_;
