@@ -340,6 +340,32 @@ TEST_F(ArmDynamicsTest, FreeSwingConservesEnergy) {
   for (const auto& q : s4.q) EXPECT_EQ(q.tail<3>(), kReleasePose.tail<3>());
 }
 
+TEST_F(ArmDynamicsTest, FreeSwingFeedbackReportsTheBrakeTorques) {
+  // Every joint locked: nothing moves and the brakes carry the gravity torque g(q).
+  FreeSwingConfig cfg;
+  cfg.free.fill(false);
+  FreeSwingArm held(arm_, inertias_, cfg, kDt);
+  held.Reset(kReleasePose);
+  held.Step(Pose::Identity());
+  EXPECT_EQ(held.q(), kReleasePose);
+  EXPECT_LT((held.feedback().tau - dyn_.Gravity(kReleasePose, g_)).cwiseAbs().maxCoeff(), 1e-12);
+  // J1..J4 swinging, J5..J7 locked: the brakes carry the locked rows of M qdd + C qd + g, the
+  // free joints report no torque (no damping).
+  cfg.free = {true, true, true, true, false, false, false};
+  FreeSwingArm swing(arm_, inertias_, cfg, kDt);
+  swing.Reset(kReleasePose);
+  for (int i = 0; i < 300; ++i) swing.Step(Pose::Identity());
+  const FullJoints qdd = dyn_.ForwardDynamics(swing.q(), swing.qd(), FullJoints::Zero(), g_, cfg.free);
+  ArmMatrix m, c;
+  dyn_.MassMatrix(swing.q(), &m);
+  dyn_.CoriolisMatrix(swing.q(), swing.qd(), &c);
+  const FullJoints brake = m * qdd + c * swing.qd() + dyn_.Gravity(swing.q(), g_);
+  EXPECT_EQ(swing.feedback().tau.head<4>(), Eigen::Vector4d::Zero());
+  EXPECT_LT((swing.feedback().tau.tail<3>() - brake.tail<3>()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT((brake.tail<3>() - dyn_.Gravity(swing.q(), g_).tail<3>()).cwiseAbs().maxCoeff(), 1e-3)
+      << "in motion the brakes carry more than gravity";
+}
+
 TEST_F(ArmDynamicsTest, DampedSwingLosesExactlyTheDissipatedEnergy) {
   FreeSwingConfig cfg;
   cfg.joint_limits = false;
