@@ -303,8 +303,9 @@ double Drift(const ArmDynamics& d, const Swing& s) {
 const FullJoints kReleasePose = (FullJoints() << 0.3, 0.8, -0.5, 1.2, 0.4, -0.7, 0.2).finished();
 
 TEST_F(ArmDynamicsTest, FreeSwingConservesEnergy) {
-  // All seven joints free, no limits, no damping: a chaotic swing in which the light wrist links
-  // whip up to ~100 rad/s (no rotor inertia in the model), the hardest case for the integrator.
+  // All seven joints free, no limits, no damping: a chaotic swing in which the joints reach up to
+  // ~120 rad/s (the light distal links whip; no rotor inertia in the model), the integrator's
+  // hardest case.
   FreeSwingConfig cfg;
   cfg.joint_limits = false;
   FreeSwingArm arm(arm_, inertias_, cfg, kDt);
