@@ -60,7 +60,8 @@ struct LcmTrialExecutor::Receiver {
     have_frame = false;
     for (auto& q : arm_q) q.setZero();
   }
-  std::int64_t TrialTime(std::int64_t utime) const { return utime - t0_us; }
+  std::int64_t origin_us{0};  // the trial's start on the session clock
+  std::int64_t TrialTime(std::int64_t utime) const { return origin_us + (utime - t0_us); }
 
   void OnEvent(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::trial_event_t* m) {
     if (m->trial != trial_index) return;
@@ -218,6 +219,7 @@ TrialOutcome LcmTrialExecutor::Run(const TrialPlan& plan, const store::Participa
   Receiver& r = *receiver_;
   r.StartTrial(plan.index);
   r.trial_id = trial_id;
+  r.origin_us = plan.clock_origin_us;
   r.recorder = recorder;
   r.database = database;
   const bool comp = plan.condition == "Comp";

@@ -5,8 +5,8 @@
 // active, starts the belt, records every stream it hears into the database, watches the stop rules
 // on the button channel and the time limit on the wall clock, stops the belt and ends the trial.
 //
-// Time: stored samples are on the trial clock, microseconds since the belt command (as the
-// in-process lab stores them); the messages' own time stamps (wall clock, µs) minus that start.
+// Time: stored samples are on the session clock, plan.clock_origin_us + the time since the belt
+// command; the messages' own time stamps (wall clock, µs) minus the wall clock of that command.
 // Faults (the trial ends with stop reason "fault" and a detail saying which): no lab_ready within
 // lab_timeout_s; in Comp no active controller status within controller_timeout_s; during the trial
 // no message from the lab, or in Comp from the controller, for silence_s.

@@ -270,7 +270,9 @@ TrialResult SessionRunner::RunTrial(const Protocol& protocol, const store::Parti
   const std::function<void(const LiveStatus&)> live = [this](const LiveStatus& s) { console_->OnLive(s); };
   try {
     store::Database* lookups = options_.executor_database != nullptr ? options_.executor_database : db_;
-    result.outcome = executor_->Run(plan, participant, result.trial_id, lookups, recorder_, live, options_.abort);
+    TrialPlan timed = plan;
+    timed.clock_origin_us = start_us;
+    result.outcome = executor_->Run(timed, participant, result.trial_id, lookups, recorder_, live, options_.abort);
   } catch (const std::exception& e) {
     // The interface says lab faults are returned, not thrown; anything thrown is a fault too.
     result.outcome.reason = store::StopReason::kFault;

@@ -110,6 +110,8 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
     control::ControllerInputs in;
     std::array<drivers::ArmState, model::kMaxArms> state{};
     const std::int64_t limit_us = static_cast<std::int64_t>(std::llround(plan.max_duration_s * 1e6));
+    // Recorded samples are on the session clock: the trial's start there plus the lab's time.
+    const std::int64_t origin = plan.clock_origin_us;
     const auto wall_start = std::chrono::steady_clock::now();
     double com_sup_sum = 0;
     std::int64_t steps = 0, overruns = 0;
@@ -158,10 +160,10 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
         }
         arms[a]->Write(now, cmd);
         if (recorder != nullptr) {
-          recorder->Push(ArmStatusOf(trial_id, now, a, state[a]));
+          recorder->Push(ArmStatusOf(trial_id, origin + now, a, state[a]));
           store::ArmCommandSample c;
           c.trial_id = trial_id;
-          c.utime = now;
+          c.utime = origin + now;
           c.arm = a;
           for (int j = 0; j < 4; ++j) {
             c.q_rad[j] = cmd.q[j];
@@ -180,7 +182,7 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
           const control::ControllerStatus& st = out->status;
           store::ControllerSample s;
           s.trial_id = trial_id;
-          s.utime = now;
+          s.utime = origin + now;
           s.mode = (st.flags & control::kStatusHold) ? 3 : 2;
           s.flags = ((st.flags & control::kStatusMocapStale) ? 1 : 0) | ((st.flags & control::kStatusArmStale) ? 2 : 0) |
                     ((st.flags & control::kStatusQpFailed) ? 4 : 0);
@@ -198,7 +200,7 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
           for (int i = 0; i < frame.size(); ++i) {
             store::MocapSample m;
             m.trial_id = trial_id;
-            m.utime = frame.utime_us;
+            m.utime = origin + frame.utime_us;
             m.frame = frame.utime_us / 10000;
             m.marker_id = marker_ids[i];
             m.occluded = frame.occluded[i] != 0;
@@ -210,7 +212,7 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
           for (int p = 0; p < sim::kNumPlates; ++p) {
             store::ForcePlateSample fp;
             fp.trial_id = trial_id;
-            fp.utime = plates.utime_us;
+            fp.utime = origin + plates.utime_us;
             fp.plate = p;
             for (int k = 0; k < 3; ++k) {  // the store keeps the force ON the plate: minus the reaction
               fp.force_n[k] = -plates.plates[p].force_n[k];
@@ -219,8 +221,8 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
             }
             recorder->Push(fp);
           }
-          recorder->Push(store::TreadmillSample{trial_id, now, -plan.treadmill_speed_mps, -lab.MeasuredBeltSpeed()});
-          recorder->Push(store::ButtonSample{trial_id, now, lab.button_pressed()});
+          recorder->Push(store::TreadmillSample{trial_id, origin + now, -plan.treadmill_speed_mps, -lab.MeasuredBeltSpeed()});
+          recorder->Push(store::ButtonSample{trial_id, origin + now, lab.button_pressed()});
         }
       }
       const sim::BodyState& body = lab.body();

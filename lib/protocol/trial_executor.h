@@ -27,6 +27,10 @@ struct TrialPlan {
   double max_duration_s{7.5};
   bool stop_on_button_release{true};
   bool stop_on_foot_lift{true};
+  /// Where the trial starts on the session clock (µs; the runner's trials.start_utime). Executors
+  /// stamp recorded samples as clock_origin_us + time since the trial's start (the belt command),
+  /// so samples, events and start_utime share one clock.
+  std::int64_t clock_origin_us{0};
 };
 
 /// What the experimenter sees during a trial (at about 10 Hz).

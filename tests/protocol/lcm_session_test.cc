@@ -178,9 +178,11 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
       EXPECT_EQ(command_hz, 0);
       EXPECT_EQ(controller_hz, 0);
     }
-    // Samples are on the trial clock (the belt command is t = 0) and the belt moves backward.
-    EXPECT_GT(Scalar(db, "SELECT MIN(utime) FROM mocap_samples WHERE trial_id = " + trial), -20000);
-    EXPECT_LT(Scalar(db, "SELECT MAX(utime) FROM mocap_samples WHERE trial_id = " + trial), d * 1e6 + 20000);
+    // Samples are on the session clock from the trial's start_utime (the belt command) and the belt
+    // moves backward.
+    const double start = Scalar(db, "SELECT start_utime FROM trials WHERE id = " + trial);
+    EXPECT_GT(Scalar(db, "SELECT MIN(utime) FROM mocap_samples WHERE trial_id = " + trial) - start, -20000);
+    EXPECT_LT(Scalar(db, "SELECT MAX(utime) FROM mocap_samples WHERE trial_id = " + trial) - start, d * 1e6 + 20000);
     EXPECT_LT(Scalar(db, "SELECT MIN(measured_mps) FROM treadmill_samples WHERE trial_id = " + trial), -0.03);
     // The plates carry the participant's (and backpack's) weight, pressing down on them.
     EXPECT_LT(Scalar(db, "SELECT AVG(fz) FROM force_plate_samples WHERE trial_id = " + trial), -150);
