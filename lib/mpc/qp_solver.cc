@@ -33,6 +33,7 @@ void DualActiveSetSolver::Setup(const QpStructure* structure, const SolverSettin
   v_.setZero(n_);
   z_.setZero(n_);
   xi_.setZero(n_);
+  gw_.setZero(n_);
   prev_active_.assign(n_, -1);
   prev_q_ = 0;
   warm_fallbacks_ = 0;
@@ -187,8 +188,12 @@ QpStatus DualActiveSetSolver::Iterate(const ArmQp& qp, int* iterations) {
 }
 
 bool DualActiveSetSolver::WarmStart(const ArmQp& qp, int* iterations) {
-  // The dual steps of Iterate() in M-space: with x = M'xi, the slack of n_p'x >= b is w'xi - b
-  // (w = M n_p) and the primal step x += t M'v is xi += t v, so no M' product is needed per step.
+  // The dual steps of Iterate() in M-space (x = M'xi, w = M n_p, slack of n_p'x >= b = w'xi - b),
+  // with the iterate kept implicit: stationarity P x + g = N u gives xi = xi0 + G u + u_p w at
+  // every step (xi0 = -M g, u the active multipliers, u_p the one being added), so the slack is
+  // w'xi0 + (G'w)'u + u_p |w|^2 - b and |v|^2 = |w|^2 - |R^{-T} G'w|^2: no n-long product per step
+  // (v = w - G r only for nearly dependent normals, where the subtraction would lose digits).
+  // xi_ holds xi0 until the end, then xi0 + G u.
   constexpr double kInf = std::numeric_limits<double>::infinity();
   const double add_tol = 0.5 * settings_.primal_tolerance_abs;
   for (int i = 0; i < prev_q_; ++i) {
@@ -201,20 +206,28 @@ bool DualActiveSetSolver::WarmStart(const ArmQp& qp, int* iterations) {
     np_.setZero();
     s_->AddRow(row, sign, np_);
     const int len = ApplyMToNormal(row);  // w = M n_p (unchanged by drops); zero after len
+    gw_.head(q_).noalias() = g_.topLeftCorner(len, q_).transpose() * w_.head(len);  // G'w
+    const double w_xi0 = w_.head(len).dot(xi_.head(len));
+    const double ww = w_.head(len).squaredNorm();
     // Only a violated constraint gets a positive multiplier (t2 > 0); the others are skipped.
-    if (!(-(w_.head(len).dot(xi_.head(len)) - bound) / s_->RowNorm(row) > add_tol)) continue;
+    if (!(-(w_xi0 + gw_.head(q_).dot(u_.head(q_)) - bound) / s_->RowNorm(row) > add_tol)) continue;
     u_(q_) = 0.0;
     bool first = true;
     while (true) {
       if (++*iterations > settings_.max_iterations) return false;
-      s_vec_.head(q_).noalias() = g_.topLeftCorner(len, q_).transpose() * w_.head(len);
+      if (!first) gw_.head(q_).noalias() = g_.topLeftCorner(len, q_).transpose() * w_.head(len);  // after a drop
+      s_vec_.head(q_) = gw_.head(q_);
       r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().transpose().solveInPlace(s_vec_.head(q_));
       rr_.head(q_) = s_vec_.head(q_);
       r_.topLeftCorner(q_, q_).triangularView<Eigen::Upper>().solveInPlace(rr_.head(q_));
-      v_ = w_;
-      v_.noalias() -= g_.leftCols(q_) * rr_.head(q_);
-      const double v_norm = v_.norm();
-      if (!(v_norm > 1e-10 * w_.norm())) {
+      double v2 = ww - s_vec_.head(q_).squaredNorm();
+      if (!(v2 > 1e-4 * ww)) {
+        v_ = w_;
+        v_.noalias() -= g_.leftCols(q_) * rr_.head(q_);
+        v2 = v_.squaredNorm();
+      }
+      const double v_norm = std::sqrt(v2);
+      if (!(v_norm > 1e-10 * std::sqrt(ww))) {
         if (first) break;  // dependent on the set added so far: skip it
         return false;      // drops only enlarge v: this should not happen
       }
@@ -230,11 +243,10 @@ bool DualActiveSetSolver::WarmStart(const ArmQp& qp, int* iterations) {
           }
         }
       }
-      const double slack = w_.head(len).dot(xi_.head(len)) - bound;
-      const double t2 = -slack / (v_norm * v_norm);
+      const double slack = w_xi0 + gw_.head(q_).dot(u_.head(q_)) + u_(q_) * ww - bound;
+      const double t2 = -slack / v2;
       if (!(t2 >= 0.0) || !std::isfinite(t2)) return false;
       const double t = std::min(t1, t2);
-      xi_.noalias() += t * v_;
       u_.head(q_) -= t * rr_.head(q_);
       u_(q_) += t;
       if (t2 <= t1) {
@@ -250,6 +262,7 @@ bool DualActiveSetSolver::WarmStart(const ArmQp& qp, int* iterations) {
       Drop(k);
     }
   }
+  xi_.noalias() += g_.leftCols(q_) * u_.head(q_);  // xi = xi0 + G u
   return true;
 }
 

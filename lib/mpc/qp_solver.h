@@ -96,6 +96,7 @@ class DualActiveSetSolver {
   Eigen::VectorXd u_;   // multipliers of the active constraints (+ the one being added)
   Eigen::VectorXd x_, y_, ax_, np_, w_, s_vec_, rr_, v_, z_;
   Eigen::VectorXd xi_;  // warm phase: x = M'xi (slacks as w'xi, no M' per step)
+  Eigen::VectorXd gw_;  // warm phase: G'w of the constraint being added
   KktWorkspace kkt_ws_;
 };
 
