@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "comm/channels.h"
+#include "comm/publisher.h"
 #include "comm/runtime.h"
 #include "comm/translate.h"
 #include "comm/trial_wire.h"
@@ -127,6 +128,10 @@ int Run(int argc, char** argv) {
   const std::string rt = comm::TryRealtime(priority);
   if (!rt.empty()) std::fprintf(stderr, "slb-controller: warning: %s\n", rt.c_str());
 
+  // The 1 kHz loop's messages are fixed-size: encoded into buffers sized here, never allocated.
+  comm::FixedPublisher<slb_lcm::arm_command_t> command_pub(&lcm, comm::kArmCommandChannel, slb_lcm::arm_command_t{});
+  comm::FixedPublisher<slb_lcm::controller_status_t> status_pub(&lcm, comm::kControllerStatusChannel,
+                                                                slb_lcm::controller_status_t{});
   comm::DeadlineLoop loop(std::chrono::microseconds(1000));
   std::vector<float> step_us;
   // Step timings for the summary, reserved up front (at most 10 min of steps when running until a
@@ -181,11 +186,11 @@ int Run(int argc, char** argv) {
       for (int a = 0; a < in.num_arms; ++a) {
         drivers::ArmCommand c{ci.now_us, out.commands[a].q, out.commands[a].qd, out.commands[a].qdd};
         const slb_lcm::arm_command_t m = comm::ToMessage(a, c, false);
-        lcm.publish(comm::kArmCommandChannel, &m);
+        command_pub.Publish(m);
         ++commands;
       }
       const slb_lcm::controller_status_t st = comm::ToMessage(steps, out.status, static_cast<int>(loop.overruns()));
-      lcm.publish(comm::kControllerStatusChannel, &st);
+      status_pub.Publish(st);
     }
     loop.Wait();
   }

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "comm/channels.h"
+#include "comm/publisher.h"
 #include "comm/runtime.h"
 #include "comm/translate.h"
 #include "comm/trial_wire.h"
@@ -126,6 +127,7 @@ void RunTrial(lcm::LCM& lcm, Handler& h, const sim::LabResources& res, const sim
   sim::PlateSample plates;
   std::int32_t frame_id = 0;
   comm::DeadlineLoop loop(std::chrono::microseconds(1000));
+  comm::FixedPublisher<slb_lcm::arm_status_t> status_pub(&lcm, comm::kArmStatusChannel, slb_lcm::arm_status_t{});
   bool said_release = false, said_lift = false;
   while (!comm::StopRequested() && (limit_s <= 0 || lab.now_us() < limit_s * 1e6)) {
     while (lcm.handleTimeout(0) > 0) {
@@ -139,7 +141,7 @@ void RunTrial(lcm::LCM& lcm, Handler& h, const sim::LabResources& res, const sim
       if (h.have_command[a]) arms[a]->Write(now, h.commands[a]);
       arms[a]->Read(now, &s);
       const slb_lcm::arm_status_t m = comm::ToMessage(a, frame_id, s, 2);
-      lcm.publish(comm::kArmStatusChannel, &m);
+      status_pub.Publish(m);
       ++c->status_msgs;
     }
     ++frame_id;
