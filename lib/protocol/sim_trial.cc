@@ -1,6 +1,7 @@
 #include "protocol/sim_trial.h"
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <thread>
 
@@ -11,6 +12,13 @@
 
 namespace slb::protocol {
 namespace {
+
+// This thread's CPU time, µs: a step's wall time minus what the machine took away.
+double ThreadCpuUs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
 
 store::ArmStatusSample ArmStatusOf(std::int64_t trial_id, std::int64_t utime, int arm, const drivers::ArmState& s) {
   store::ArmStatusSample r;
@@ -101,10 +109,12 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
     if (stats != nullptr && keep_timings && comp) {
       const std::size_t n = static_cast<std::size_t>(plan.max_duration_s * 1000) + 16;
       stats->step_us.reserve(n);
+      stats->step_cpu_us.reserve(n);
       stats->qp_us.reserve(n);
       stats->iterations.reserve(n);
     }
 
+    const bool timed = stats != nullptr && keep_timings && comp;
     model::MarkerFrame frame(resources_.markers.size());
     sim::PlateSample plates;
     control::ControllerInputs in;
@@ -134,11 +144,14 @@ TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Part
       const control::ControllerOutput* out = nullptr;
       if (comp) {
         if (steps == 1) controller->Reset(in);
+        const double cpu0 = timed ? ThreadCpuUs() : 0.0;
         out = &controller->Step(in);
+        const double cpu_us = timed ? ThreadCpuUs() - cpu0 : 0.0;
         const control::ControllerStatus& st = out->status;
         if (stats != nullptr) {
           if (keep_timings) {
             stats->step_us.push_back(static_cast<float>(st.step_us));
+            stats->step_cpu_us.push_back(static_cast<float>(cpu_us));
             stats->qp_us.push_back(static_cast<float>(st.qp_us));
             stats->iterations.push_back(st.iterations);
           }

@@ -35,7 +35,8 @@ struct SimTrialOptions {
 /// Timing and quality figures of one simulated trial (controller steps only in Comp).
 struct SimTrialStats {
   std::int64_t steps{0};
-  std::vector<float> step_us;   // controller step durations (Comp)
+  std::vector<float> step_us;   // controller step durations (Comp), wall clock
+  std::vector<float> step_cpu_us;  // the same steps in this thread's CPU time (preemption excluded)
   std::vector<float> qp_us;
   std::vector<int> iterations;
   double max_kkt_residual{0};

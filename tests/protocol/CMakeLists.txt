@@ -10,6 +10,10 @@ if(TARGET slb)
   if(TARGET session_cli_test)
     add_dependencies(session_cli_test slb)
   endif()
+  slb_add_test(NAME bench_cli_test SOURCES bench_cli_test.cc DEPS nlohmann_json::nlohmann_json LABELS protocol)
+  if(TARGET bench_cli_test)
+    add_dependencies(bench_cli_test slb)
+  endif()
   # The lcm lab end to end: slb-lab and slb-controller processes, `slb session run --lab lcm`.
   slb_add_test(NAME lcm_session_test SOURCES lcm_session_test.cc
     DEPS slb_store SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS protocol)
