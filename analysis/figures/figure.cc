@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
+#include <thread>
 
 #include <gnuplot-iostream.h>
 
@@ -80,11 +82,12 @@ void RenderFigures(const std::vector<FigureSpec>& figures, const std::filesystem
   for (const FigureSpec& f : figures) {
     for (const char* ext : {".png", ".svg"}) std::filesystem::remove(dir / (f.name + ext));
   }
-  try {
+  // Figures i = part, part + parts, ... in one gnuplot process (each script starts with reset).
+  auto render = [&](std::size_t part, std::size_t parts) {
     Gnuplot gp(options.gnuplot);
-    int index = 0;
-    for (const FigureSpec& f : figures) {
-      const std::string script = GnuplotScript(f, index++);
+    for (std::size_t i = part; i < figures.size(); i += parts) {
+      const FigureSpec& f = figures[i];
+      const std::string script = GnuplotScript(f, static_cast<int>(i));
       const std::string size = std::to_string(f.width_px) + "," + std::to_string(f.height_px);
       gp << "set terminal " << options.png_terminal << " size " << size << " font 'Sans,10'\n"
          << "set output " << Quote((dir / (f.name + ".png")).string()) << "\n"
@@ -95,6 +98,30 @@ void RenderFigures(const std::vector<FigureSpec>& figures, const std::filesystem
     }
     gp << "exit\n";
     gp.flush();
+  };  // ~Gnuplot waits for the process to finish
+  // Two processes side by side when there is more than one figure (the rendering is CPU-bound).
+  const std::size_t parts = figures.size() > 1 ? 2 : 1;
+  std::string second_error;
+  try {
+    std::thread second;
+    if (parts == 2) {
+      second = std::thread([&] {
+        try {
+          render(1, 2);
+        } catch (const std::exception& e) {
+          second_error = e.what();
+        }
+      });
+    }
+    std::string first_error;
+    try {
+      render(0, parts);
+    } catch (const std::exception& e) {
+      first_error = e.what();
+    }
+    if (second.joinable()) second.join();
+    if (!first_error.empty()) throw std::runtime_error(first_error);
+    if (!second_error.empty()) throw std::runtime_error(second_error);
   } catch (const std::exception& e) {
     throw Error("gnuplot ('" + options.gnuplot + "'): " + e.what());
   }

@@ -32,7 +32,7 @@ struct RenderOptions {
   std::string png_terminal{"pngcairo"};  // or "png"
 };
 
-/// Renders every figure into `dir` (created if needed) with one gnuplot process. Throws
+/// Renders every figure into `dir` (created if needed) with two gnuplot processes side by side. Throws
 /// slb::Error when gnuplot cannot be started or a PNG/SVG file is missing or empty afterwards.
 void RenderFigures(const std::vector<FigureSpec>& figures, const std::filesystem::path& dir,
                    const RenderOptions& options = {});
