@@ -210,6 +210,16 @@ const ControllerOutput& BalanceController::Step(const ControllerInputs& in) {
     }
   } else {
     Hold(in, hold);
+    // Still say where the estimator has the CoM and SUP (the live line and the status channel
+    // show them during a hold); nothing before it has seen the whole body.
+    if (estimator_.AllKnown()) {
+      estimation::StateVector x;  // fixed capacity: no allocation
+      estimator_.GetStateVector(&x);
+      st.com = x.segment<2>(estimation::PointStateIndex(estimation::kPointCom));
+      st.sup = x.segment<2>(estimation::PointStateIndex(estimation::kPointSup));
+      st.hcom = x.segment<2>(estimation::PointStateIndex(estimation::kPointHcom));
+      st.com_sup_m = (st.com - st.sup).norm();
+    }
   }
   st.step_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   return out_;

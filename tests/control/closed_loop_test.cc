@@ -108,6 +108,13 @@ TEST_F(ClosedLoop, HoldsWhenMotionCaptureGoesStale) {
   ASSERT_NE(out, nullptr);
   EXPECT_TRUE(out->status.flags & kStatusMocapStale);
   EXPECT_TRUE(out->status.flags & kStatusHold);
+  // While holding it still reports the estimator's CoM and SUP (predicted, no new frames): near
+  // the physics body's SUP (the hips' midpoint) and a CoM-SUP distance that agrees with them.
+  const sim::BodyState& body = loop.lab.body();
+  const Eigen::Vector2d hips = 0.5 * (body.hip_left + body.hip_right).head<2>();
+  EXPECT_LT((out->status.sup - hips).norm(), 0.05);
+  EXPECT_NEAR(out->status.com_sup_m, (out->status.com - out->status.sup).norm(), 1e-12);
+  EXPECT_GT(out->status.com_sup_m, 0.0);
   // Stale arm feedback too.
   loop.in.arms[0].utime_us -= 50000;
   out = &loop.controller.Step(loop.in);
