@@ -42,21 +42,7 @@ struct Inbox {
   bool new_frame{false};
   std::array<drivers::ArmState, model::kMaxArms> arms{};
   std::array<bool, model::kMaxArms> have_arm{};
-  long mocap{0}, arm_status{0}, rejected{0}, bad_events{0};
-  std::optional<comm::TrialStart> pending_start;
-  int ended_trial{-1};
-  void OnEvent(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::trial_event_t* m) {
-    if (m->kind == comm::kEventTrialStart) {
-      std::string why;
-      pending_start = comm::FromMessage(*m, &why);
-      if (!pending_start) {
-        ++bad_events;
-        std::fprintf(stderr, "slb-controller: ignored: %s\n", why.c_str());
-      }
-    } else if (m->kind == comm::kEventTrialEnd) {
-      ended_trial = m->trial;
-    }
-  }
+  long mocap{0}, arm_status{0}, rejected{0};
   void OnMocap(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::mocap_frame_t* m) {
     if (!comm::FromMessage(*m, *markers, &frame)) {
       ++rejected;
@@ -118,7 +104,8 @@ int Run(int argc, char** argv) {
   in.frame = model::MarkerFrame(markers.size());
   lcm.subscribe(comm::kMocapChannel, &Inbox::OnMocap, &in);
   lcm.subscribe(comm::kArmStatusChannel, &Inbox::OnArm, &in);
-  lcm.subscribe(comm::kTrialEventChannel, &Inbox::OnEvent, &in);
+  comm::TrialEventInbox events{"slb-controller"};
+  lcm.subscribe(comm::kTrialEventChannel, &comm::TrialEventInbox::OnEvent, &events);
   const bool session = vm.count("session") > 0;
   bool in_trial = !session;  // one-trial mode drives the arms from the first arm status on
   int trial = -1;
@@ -126,7 +113,7 @@ int Run(int argc, char** argv) {
 
   comm::InstallStopHandlers();
   const std::string rt = comm::TryRealtime(priority);
-  if (!rt.empty()) std::fprintf(stderr, "slb-controller: warning: %s\n", rt.c_str());
+  if (!rt.empty()) std::fprintf(stderr, "slb-controller: warning: %s; running with normal scheduling (overruns are counted)\n", rt.c_str());
 
   // The 1 kHz loop's messages are fixed-size: encoded into buffers sized here, never allocated.
   comm::FixedPublisher<slb_lcm::arm_command_t> command_pub(&lcm, comm::kArmCommandChannel, slb_lcm::arm_command_t{});
@@ -145,9 +132,9 @@ int Run(int argc, char** argv) {
   while (!comm::StopRequested() && (duration <= 0 || comm::WallClockUs() - t0 < duration * 1e6)) {
     while (lcm.handleTimeout(0) > 0) {
     }
-    if (session && in.pending_start) {
-      const comm::TrialStart start = *in.pending_start;
-      in.pending_start.reset();
+    if (session && events.pending_start) {
+      const comm::TrialStart start = *events.pending_start;
+      events.pending_start.reset();
       trial = start.trial;
       in_trial = start.condition == "Comp";
       if (in_trial) {  // set up for this participant (allocates: between trials only)
@@ -159,7 +146,7 @@ int Run(int argc, char** argv) {
         ++trials;
       }
     }
-    if (session && in_trial && in.ended_trial == trial) in_trial = false;
+    if (session && in_trial && events.ended_trial == trial) in_trial = false;
     const bool all_arms = std::all_of(in.have_arm.begin(), in.have_arm.begin() + in.num_arms, [](bool b) { return b; });
     if (in_trial && all_arms) {
       ci.now_us = comm::WallClockUs();
@@ -202,7 +189,7 @@ int Run(int argc, char** argv) {
     nlohmann::json j{{"seconds", secs},
                      {"steps", steps},
                      {"trials", trials},
-                     {"bad_events", in.bad_events},
+                     {"bad_events", events.bad_events},
                      {"active_steps", active},
                      {"hold_steps", holds},
                      {"hold_reasons",

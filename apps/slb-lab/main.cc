@@ -47,15 +47,14 @@ struct Handler {
   std::vector<drivers::ArmCommand> commands;
   std::vector<bool> have_command;
   double belt_command{0};
-  long arm_commands{0}, rejected{0}, bad_events{0};
-  std::optional<comm::TrialStart> pending_start;
-  int ended_trial{-1};
+  long arm_commands{0}, rejected{0};
+  comm::TrialEventInbox events{"slb-lab"};
 
-  void ResetForTrial(int arms) {
+  void ResetForTrial(int arms, double belt_mps) {
     num_arms = arms;
     commands.assign(arms, drivers::ArmCommand{});
     have_command.assign(arms, false);
-    belt_command = 0;
+    belt_command = belt_mps;
   }
   void OnArm(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::arm_command_t* m) {
     drivers::ArmCommand c;
@@ -71,18 +70,6 @@ struct Handler {
   }
   void OnTreadmill(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::treadmill_t* m) {
     if (std::isfinite(m->belt_speed)) belt_command = std::abs(m->belt_speed);  // negative = backward
-  }
-  void OnEvent(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::trial_event_t* m) {
-    if (m->kind == comm::kEventTrialStart) {
-      std::string why;
-      pending_start = comm::FromMessage(*m, &why);
-      if (!pending_start) {
-        ++bad_events;
-        std::fprintf(stderr, "slb-lab: ignored: %s\n", why.c_str());
-      }
-    } else if (m->kind == comm::kEventTrialEnd) {
-      ended_trial = m->trial;
-    }
   }
 };
 
@@ -107,10 +94,8 @@ void RunTrial(lcm::LCM& lcm, Handler& h, const sim::LabResources& res, const sim
       throw Error("arm " + std::to_string(a) + ": the simulated driver did not activate");
     }
   }
-  const double belt = h.belt_command;
-  h.ResetForTrial(lab.num_arms());
-  h.belt_command = belt;  // --start-belt in one-trial mode; 0 after ResetForTrial otherwise
-  if (session_trial >= 0) h.belt_command = 0;
+  // One-trial mode keeps --start-belt; a session trial waits for the runner's belt command.
+  h.ResetForTrial(lab.num_arms(), session_trial >= 0 ? 0.0 : h.belt_command);
 
   // What the paper's model (trunk + straight legs, backpack, arms) says of this body, for the summary.
   model::SystemModel paper_model{model::ComputeHumanSegments(res.anthropometrics, trial.participant.height_m,
@@ -132,7 +117,7 @@ void RunTrial(lcm::LCM& lcm, Handler& h, const sim::LabResources& res, const sim
   while (!comm::StopRequested() && (limit_s <= 0 || lab.now_us() < limit_s * 1e6)) {
     while (lcm.handleTimeout(0) > 0) {
     }
-    if (session_trial >= 0 && (h.ended_trial == session_trial || h.pending_start)) break;
+    if (session_trial >= 0 && (h.events.ended_trial == session_trial || h.events.pending_start)) break;
     lab.treadmill().Command(h.belt_command);
     lab.Step();
     const std::int64_t now = wall0 + lab.now_us();
@@ -245,12 +230,12 @@ int Run(int argc, char** argv) {
   Handler h;
   lcm.subscribe(comm::kArmCommandChannel, &Handler::OnArm, &h);
   lcm.subscribe(comm::kTreadmillCommandChannel, &Handler::OnTreadmill, &h);
-  lcm.subscribe(comm::kTrialEventChannel, &Handler::OnEvent, &h);
+  lcm.subscribe(comm::kTrialEventChannel, &comm::TrialEventInbox::OnEvent, &h.events);
   if (start_belt >= 0) h.belt_command = start_belt;
 
   comm::InstallStopHandlers();
   const std::string rt = comm::TryRealtime(70);
-  if (!rt.empty()) std::fprintf(stderr, "slb-lab: warning: %s\n", rt.c_str());
+  if (!rt.empty()) std::fprintf(stderr, "slb-lab: warning: %s; running with normal scheduling (overruns are counted)\n", rt.c_str());
 
   Counters c;
   long trials = 0;
@@ -261,10 +246,10 @@ int Run(int argc, char** argv) {
     const std::int64_t t0 = comm::WallClockUs();
     std::int64_t last_idle = 0;
     while (!comm::StopRequested() && (duration <= 0 || comm::WallClockUs() - t0 < duration * 1e6)) {
-      if (h.pending_start) {
-        const comm::TrialStart start = *h.pending_start;
-        h.pending_start.reset();
-        h.ended_trial = -1;
+      if (h.events.pending_start) {
+        const comm::TrialStart start = *h.events.pending_start;
+        h.events.pending_start.reset();
+        h.events.ended_trial = -1;
         std::string why;
         const std::optional<sim::LabTrial> trial = protocol::VirtualTrial(
             res, start.task, start.condition, start.participant, start.height_m, start.mass_kg, start.seed,
@@ -298,7 +283,7 @@ int Run(int argc, char** argv) {
                      {"arm_status_messages", c.status_msgs},
                      {"arm_commands_received", h.arm_commands},
                      {"arm_commands_rejected", h.rejected},
-                     {"bad_events", h.bad_events},
+                     {"bad_events", h.events.bad_events},
                      {"overruns", c.overruns},
                      {"stop", c.stop},
                      {"stop_s", c.stop_s},

@@ -3,22 +3,19 @@
 #include <boost/program_options.hpp>
 #include <nlohmann/json.hpp>
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
-
 #include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <fstream>
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <string>
 #include <thread>
 
+#include "comm/runtime.h"
 #include "command.h"
 #include "common/error.h"
 #include "planning/com_planner.h"
@@ -35,17 +32,6 @@ double Percentile(std::vector<T> v, double p) {
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return static_cast<double>(v[k]);
-}
-
-// SCHED_FIFO at `priority` and mlockall for this thread / process, as slb-controller does
-// (lib/comm/runtime's TryRealtime); "" when both worked, else what was refused.
-std::string RequestRealtime(int priority) {
-  std::string refused;
-  sched_param p{};
-  p.sched_priority = priority;
-  if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0) refused += "SCHED_FIFO not permitted; ";
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) refused += "mlockall not permitted; ";
-  return refused;
 }
 
 // What took the CPU away during the run: this thread's involuntary context switches and the
@@ -118,8 +104,9 @@ int RunBenchController(const std::vector<std::string>& args) {
   o.real_time = vm.count("paced") > 0;
   const bool realtime = vm.count("realtime") > 0;
   if (realtime) {
-    const std::string refused = RequestRealtime(rt_priority);
-    if (!refused.empty()) throw Error("--realtime: " + refused + "run as root or without --realtime");
+    // SCHED_FIFO and mlockall as slb-controller takes them; here a refusal is an error.
+    const std::string refused = comm::TryRealtime(rt_priority);
+    if (!refused.empty()) throw Error("--realtime: " + refused + "; run as root or without --realtime");
   }
   protocol::SimTrialExecutor exec(o);
   protocol::TrialPlan plan;

@@ -35,10 +35,11 @@ std::string TryRealtime(int priority) {
   sched_param p{};
   p.sched_priority = priority;
   if (pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) != 0) {
-    warning += "real-time priority (SCHED_FIFO " + std::to_string(priority) + ") not permitted; ";
+    warning += "real-time priority (SCHED_FIFO " + std::to_string(priority) + ") not permitted";
   }
-  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) warning += "memory locking (mlockall) not permitted; ";
-  if (!warning.empty()) warning += "running with normal scheduling (overruns are counted)";
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    warning += std::string(warning.empty() ? "" : "; ") + "memory locking (mlockall) not permitted";
+  }
   return warning;
 }
 

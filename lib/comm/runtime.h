@@ -17,7 +17,8 @@ bool StopRequested();
 /// machine share this clock).
 std::int64_t WallClockUs();
 
-/// SCHED_FIFO at `priority` and mlockall; returns a warning ("" when both worked).
+/// SCHED_FIFO at `priority` for the calling thread and mlockall; returns what was refused ("" when
+/// both worked). The processes warn and carry on; `slb bench --realtime` refuses to run.
 std::string TryRealtime(int priority);
 
 class DeadlineLoop {

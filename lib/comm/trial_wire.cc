@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 
 namespace slb::comm {
 
@@ -53,6 +54,19 @@ std::optional<TrialStart> FromMessage(const slb_lcm::trial_event_t& m, std::stri
   if (!(t.mass_kg >= 20 && t.mass_kg <= 300)) return fail("field 'mass_kg': expected 20 to 300 kg");
   if (!(t.max_duration_s > 0 && t.max_duration_s <= 600)) return fail("field 'max_duration_s': expected (0, 600] s");
   return t;
+}
+
+void TrialEventInbox::OnEvent(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::trial_event_t* m) {
+  if (m->kind == kEventTrialStart) {
+    std::string why;
+    pending_start = FromMessage(*m, &why);
+    if (!pending_start) {
+      ++bad_events;
+      std::fprintf(stderr, "%s: ignored: %s\n", process, why.c_str());
+    }
+  } else if (m->kind == kEventTrialEnd) {
+    ended_trial = m->trial;
+  }
 }
 
 }  // namespace slb::comm

@@ -12,6 +12,8 @@
 #include <optional>
 #include <string>
 
+#include <lcm/lcm-cpp.hpp>
+
 #include "slb_lcm/trial_event_t.hpp"
 
 namespace slb::comm {
@@ -38,5 +40,17 @@ slb_lcm::trial_event_t ToMessage(std::int64_t utime, const TrialStart& t);
 /// Reads a "trial_start" event. Returns nothing and says why in `error` when the detail is not
 /// the JSON object above (missing or mistyped field, height or mass out of range).
 std::optional<TrialStart> FromMessage(const slb_lcm::trial_event_t& m, std::string* error);
+
+/// What a lab or controller process keeps of the runner's events (an LCM handler): the latest
+/// trial_start not yet taken and the last trial ended. A malformed trial_start is counted and
+/// reported on stderr as `<process>: ignored: <why>`, never taken.
+struct TrialEventInbox {
+  explicit TrialEventInbox(const char* process_name) : process(process_name) {}
+  const char* process;
+  std::optional<TrialStart> pending_start;
+  int ended_trial{-1};
+  long bad_events{0};
+  void OnEvent(const lcm::ReceiveBuffer*, const std::string&, const slb_lcm::trial_event_t* m);
+};
 
 }  // namespace slb::comm

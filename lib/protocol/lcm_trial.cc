@@ -231,14 +231,16 @@ TrialOutcome LcmTrialExecutor::Run(const TrialPlan& plan, const store::Participa
     slb_lcm::treadmill_t t{comm::WallClockUs(), 0.0, 0.0};
     lcm_.publish(comm::kTreadmillCommandChannel, &t);
   };
-  auto fault = [&](const std::string& why) {
+  // Ends the trial before its stop rules could: belt off, trial_end with the reason.
+  auto end_early = [&](store::StopReason reason, const std::string& why) {
     r.recording = false;
     stop_belt();
-    publish_event(comm::kEventTrialEnd, "fault");
-    outcome.reason = store::StopReason::kFault;
+    publish_event(comm::kEventTrialEnd, store::ToString(reason));
+    outcome.reason = reason;
     outcome.detail = why;
     return outcome;
   };
+  auto fault = [&](const std::string& why) { return end_early(store::StopReason::kFault, why); };
   const std::string where = " on " + (options_.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options_.lcm_url);
   try {
     // 1. Announce the trial; the lab puts the participant on the belt and answers lab_ready.
@@ -260,9 +262,7 @@ TrialOutcome LcmTrialExecutor::Run(const TrialPlan& plan, const store::Participa
                      " (is `slb-lab --session` running on that URL?)");
       }
       if (abort != nullptr && abort->load()) {
-        outcome = fault("");
-        outcome.reason = store::StopReason::kOperatorAbort;
-        return outcome;
+        return end_early(store::StopReason::kOperatorAbort, "");
       }
       lcm_.handleTimeout(20);
     }

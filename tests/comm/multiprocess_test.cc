@@ -16,22 +16,13 @@
 #include <string>
 #include <vector>
 
+#include "tests/subprocess.h"
+
 namespace {
 
 const std::string kApps = std::string(SLB_BINARY_DIR) + "/apps/";
 
-pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_file) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::freopen(out_file.c_str(), "w", stdout);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  return pid;
-}
+using slb::testing::Spawn;
 
 nlohmann::json WaitJson(pid_t pid, const std::string& file) {
   int status = 0;

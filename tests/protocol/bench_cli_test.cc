@@ -1,25 +1,18 @@
 // `slb bench controller --json`: the issue's keys, sane figures, and the replay of the longest
 // steps, which relies on the simulated trial being deterministic (same QP iterations when re-run).
-#include <sys/wait.h>
-
-#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "tests/subprocess.h"
+
 namespace {
 
 std::string Slb(const std::string& args, int* code) {
-  std::string out;
-  FILE* pipe = ::popen((std::string(SLB_BINARY_DIR) + "/apps/slb/slb " + args + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return out;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  *code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return out;
+  const slb::testing::CommandResult r = slb::testing::RunCommand(std::string(SLB_BINARY_DIR) + "/apps/slb/slb " + args);
+  *code = r.exit_code;
+  return r.out;
 }
 
 TEST(BenchCli, JsonHasTheIssuesKeysAndReplaysAreDeterministic) {

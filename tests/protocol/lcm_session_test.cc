@@ -19,6 +19,7 @@
 
 #include "store/database.h"
 #include "tests/protocol/fakes.h"
+#include "tests/subprocess.h"
 
 namespace slb::protocol {
 namespace {
@@ -28,19 +29,6 @@ const std::string kApps = std::string(SLB_BINARY_DIR) + "/apps/";
 std::string PrivateUrl() {
   const int port = 9000 + static_cast<int>(getpid() % 1000) * 2;
   return "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
-}
-
-pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_file) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    std::freopen(out_file.c_str(), "w", stdout);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args[0], args.data());
-    _exit(127);
-  }
-  return pid;
 }
 
 nlohmann::json StopAndRead(pid_t pid, const std::string& file) {
@@ -54,22 +42,10 @@ nlohmann::json StopAndRead(pid_t pid, const std::string& file) {
   return nlohmann::json::parse(s.str(), nullptr, false);
 }
 
-struct Result {
-  int exit_code{-1};
-  std::string out;
-};
+using slb::testing::CommandResult;
+using slb::testing::Spawn;
 
-Result Slb(const std::string& args) {
-  Result r;
-  FILE* pipe = ::popen((kApps + "slb/slb " + args + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CommandResult Slb(const std::string& args) { return slb::testing::RunCommand(kApps + "slb/slb " + args); }
 
 double Scalar(sqlite3* db, const std::string& sql) {
   sqlite3_stmt* st = nullptr;
@@ -125,7 +101,7 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
                            "--summary-json"},
                           dir_.File("ctl.json"));
   usleep(300000);
-  const Result run = Slb("session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
+  const CommandResult run = Slb("session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
                          " --lab lcm --lcm-url '" + url + "' --yes");
   const nlohmann::json l = StopAndRead(lab, dir_.File("lab.json"));
   const nlohmann::json c = StopAndRead(ctl, dir_.File("ctl.json"));
@@ -135,7 +111,7 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
   EXPECT_EQ(c["trials"].get<long>(), 1);  // the controller runs in Comp only
   EXPECT_EQ(c["hold_reasons"]["qp_failed"].get<long>(), 0);
 
-  const Result status = Slb("session status --db " + db_path_ + " --participant P01 --protocol " + protocol + " --json");
+  const CommandResult status = Slb("session status --db " + db_path_ + " --participant P01 --protocol " + protocol + " --json");
   const nlohmann::json s = nlohmann::json::parse(status.out, nullptr, false);
   ASSERT_FALSE(s.is_discarded()) << status.out;
   EXPECT_EQ(s["completed"].get<int>(), 3);
@@ -193,7 +169,7 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
 TEST_F(LcmSession, NoLabOnTheUrlIsAFaultThatSaysSo) {
   const std::string protocol = dir_.File("lcm_one.toml");
   WriteProtocol(protocol, "\"HOnly\"");
-  const Result run = Slb("session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
+  const CommandResult run = Slb("session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
                          " --lab lcm --lcm-url '" + PrivateUrl() + "' --yes");
   EXPECT_EQ(run.exit_code, 1) << run.out;  // trials remain after faults
   EXPECT_NE(run.out.find("no lab answered"), std::string::npos) << run.out;
@@ -207,7 +183,7 @@ TEST_F(LcmSession, NoLabOnTheUrlIsAFaultThatSaysSo) {
 }
 
 TEST_F(LcmSession, FastIsRefusedForTheLcmLab) {
-  const Result run = Slb("session run --db " + db_path_ + " --participant P01 --lab lcm --fast --yes");
+  const CommandResult run = Slb("session run --db " + db_path_ + " --participant P01 --lab lcm --fast --yes");
   EXPECT_EQ(run.exit_code, 2) << run.out;
   EXPECT_NE(run.out.find("--fast"), std::string::npos) << run.out;
 }

@@ -11,6 +11,7 @@
 
 #include "protocol/session_runner.h"
 #include "tests/protocol/fakes.h"
+#include "tests/subprocess.h"
 
 namespace slb::protocol {
 namespace {
@@ -23,23 +24,10 @@ using A = OperatorAction;
 const std::string kSlb = SLB_BINARY_DIR "/apps/slb/slb";
 const std::string kProtocolsDir = SLB_TEST_PROTOCOLS_DIR;
 
-struct Result {
-  int exit_code{-1};
-  std::string out;
-};
+using Result = slb::testing::CommandResult;
 
 // Runs `slb <args>` with stderr folded into the output.
-Result Slb(const std::string& args) {
-  Result r;
-  FILE* pipe = ::popen((kSlb + " " + args + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buffer[4096];
-  std::size_t n = 0;
-  while ((n = std::fread(buffer, 1, sizeof(buffer), pipe)) > 0) r.out.append(buffer, n);
-  const int status = ::pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+Result Slb(const std::string& args) { return slb::testing::RunCommand(kSlb + " " + args); }
 
 class SessionCliTest : public ::testing::Test {
  protected:
