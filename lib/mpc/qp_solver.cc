@@ -69,6 +69,15 @@ void DualActiveSetSolver::ApplyMt(Eigen::VectorXd* v) {
   }
 }
 
+void DualActiveSetSolver::Add(int p, double v_norm) {
+  g_.col(q_) = w_;
+  r_.col(q_).head(q_) = s_vec_.head(q_);
+  r_(q_, q_) = v_norm;
+  active_[q_] = p;
+  is_active_[p] = 1;
+  ++q_;
+}
+
 void DualActiveSetSolver::Drop(int k) {
   // Remove column k of G and of R; R becomes upper Hessenberg from column k and is made triangular
   // again by rotations of rows (j, j+1) (R'R = G'G is kept since the rotations are orthogonal).
@@ -174,12 +183,7 @@ QpStatus DualActiveSetSolver::Iterate(const ArmQp& qp, int* iterations) {
       u_(q_) += t;
       if (t2 <= t1) {
         if (q_ >= n_) return QpStatus::kNumerical;
-        g_.col(q_) = w_;
-        r_.col(q_).head(q_) = s_vec_.head(q_);
-        r_(q_, q_) = v_norm;
-        active_[q_] = p;
-        is_active_[p] = 1;
-        ++q_;
+        Add(p, v_norm);
         break;
       }
       Drop(k);
@@ -251,12 +255,7 @@ bool DualActiveSetSolver::WarmStart(const ArmQp& qp, int* iterations) {
       u_(q_) += t;
       if (t2 <= t1) {
         if (q_ >= n_) return false;
-        g_.col(q_) = w_;
-        r_.col(q_).head(q_) = s_vec_.head(q_);
-        r_(q_, q_) = v_norm;
-        active_[q_] = p;
-        is_active_[p] = 1;
-        ++q_;
+        Add(p, v_norm);
         break;
       }
       Drop(k);

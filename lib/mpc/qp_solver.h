@@ -65,6 +65,9 @@ class DualActiveSetSolver {
   double Bound(const ArmQp& qp, int c) const { return (c & 1) ? -qp.hi(c >> 1) : qp.lo(c >> 1); }
   double Sign(int c) const { return (c & 1) ? -1.0 : 1.0; }
   void Drop(int k);
+  // Appends constraint p to the working set: its column w_ of G, the new column of R (s_vec_ above
+  // the diagonal, v_norm on it).
+  void Add(int p, double v_norm);
   QpStatus Iterate(const ArmQp& qp, int* iterations);
   // Re-adds the previous working set starting from xi_ = -M g (x = M'xi). False: give up (cold).
   bool WarmStart(const ArmQp& qp, int* iterations);
