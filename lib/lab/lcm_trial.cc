@@ -101,6 +101,7 @@ struct LcmTrialExecutor::Receiver {
     belt_mps = 0;
     have_frame = false;
     for (auto& q : arm_q) q.setZero();
+    t0_us = 0;  // the belt of this trial has not started: its stop needs no confirmation
     stop_us = 0;
     belt_stopped = false;
     rejected = foreign = implausible = 0;
@@ -220,12 +221,15 @@ struct LcmTrialExecutor::Receiver {
 };
 
 LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options)
-    : options_(options),
-      bus_(std::make_unique<comm::Bus>(options.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options.lcm_url)),
-      receiver_(std::make_unique<Receiver>()) {
-  const std::string ttl_warning =
-      comm::CheckLcmUrl(options_.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options_.lcm_url,
-                        options_.allow_lcm_ttl);
+    : LcmTrialExecutor(options, nullptr) {}
+
+LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bus)
+    : options_(options), receiver_(std::make_unique<Receiver>()) {
+  if (bus == nullptr) {
+    own_bus_ = std::make_unique<comm::Bus>(options_.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options_.lcm_url);
+  }
+  bus_ = bus != nullptr ? bus : own_bus_.get();
+  const std::string ttl_warning = comm::CheckLcmUrl(bus_->url(), options_.allow_lcm_ttl);
   if (!ttl_warning.empty()) std::fprintf(stderr, "slb session run: %s\n", ttl_warning.c_str());
   stamp_.session = comm::NewNonce();
   const std::filesystem::path dir = options_.data_dir.empty() ? DataDir() : options_.data_dir;
@@ -237,7 +241,7 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options)
   r->backpack = &backpack_;
   r->num_arms = static_cast<int>(backpack_.arms.size());
   r->frame = model::MarkerFrame(markers_.size());
-  subs_ = std::make_unique<comm::Subscriptions>(bus_.get(), "slb session run");
+  subs_ = std::make_unique<comm::Subscriptions>(bus_, "slb session run");
   subs_->Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [r](const auto& m) { r->OnEvent(m); });
   subs_->Add<slb_lcm::mocap_frame_t>(comm::kMocapChannel, [r](const auto& m) { r->OnMocap(m); });
   subs_->Add<slb_lcm::force_plate_t>(comm::kForcePlateChannel, [r](const auto& m) { r->OnPlate(m); });

@@ -52,8 +52,11 @@ struct LcmTrialOptions {
 
 class LcmTrialExecutor final : public TrialExecutor {
  public:
-  /// Throws slb::Error when LCM cannot be opened on the URL.
+  /// Opens options.lcm_url; throws slb::Error when LCM cannot be opened on the URL.
   explicit LcmTrialExecutor(const LcmTrialOptions& options);
+  /// Runs on `bus` (not owned; it must outlive the executor), e.g. a memq:// bus whose other
+  /// subscribers play the lab in a test; options.lcm_url is then only named in messages.
+  LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bus);
   ~LcmTrialExecutor() override;
   TrialOutcome Run(const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
                    store::Database* database, store::Recorder* recorder,
@@ -66,7 +69,8 @@ class LcmTrialExecutor final : public TrialExecutor {
 
  private:
   LcmTrialOptions options_;
-  std::unique_ptr<comm::Bus> bus_;  // its LCM publishes; it reads the datagrams itself (comm/bus.h)
+  std::unique_ptr<comm::Bus> own_bus_;  // the bus opened on options.lcm_url (none when given one)
+  comm::Bus* bus_;  // its LCM publishes; it reads the datagrams itself (comm/bus.h)
   comm::Stamp stamp_;  // the session nonce (drawn per executor), the trial's nonce, the sequence
   model::MarkerSet markers_;
   model::BackpackModel backpack_;

@@ -16,3 +16,8 @@ slb_add_test(NAME lab_datagram_fuzz_test SOURCES datagram_fuzz_test.cc
 # `slb session run --lab lcm`, one Comp trial, against the same session with the arms over LCM.
 slb_add_test(NAME lab_kortex_lcm_session_test SOURCES kortex_lcm_session_test.cc
   DEPS slb_store nlohmann_json::nlohmann_json LABELS long SERIAL NEEDS slb slb-lab slb-controller)
+
+# The pieces of lib/lab tested directly, in process: the stop rules, the wire-to-record
+# conversion, the LCM executor against a scripted lab on a memq:// bus, the in-process executor.
+slb_add_test(NAME lab_test SOURCES stop_rules_test.cc wire_record_test.cc lcm_trial_test.cc
+  DEPS slb_lab SQLite::SQLite3 LABELS lab)
