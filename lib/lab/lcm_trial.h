@@ -65,7 +65,8 @@ class LcmTrialExecutor final : public TrialExecutor {
   /// Listens up to preflight_s for the idle lab (its lab_idle event, 1 Hz, comm/trial_wire.h).
   std::string Preflight() override;
 
-  struct Receiver;  // the subscriptions (lcm_trial.cc)
+  struct Receiver;  // the subscriptions and the open trial's state (lcm_trial.cc)
+  class Trial;      // one run of a plan: announce, wait, run, stop (lcm_trial.cc)
 
  private:
   LcmTrialOptions options_;
@@ -76,6 +77,7 @@ class LcmTrialExecutor final : public TrialExecutor {
   model::BackpackModel backpack_;
   model::AnthropometricTable anthropometrics_;
   std::unique_ptr<Receiver> receiver_;
+  std::uint64_t dropped_before_{0}, refused_before_{0};  // the counts before this trial (its share is the rest)
   std::unique_ptr<comm::Subscriptions> subs_;  // declared last: unsubscribed before the receiver goes
 };
 

@@ -9,11 +9,15 @@
 #include <atomic>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "comm/bus.h"
 #include "lab/lcm_trial.h"
+#include "model/backpack.h"
+#include "model/marker_set.h"
 #include "store/database.h"
 #include "store/recorder.h"
+#include "store/sample_io.h"
 #include "tests/lab/scripted_lab.h"
 #include "tests/support/participant.h"
 #include "tests/support/test_files.h"
@@ -24,6 +28,29 @@ namespace {
 using testing::ScriptedLab;
 
 constexpr const char* kNoConfirmation = "the treadmill did not confirm the belt's stop within 2 s";
+
+// A frame of `set` for a participant standing with the hips' midpoint at `hips` (m, world) and the
+// trunk pitched forward by `tilt_rad` about world y, the backpack cluster worn on it: hips 0.2 m
+// apart, the cluster's markers where BackpackModel::in_trunk and the marker set put them, the
+// other markers (feet, finger) at fixed places.
+model::MarkerFrame StandingFrame(const model::MarkerSet& set, const model::BackpackModel& backpack,
+                                 const model::Vec3& hips, double tilt_rad) {
+  model::Pose trunk = model::Pose::Identity();
+  trunk.linear() = Eigen::AngleAxisd(tilt_rad, model::Vec3::UnitY()).toRotationMatrix();
+  trunk.translation() = hips;
+  const model::Pose cluster = trunk * backpack.in_trunk;
+  model::MarkerFrame f(set.size());
+  for (int i = 0; i < set.size(); ++i) {
+    model::Vec3 p(0.1 * i, 0.0, 0.05);
+    if (i == set.hip_left) p = hips + model::Vec3(0.0, 0.1, 0.0);
+    if (i == set.hip_right) p = hips - model::Vec3(0.0, 0.1, 0.0);
+    if (set.markers[static_cast<std::size_t>(i)].role == model::MarkerRole::kBackpack) {
+      p = cluster * set.markers[static_cast<std::size_t>(i)].in_backpack;
+    }
+    f.position.col(i) = p;
+  }
+  return f;
+}
 
 class LcmTrialTest : public ::testing::Test {
  protected:
@@ -39,6 +66,7 @@ class LcmTrialTest : public ::testing::Test {
     o.data_dir = SLB_TEST_DATA_DIR;
     o.lab_timeout_s = 0.3;
     o.controller_timeout_s = 0.3;
+    o.preflight_s = 0.2;
     executor_ = std::make_unique<LcmTrialExecutor>(o, &bus_);
   }
 
@@ -62,6 +90,11 @@ class LcmTrialTest : public ::testing::Test {
     return out;
   }
 
+  std::int64_t MocapRows() { return store::CountSamples(&db_, store::Stream::kMocap, last_trial_id_); }
+  std::vector<store::TreadmillSample> TreadmillRows() { return store::ReadTreadmill(&db_, last_trial_id_); }
+
+  const model::MarkerSet markers_ = model::LoadMarkerSet(std::string(SLB_TEST_DATA_DIR) + "/markersets/muve.toml");
+  const model::BackpackModel backpack_ = model::LoadBackpack(std::string(SLB_TEST_DATA_DIR) + "/backpack.toml");
   testutil::TempDir dir_;
   store::Participant participant_ = testutil::TestParticipant();
   store::Database db_;
@@ -99,6 +132,94 @@ TEST_F(LcmTrialTest, ATrialThatFaultsBeforeItsBeltStartsAfterOneThatRanWaitsForN
   EXPECT_EQ(out.detail.find(kNoConfirmation), std::string::npos) << out.detail;
   EXPECT_EQ(lab_.trial_ends - ends_before, 1) << "trial_end is said once when no belt ran";
   EXPECT_EQ(lab_.belt_commands, 1) << "only the belt-off command";
+}
+
+TEST_F(LcmTrialTest, ABeltThatIsNeverConfirmedAtRestIsSaid) {
+  lab_.script.confirms_stop = false;
+  const TrialOutcome out = Run(Plan(0));
+  EXPECT_EQ(out.reason, model::StopReason::kTimeout);
+  EXPECT_EQ(out.detail, kNoConfirmation);
+  EXPECT_GT(lab_.trial_ends, 50) << "trial_end said every 20 ms for 2 s";
+}
+
+TEST_F(LcmTrialTest, AReleasedButtonStopsTheTrial) {
+  lab_.script.release_at_beat = 3;  // about 60 ms after the belt started
+  const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 5.0));
+  EXPECT_EQ(out.reason, model::StopReason::kButtonRelease) << out.detail;
+  EXPECT_LT(out.duration_s, 1.0);
+  EXPECT_EQ(lab_.trial_ends, 1);
+}
+
+TEST_F(LcmTrialTest, ALabProcesssFaultEndsTheTrialWithItsDetail) {
+  lab_.script.fault = "slb-controller: Kortex arm 192.168.1.10: no feedback for 3 cycles; the arms hold";
+  const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 5.0));
+  EXPECT_EQ(out.reason, model::StopReason::kFault);
+  EXPECT_EQ(out.detail, lab_.script.fault);
+  EXPECT_LT(out.duration_s, 1.0);
+}
+
+TEST_F(LcmTrialTest, ALabThatFallsSilentFaultsTheTrialAndNamesTheUrl) {
+  lab_.script.silent_from_beat = 2;
+  const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 5.0));
+  EXPECT_EQ(out.reason, model::StopReason::kFault);
+  EXPECT_EQ(out.detail.rfind("the lab stopped publishing (nothing for 0.500000 s) on memq://", 0), 0u) << out.detail;
+  EXPECT_NE(out.detail.find(kNoConfirmation), std::string::npos) << "its belt ran: its stop is unconfirmed";
+}
+
+TEST_F(LcmTrialTest, CompWaitsForAnActiveController) {
+  const TrialOutcome without = Run(Plan(0, model::Condition::kComp));
+  EXPECT_EQ(without.reason, model::StopReason::kFault);
+  EXPECT_NE(without.detail.find("the controller did not become active on memq:// (no controller status"),
+            std::string::npos)
+      << without.detail;
+  EXPECT_EQ(lab_.belt_commands, 1) << "the belt never started: only its off command";
+  lab_.script.controller = true;
+  const TrialOutcome with = Run(Plan(1, model::Condition::kComp));
+  EXPECT_EQ(with.reason, model::StopReason::kTimeout) << with.detail;
+}
+
+TEST_F(LcmTrialTest, AnAbortWhileWaitingForTheLabStartsNoBelt) {
+  lab_.script.answers = false;
+  std::atomic<bool> abort{true};
+  const TrialOutcome out = Run(Plan(0), &abort);
+  EXPECT_EQ(out.reason, model::StopReason::kOperatorAbort);
+  EXPECT_EQ(out.detail, "");
+  EXPECT_EQ(lab_.belt_commands, 1);
+}
+
+TEST_F(LcmTrialTest, AnotherSessionsMessagesAreRefusedCountedAndNotRecorded) {
+  lab_.script.foreign = true;
+  const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 0.2));
+  EXPECT_EQ(out.reason, model::StopReason::kTimeout);
+  EXPECT_NE(out.detail.find("message(s) of another session or trial refused"), std::string::npos) << out.detail;
+  // Only this trial's belt status was recorded: every row has the commanded backward speed, and
+  // the measured speed of the belt as commanded (the scripted lab's), never another session's.
+  const std::vector<store::TreadmillSample> rows = TreadmillRows();
+  ASSERT_GT(rows.size(), 5u);
+  for (const auto& r : rows) {
+    EXPECT_DOUBLE_EQ(r.commanded_mps, -0.04);
+    EXPECT_TRUE(r.measured_mps == -0.04 || r.measured_mps == 0.0) << r.measured_mps;
+    EXPECT_GE(r.utime, 0);
+  }
+}
+
+// The lab's frames go on while it winds a trial down; a runner that starts then (a second runner
+// after the first was killed) hears them before its first trial. They are no trial's: dropped. A
+// trial's own frames are recorded, one row per marker.
+TEST_F(LcmTrialTest, FramesHeardBeforeATrialAreDroppedAndATrialsFramesRecorded) {
+  lab_.Mocap(&markers_, StandingFrame(markers_, backpack_, model::Vec3(0.0, 0.0, 0.9), 0.2));
+  lab_.PublishFrame();
+  // The preflight listens for the idle lab (this one says no lab_idle) and hears the frame first.
+  EXPECT_NE(executor_->Preflight().find("no lab answered within 0.2 s on memq://"), std::string::npos);
+  lab_.PublishFrame();
+  const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 0.2));
+  EXPECT_EQ(out.reason, model::StopReason::kTimeout) << out.detail;
+  const std::int64_t rows = MocapRows();
+  EXPECT_GT(rows, 0);
+  EXPECT_EQ(rows % markers_.size(), 0) << "whole frames";
+  lab_.PublishFrame();  // between trials
+  EXPECT_EQ(Run(Plan(1, model::Condition::kHOnly, 0.2)).reason, model::StopReason::kTimeout);
+  EXPECT_GT(MocapRows(), 0);
 }
 
 }  // namespace
