@@ -3,17 +3,19 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
+#include <cstdarg>
 #include <cstdio>
 #include <memory>
 #include <optional>
 #include <vector>
 
+#include "comm/bus.h"
 #include "comm/bus_trust.h"
 #include "comm/channels.h"
 #include "comm/plausible.h"
 #include "comm/publisher.h"
-#include "comm/bus.h"
 #include "comm/safe_subscribe.h"
 #include "comm/translate.h"
 #include "comm/trial_wire.h"
@@ -30,66 +32,57 @@
 
 namespace slb::lab {
 
-std::string_view ArmBackendName(ArmBackend b) { return b == ArmBackend::kKortex ? "kortex" : "sim"; }
-
 namespace {
 
-// The latest inputs heard on the bus. Feedback outside its device's limits + margin
-// (comm/plausible.h) or dated more than 1 s from this machine's clock is not used: it is counted
-// and its reason kept in `implausible`, and the loop holds the arms and faults the trial with it.
-struct Inbox {
+// What the process says on stderr, always as "slb-controller: ...".
+void Say(const char* format, ...) __attribute__((format(printf, 1, 2)));
+void Say(const char* format, ...) {
+  std::fputs("slb-controller: ", stderr);
+  va_list args;
+  va_start(args, format);
+  std::vfprintf(stderr, format, args);
+  va_end(args);
+  std::fputc('\n', stderr);
+}
+
+// Feedback outside its device's limits + margin (comm/plausible.h) or dated more than 1 s from
+// this machine's clock is not used: it is counted, and the first reason since the trial began is
+// kept; the loop then holds the arms and faults the trial with it.
+struct Implausible {
+  long count{0};
+  std::string first;  // "" = none since the trial began
+  void Note(const std::string& what) {
+    ++count;
+    if (first.empty()) first = what;
+  }
+};
+
+// Motion capture as heard on the bus: the latest plausible frame.
+struct MocapInbox {
   const model::MarkerSet* markers{nullptr};
-  const model::BackpackModel* backpack{nullptr};
-  int num_arms{0};
+  Implausible* implausible{nullptr};
+  comm::PlausibleBounds bounds;
   model::MarkerFrame frame, incoming;
   bool new_frame{false};
-  std::array<drivers::ArmState, model::kMaxArms> arms{};
-  drivers::ArmState arm_in;
-  std::array<bool, model::kMaxArms> have_arm{};
-  long mocap{0}, arm_status{0}, rejected{0}, implausible_count{0};
-  comm::PlausibleBounds bounds;
-  std::string implausible;  // the first reason since the trial began ("" = none)
+  long frames{0}, rejected{0};
   std::string why;
-  void Implausible(const char* what) {
-    ++implausible_count;
-    if (implausible.empty()) implausible = std::string(what) + ": " + why;
-  }
   void OnMocap(const slb_lcm::mocap_frame_t& msg) {
     if (!comm::FromMessage(msg, *markers, &incoming)) {
       ++rejected;
       return;
     }
     if (!comm::PlausibleTime(msg.utime, BusClockUs())) {
-      why = "time stamp " + std::to_string(msg.utime) + " us more than 1 s from this machine's clock";
-      Implausible("motion capture");
+      implausible->Note("motion capture: time stamp " + std::to_string(msg.utime) +
+                        " us more than 1 s from this machine's clock");
       return;
     }
     if (!comm::PlausibleMarkers(incoming, bounds, &why)) {
-      Implausible("motion capture");
+      implausible->Note("motion capture: " + why);
       return;
     }
     std::swap(frame, incoming);
     new_frame = true;
-    ++mocap;
-  }
-  void OnArm(const slb_lcm::arm_status_t& msg) {
-    if (!comm::FromMessage(msg, num_arms, &arm_in)) {
-      ++rejected;
-      return;
-    }
-    const auto a = static_cast<std::size_t>(msg.arm);
-    if (!comm::PlausibleTime(msg.utime, BusClockUs())) {
-      why = "time stamp " + std::to_string(msg.utime) + " us more than 1 s from this machine's clock";
-      Implausible("arm status");
-      return;
-    }
-    if (!comm::PlausibleArm(arm_in, backpack->arms[a], bounds, &why)) {
-      Implausible(("arm status of arm " + std::to_string(a)).c_str());
-      return;
-    }
-    arms[a] = arm_in;
-    have_arm[a] = true;
-    ++arm_status;
+    ++frames;
   }
 };
 
@@ -101,43 +94,188 @@ struct Phase {
   bool worn() const { return condition && model::WearsBackpack(*condition); }
 };
 
-// The arms over Kortex (--arm-backend kortex): the drivers, what the controller publishes for them
-// (SLB_ARM_STATUS from their feedback, as the lab does for its simulated arms) and the report of
-// their fault on SLB_TRIAL_EVENT, once per trial.
-class KortexSide {
+// The controller's commands of one step, per arm: `hold` where the command failed the last check
+// before the arms (outside the joint limits + margin), which then brake to a hold instead.
+struct ArmCommands {
+  std::array<drivers::ArmCommand, model::kMaxArms> command{};
+  std::array<bool, model::kMaxArms> hold{};
+};
+
+// SLB_ARM_COMMAND, stamped with the running trial's session and nonce: what the lab's arms take,
+// and the record of what the controller commanded whatever drives the arms.
+class CommandPublisher {
  public:
-  KortexSide(lcm::LCM* lcm, const std::filesystem::path& lab_config, const model::BackpackModel& backpack,
-             comm::Stamp* stamp)
-      : stamp_(stamp),
-        lab_(gen3::LoadKortexLab(lab_config)),
-        arms_(lab_, backpack, drivers::LimiterConfig{}),
-        status_pub_(lcm, comm::kArmStatusChannel, slb_lcm::arm_status_t{}),
-        lcm_(lcm) {
-    if (!lab_.warning.empty()) std::fprintf(stderr, "slb-controller: warning: %s\n", lab_.warning.c_str());
+  CommandPublisher(lcm::LCM* lcm, comm::Stamp* stamp)
+      : pub_(lcm, comm::kArmCommandChannel, slb_lcm::arm_command_t{}), stamp_(stamp) {}
+  /// The controller's command of arm a (a hold when `hold`), counted as sent.
+  void Command(int a, std::int64_t now_us, const drivers::ArmCommand& command, bool hold) {
+    slb_lcm::arm_command_t m = comm::ToMessage(a, hold ? drivers::ArmCommand{} : command, hold);
+    m.utime = now_us;
+    stamp_->Apply(&m);
+    pub_.Publish(m);
+    ++sent_;
   }
-  /// Configure and activate every arm (throws slb::Error naming the arm and the call).
-  void Start() {
+  /// An explicit braking hold of arm a (not the controller's command: not counted).
+  void Hold(int a, std::int64_t now_us) {
+    drivers::ArmCommand c;
+    c.utime_us = now_us;
+    slb_lcm::arm_command_t m = comm::ToMessage(a, c, true);
+    stamp_->Apply(&m);
+    pub_.Publish(m);
+  }
+  long sent() const { return sent_; }
+
+ private:
+  comm::FixedPublisher<slb_lcm::arm_command_t> pub_;
+  comm::Stamp* stamp_;
+  long sent_{0};
+};
+
+// ---- The arms behind one interface (ros2_control's hardware interface: the loop reads, updates and
+// writes without knowing the backend) ----------------------------------------------------------------
+
+class ArmsIo {
+ public:
+  virtual ~ArmsIo() = default;
+  /// Before the loop: configure and activate the arms (throws slb::Error naming the arm and call).
+  virtual void Start() {}
+  /// A trial the controller drives begins: feedback heard before it is not used.
+  virtual void Rearm() {}
+  /// read: the arms' feedback as of `now_us` (an implausible one noted). True when every arm has
+  /// feedback to step the controller on.
+  virtual bool Read(std::int64_t now_us, const Phase& phase) = 0;
+  virtual const drivers::ArmState& state(int a) const = 0;
+  /// write: the controller's commands.
+  virtual void Write(std::int64_t now_us, const ArmCommands& commands) = 0;
+  /// write when the controller does not drive the arms; `fault_hold`: within the hold after a fault.
+  virtual void Idle(std::int64_t now_us, const Phase& phase, bool fault_hold) = 0;
+  /// The first fault the arms latched, naming the arm ("" when none; never cleared).
+  virtual const std::string& fault() const = 0;
+  /// After the loop: the arms braked to rest and deactivated.
+  virtual void Stop() {}
+  /// The arms' part of the summary (arm status messages, the Kortex figures).
+  virtual void Fill(ControllerProcessSummary* summary) const = 0;
+};
+
+// The lab's arms over LCM: their status heard on SLB_ARM_STATUS, commands published on
+// SLB_ARM_COMMAND. Between trials nothing is sent: the lab's drivers brake on stale commands; after
+// a fault the hold is explicit (hold commands for its 0.5 s).
+class LcmArms final : public ArmsIo {
+ public:
+  LcmArms(comm::Subscriptions* subs, const model::BackpackModel& backpack, int num_arms, Implausible* implausible,
+          CommandPublisher* commands)
+      : backpack_(backpack), num_arms_(num_arms), implausible_(implausible), commands_(commands) {
+    subs->Add<slb_lcm::arm_status_t>(comm::kArmStatusChannel, [this](const auto& m) { OnStatus(m); });
+  }
+  void Rearm() override { have_.fill(false); }
+  bool Read(std::int64_t, const Phase&) override {
+    return std::all_of(have_.begin(), have_.begin() + num_arms_, [](bool b) { return b; });
+  }
+  const drivers::ArmState& state(int a) const override { return arms_[static_cast<std::size_t>(a)]; }
+  void Write(std::int64_t now_us, const ArmCommands& c) override {
+    for (int a = 0; a < num_arms_; ++a) {
+      commands_->Command(a, now_us, c.command[static_cast<std::size_t>(a)], c.hold[static_cast<std::size_t>(a)]);
+    }
+  }
+  void Idle(std::int64_t now_us, const Phase&, bool fault_hold) override {
+    if (!fault_hold) return;
+    for (int a = 0; a < num_arms_; ++a) commands_->Hold(a, now_us);
+  }
+  const std::string& fault() const override { return no_fault_; }
+  void Fill(ControllerProcessSummary* s) const override {
+    s->arm_status_messages = received_;
+    s->rejected_messages += rejected_;
+  }
+
+ private:
+  void OnStatus(const slb_lcm::arm_status_t& msg) {
+    if (!comm::FromMessage(msg, num_arms_, &in_)) {
+      ++rejected_;
+      return;
+    }
+    const auto a = static_cast<std::size_t>(msg.arm);
+    if (!comm::PlausibleTime(msg.utime, BusClockUs())) {
+      implausible_->Note("arm status: time stamp " + std::to_string(msg.utime) +
+                         " us more than 1 s from this machine's clock");
+      return;
+    }
+    if (!comm::PlausibleArm(in_, backpack_.arms[a], bounds_, &why_)) {
+      implausible_->Note("arm status of arm " + std::to_string(a) + ": " + why_);
+      return;
+    }
+    arms_[a] = in_;
+    have_[a] = true;
+    ++received_;
+  }
+
+  const model::BackpackModel& backpack_;
+  int num_arms_;
+  Implausible* implausible_;
+  CommandPublisher* commands_;
+  comm::PlausibleBounds bounds_;
+  std::array<drivers::ArmState, model::kMaxArms> arms_{};
+  std::array<bool, model::kMaxArms> have_{};
+  drivers::ArmState in_;
+  long received_{0}, rejected_{0};
+  std::string why_;
+  const std::string no_fault_;
+};
+
+// The Gen3 arms driven here over Kortex (--arm-backend kortex): one Read and one Write per arm per
+// cycle through gen3::KortexArms. Publishes what the lab publishes for simulated arms,
+// SLB_ARM_STATUS (the drivers' fresh feedback, while a trial wears the backpack), and the
+// controller's commands on SLB_ARM_COMMAND as their record. Outside Comp the drivers hold: NoComp
+// at the home posture, otherwise the limiter's braking hold.
+class KortexArmsIo final : public ArmsIo {
+ public:
+  KortexArmsIo(lcm::LCM* lcm, const std::filesystem::path& lab_config, const model::BackpackModel& backpack,
+               Implausible* implausible, CommandPublisher* commands, std::size_t capacity)
+      : lab_(gen3::LoadKortexLab(lab_config)),
+        arms_(lab_, backpack, drivers::LimiterConfig{}),
+        backpack_(backpack),
+        implausible_(implausible),
+        commands_(commands),
+        status_pub_(lcm, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
+    if (!lab_.warning.empty()) Say("warning: %s", lab_.warning.c_str());
+    cycle_us_.reserve(capacity);
+  }
+  void Start() override {
     arms_.Start();
     started_us_ = BusClockUs();
   }
-  gen3::KortexArms& arms() { return arms_; }
-
-  /// Reads every arm; publishes the fresh feedback while the backpack is worn in a trial.
-  void Read(std::int64_t now_us, const Phase& phase) {
+  bool Read(std::int64_t now_us, const Phase& phase) override {
+    read_us_ = now_us;
     arms_.Read(now_us);
     for (int a = 0; a < arms_.num_arms() && phase.worn(); ++a) {
       if (!arms_.fresh(a)) continue;
       const std::int8_t state = arms_.driver(a).faulted() ? 3 : 2;
-      slb_lcm::arm_status_t m = comm::ToMessage(a, frame_id_, arms_.state(a), state);
-      status_pub_.Publish(m);
+      status_pub_.Publish(comm::ToMessage(a, frame_id_, arms_.state(a), state));
       ++status_msgs_;
     }
     ++frame_id_;
+    // The drivers' own feedback gets the check the lab's arm status gets on arrival.
+    for (int a = 0; a < arms_.num_arms() && phase.drive; ++a) {
+      if (!comm::PlausibleArm(arms_.state(a), backpack_.arms[static_cast<std::size_t>(a)], bounds_, &why_)) {
+        implausible_->Note("Kortex feedback of arm " + std::to_string(a) + ": " + why_);
+      }
+    }
+    return true;
   }
-  /// Arms not driven by the controller: NoComp holds the home posture, otherwise the limiter's
-  /// braking hold (between trials, HOnly, a Comp trial before the controller's first step).
-  void HoldArms(std::int64_t now_us, const Phase& phase, const model::BackpackModel& backpack) {
-    const bool home = phase.condition && model::WearsBackpack(*phase.condition) && !phase.drive;
+  const drivers::ArmState& state(int a) const override { return arms_.state(a); }
+  void Write(std::int64_t now_us, const ArmCommands& c) override {
+    for (int a = 0; a < arms_.num_arms(); ++a) {
+      const auto i = static_cast<std::size_t>(a);
+      if (c.hold[i]) {
+        arms_.Hold(a, now_us);
+      } else {
+        arms_.Write(a, now_us, c.command[i]);
+      }
+      commands_->Command(a, now_us, c.command[i], c.hold[i]);
+    }
+    if (cycle_us_.size() < cycle_us_.capacity()) cycle_us_.push_back(static_cast<float>(BusClockUs() - read_us_));
+  }
+  void Idle(std::int64_t now_us, const Phase& phase, bool) override {
+    const bool home = phase.worn() && !phase.drive;
     for (int a = 0; a < arms_.num_arms(); ++a) {
       if (!home) {
         arms_.Hold(a, now_us);
@@ -145,347 +283,346 @@ class KortexSide {
       }
       drivers::ArmCommand c;
       c.utime_us = now_us;
-      const model::ArmModel& m = backpack.arms[static_cast<std::size_t>(a)];
+      const model::ArmModel& m = backpack_.arms[static_cast<std::size_t>(a)];
       for (int j = 0; j < model::kArmJoints; ++j) c.q[j] = m.home_rad[j];
       arms_.Write(a, now_us, c);
     }
   }
-  /// A latched fault ends the trial running: "fault" on SLB_TRIAL_EVENT naming the arm (the
-  /// runner stops the trial with it), once per trial; a later trial is refused the same way.
-  void ReportFault(std::int64_t now_us, const Phase& phase) {
-    if (arms_.fault().empty()) return;
-    if (!fault_said_) {
-      const std::string when = phase.condition ? "in trial " + std::to_string(phase.trial) : "between trials";
-      std::fprintf(stderr, "slb-controller: %s (%s); the arms hold (restart slb-controller once the cause is cleared)\n",
-                   arms_.fault().c_str(), when.c_str());
-      fault_said_ = true;
-    }
-    if (phase.trial < 0 || !phase.condition || reported_trial_ == phase.trial) return;
-    const slb_lcm::trial_event_t e = comm::MakeEvent(now_us, phase.trial, comm::kEventFault,
-                                                     "slb-controller: " + arms_.fault() + "; the arms hold",
-                                                     comm::Sender::kController, stamp_);
-    lcm_->publish(comm::kTrialEventChannel, &e);
-    reported_trial_ = phase.trial;
-  }
-  /// A new trial may be reported again.
-  void NewTrial() { reported_trial_ = -1; }
-  /// Brakes the arms to rest and deactivates them.
-  void Stop() {
+  const std::string& fault() const override { return arms_.fault(); }
+  void Stop() override {
     stopped_us_ = BusClockUs();  // the end of the 1 kHz loop (the braking stop is not counted)
     for (int a = 0; a < arms_.num_arms(); ++a) answers_.push_back(arms_.driver(a).stats().feedback_received);
     const std::string errors = arms_.Stop([] { return BusClockUs(); });
     stop_s_ = (BusClockUs() - stopped_us_) * 1e-6;
-    if (!errors.empty()) std::fprintf(stderr, "slb-controller: %s\n", errors.c_str());
+    if (!errors.empty()) Say("%s", errors.c_str());
   }
-  /// The drivers' figures; refresh_per_s counts the Refreshes answered from Start to the end of
-  /// the 1 kHz loop (the braking stop after it is not counted).
-  KortexControllerSummary Summary() const {
+  // refresh_per_s counts the Refreshes answered from Start to the end of the 1 kHz loop.
+  void Fill(ControllerProcessSummary* s) const override {
     KortexControllerSummary out;
     out.active_s = std::max(1e-6, (stopped_us_ - started_us_) * 1e-6);
     out.stop_s = stop_s_;
     for (int a = 0; a < arms_.num_arms(); ++a) {
       const gen3::KortexGen3Driver& d = arms_.driver(a);
-      const gen3::KortexCycleStats& s = d.stats();
+      const gen3::KortexCycleStats& n = d.stats();
       const std::uint64_t answers = a < static_cast<int>(answers_.size()) ? answers_[static_cast<std::size_t>(a)] : 0;
-      out.arms.push_back({d.name(), static_cast<double>(answers) / out.active_s, s.frames_sent, s.feedback_received,
-                          s.lost, s.late, s.longest_gap_cycles, s.lead_clamped, s.rtt_us.Percentile(0.5),
-                          s.rtt_us.Percentile(0.99), s.rtt_us.max(), d.fault(), d.servoing_restored()});
+      out.arms.push_back({d.name(), static_cast<double>(answers) / out.active_s, n.frames_sent, n.feedback_received,
+                          n.lost, n.late, n.longest_gap_cycles, n.lead_clamped, n.rtt_us.Percentile(0.5),
+                          n.rtt_us.Percentile(0.99), n.rtt_us.max(), d.fault(), d.servoing_restored()});
     }
     out.fault = arms_.fault();
     out.arm_status_messages = status_msgs_;
-    return out;
+    out.cycle_us = TimingSummary::Of(cycle_us_);
+    s->kortex = std::move(out);
+    s->arm_status_messages = status_msgs_;
   }
 
  private:
-  comm::Stamp* stamp_;
   gen3::KortexLab lab_;
   gen3::KortexArms arms_;
+  const model::BackpackModel& backpack_;
+  Implausible* implausible_;
+  CommandPublisher* commands_;
   comm::FixedPublisher<slb_lcm::arm_status_t> status_pub_;
-  lcm::LCM* lcm_;
+  comm::PlausibleBounds bounds_;
+  std::string why_;
   std::int32_t frame_id_{0};
   long status_msgs_{0};
-  int reported_trial_{-1};
-  bool fault_said_{false};
-  std::int64_t started_us_{0}, stopped_us_{0};
+  std::int64_t read_us_{0}, started_us_{0}, stopped_us_{0};
   double stop_s_{0};
   std::vector<std::uint64_t> answers_;  // Refresh answers of the 1 kHz loop, per arm
+  std::vector<float> cycle_us_;         // Read + step + Write of the driven cycles, wall
 };
+
+// ---- The process ------------------------------------------------------------------------------
+
+// The URL, refused when its ttl lets the lab's packets leave the machine (comm::CheckLcmUrl).
+std::string CheckedUrl(const ControllerProcessOptions& o) {
+  const std::string url = o.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : o.lcm_url;
+  const std::string ttl_warning = comm::CheckLcmUrl(url, o.allow_lcm_ttl);
+  if (!ttl_warning.empty()) Say("%s", ttl_warning.c_str());
+  return url;
+}
+
+// The controller process's steps: set up (models, bus, arms), enter real time, the 1 kHz loop
+// (read -> update -> write), stop the arms, summarise.
+class ControllerProcess {
+ public:
+  explicit ControllerProcess(const ControllerProcessOptions& o);
+  ControllerProcessSummary Run();
+
+ private:
+  void EnterRealtime();
+  void Loop();
+  // One cycle of the loop.
+  void ReadSession();
+  void CheckHolds(std::int64_t now_us);
+  void ReportArmFault(std::int64_t now_us);
+  void Update(std::int64_t now_us);
+  void Write(std::int64_t now_us, bool stepped);
+  void StartTrial(const comm::TrialStart& start);
+  void FaultTrial(const std::string& what, std::int64_t now_us);
+  ControllerProcessSummary Summary(double seconds) const;
+
+  ControllerProcessOptions o_;
+  std::filesystem::path dir_;
+  model::AnthropometricTable table_;
+  model::MarkerSet markers_;
+  model::BackpackModel backpack_;
+  model::SystemModel sys_;
+  control::ControllerConfig cfg_;
+  ControllerStep controller_;
+  std::size_t capacity_;  // step timings kept (at most 10 min of steps when running until a signal)
+  comm::Bus bus_;
+  comm::Stamp stamp_;  // the running trial's session and nonce, on every command and event
+  Implausible implausible_;
+  MocapInbox mocap_;
+  comm::TrialEventInbox events_{"slb-controller"};
+  comm::Subscriptions subs_;
+  // The 1 kHz loop's messages are fixed-size: encoded into buffers sized here, never allocated.
+  CommandPublisher commands_;
+  comm::FixedPublisher<slb_lcm::controller_status_t> status_pub_;
+  std::unique_ptr<ArmsIo> arms_;
+  Phase phase_;
+  long trials_{0};
+  // Faults that hold the arms: the runner's silence, implausible feedback, an implausible own command.
+  std::int64_t hold_until_us_{0};
+  long silent_holds_{0}, implausible_holds_{0}, commands_refused_{0};
+  std::vector<double> silent_hold_ms_;  // from the runner's last valid message to the hold
+  slb_lcm::trial_event_t fault_event_;  // said again every 100 ms of the hold (a lost packet is not lost news)
+  std::int64_t fault_sent_us_{0};
+  int arm_fault_trial_{-1};             // the trial the arms' fault was reported to
+  bool arm_fault_said_{false};
+  control::ControllerInputs inputs_;
+  ArmCommands out_;
+  std::string command_why_;
+  const control::ControllerStatus* status_{nullptr};  // of the last step
+  const comm::PlausibleBounds bounds_;
+  std::vector<float> step_us_;
+  DeadlineLoop* loop_{nullptr};  // the 1 kHz loop, while it runs
+  std::int64_t overruns_{0};
+  std::string realtime_;  // why SCHED_FIFO was not granted ("" = granted)
+};
+
+ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
+    : o_(o),
+      dir_(o.data_dir.empty() ? DataDir() : o.data_dir),
+      table_(model::LoadAnthropometricTable(dir_ / "anthropometrics/winter.toml")),
+      markers_(model::LoadMarkerSet(dir_ / "markersets/muve.toml")),
+      backpack_(model::LoadBackpack(dir_ / "backpack.toml")),
+      sys_(model::PaperModel(table_, o.height_m, o.mass_kg, backpack_)),
+      cfg_(control::ControllerConfig::Load(dir_)),
+      capacity_(static_cast<std::size_t>((o.duration_s > 0 ? o.duration_s : 600.0) * 1000) + 16),
+      bus_(CheckedUrl(o)),
+      subs_(&bus_, "slb-controller"),
+      commands_(&bus_.lcm(), &stamp_),
+      status_pub_(&bus_.lcm(), comm::kControllerStatusChannel, slb_lcm::controller_status_t{}) {
+  OverrideHorizon(o.horizon, &cfg_.mpc);
+  controller_.Setup(sys_, markers_, cfg_);
+  if (o.arm_backend == ArmBackend::kKortex) {
+    arms_ = std::make_unique<KortexArmsIo>(&bus_.lcm(), o.lab_config.empty() ? gen3::DefaultKortexLabConfig(dir_) : o.lab_config,
+                                           backpack_, &implausible_, &commands_, capacity_);
+  }
+  mocap_.markers = &markers_;
+  mocap_.implausible = &implausible_;
+  mocap_.frame = model::MarkerFrame(markers_.size());
+  mocap_.incoming = model::MarkerFrame(markers_.size());
+  subs_.Add<slb_lcm::mocap_frame_t>(comm::kMocapChannel, [this](const auto& m) { mocap_.OnMocap(m); });
+  if (!arms_) arms_ = std::make_unique<LcmArms>(&subs_, backpack_, sys_.num_arms(), &implausible_, &commands_);
+  subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { events_.OnEvent(m); });
+  if (!o.session) {  // one-trial mode drives the arms from the start (from the first arm status over LCM)
+    phase_.condition = model::Condition::kComp;
+    phase_.drive = true;
+  }
+  step_us_.reserve(capacity_);
+}
+
+ControllerProcessSummary ControllerProcess::Run() {
+  EnterRealtime();
+  arms_->Start();  // configure and activate before the first trial
+  const std::int64_t t0 = BusClockUs();
+  Loop();
+  arms_->Stop();  // Kortex: brake to rest, single-level servoing, sessions closed
+  return Summary((BusClockUs() - t0) * 1e-6);
+}
+
+void ControllerProcess::EnterRealtime() {
+  InstallStopHandlers();
+  realtime_ = TryRealtime(o_.rt_priority);
+  if (!realtime_.empty()) Say("warning: %s; running with normal scheduling (overruns are counted)", realtime_.c_str());
+}
+
+void ControllerProcess::Loop() {
+  DeadlineLoop loop(std::chrono::microseconds(1000));
+  loop_ = &loop;
+  const std::int64_t t0 = BusClockUs();
+  while (!StopRequested() && (o_.duration_s <= 0 || BusClockUs() - t0 < o_.duration_s * 1e6)) {
+    bus_.HandleReady();  // read: the bus (motion capture, the runner's events; the lab's arms over LCM)
+    ReadSession();
+    const std::int64_t now = BusClockUs();
+    CheckHolds(now);
+    const bool ready = arms_->Read(now, phase_);  // read: the arms
+    ReportArmFault(now);
+    const bool stepped = phase_.drive && ready;
+    if (stepped) Update(now);  // update: the controller step
+    Write(now, stepped);       // write: the arms, the controller's status
+    loop.Wait();
+  }
+  overruns_ = loop.overruns();
+  loop_ = nullptr;
+}
+
+// The runner's trial_start re-arms the process, whatever its index; its trial_end (or a trial the
+// process ended itself) leaves the arms to the hold.
+void ControllerProcess::ReadSession() {
+  if (!o_.session) return;
+  if (events_.pending_start) {
+    const comm::TrialStart start = *events_.pending_start;
+    events_.pending_start.reset();
+    StartTrial(start);
+  }
+  if (phase_.condition && !events_.running()) {
+    phase_.condition.reset();
+    phase_.drive = false;
+  }
+}
+
+void ControllerProcess::StartTrial(const comm::TrialStart& start) {
+  phase_.trial = start.trial;
+  stamp_.session = start.session;
+  stamp_.nonce = start.nonce;
+  implausible_.first.clear();
+  hold_until_us_ = 0;
+  arm_fault_trial_ = -1;
+  phase_.condition = start.condition;
+  phase_.drive = model::ControllerOn(start.condition);
+  if (!phase_.drive) return;
+  // Set up for this participant (allocates: between trials only).
+  sys_.human = model::ComputeHumanSegments(table_, start.height_m, start.mass_kg);
+  controller_.Setup(sys_, markers_, cfg_);
+  arms_->Rearm();
+  mocap_.new_frame = false;
+  ++trials_;
+}
+
+void ControllerProcess::CheckHolds(std::int64_t now_us) {
+  if (o_.session && phase_.condition && events_.RunnerSilent(now_us)) {
+    silent_hold_ms_.push_back((now_us - events_.last_runner_us) * 1e-3);
+    FaultTrial("the session runner went silent (no valid message for " +
+                   std::to_string((now_us - events_.last_runner_us) / 1000) + " ms)",
+               now_us);
+    events_.ended = true;
+    ++silent_holds_;
+  }
+  if (phase_.drive && !implausible_.first.empty()) {
+    FaultTrial(implausible_.first, now_us);
+    ++implausible_holds_;
+  }
+}
+
+// Holds the arms for 0.5 s (the lab's arms: explicit hold commands) and ends the trial with a
+// "fault" event saying why.
+void ControllerProcess::FaultTrial(const std::string& what, std::int64_t now_us) {
+  Say("%s; the arms hold", what.c_str());
+  fault_event_ = slb_lcm::trial_event_t{};
+  if (o_.session && phase_.trial >= 0) {
+    fault_event_ = comm::MakeEvent(now_us, phase_.trial, comm::kEventFault, "slb-controller: " + what + "; the arms hold",
+                                   comm::Sender::kController, &stamp_);
+    bus_.lcm().publish(comm::kTrialEventChannel, &fault_event_);
+    fault_sent_us_ = now_us;
+  }
+  phase_.condition.reset();
+  phase_.drive = false;
+  hold_until_us_ = now_us + 500000;
+}
+
+// A fault the arms latched ends the trial running ("fault" naming the arm, once per trial); every
+// later trial is refused the same way (restart the process once the cause is cleared).
+void ControllerProcess::ReportArmFault(std::int64_t now_us) {
+  const std::string& fault = arms_->fault();
+  if (fault.empty()) return;
+  if (!arm_fault_said_) {
+    const std::string when = phase_.condition ? "in trial " + std::to_string(phase_.trial) : "between trials";
+    Say("%s (%s); the arms hold (restart slb-controller once the cause is cleared)", fault.c_str(), when.c_str());
+    arm_fault_said_ = true;
+  }
+  if (phase_.trial < 0 || !phase_.condition || arm_fault_trial_ == phase_.trial) return;
+  const slb_lcm::trial_event_t e = comm::MakeEvent(now_us, phase_.trial, comm::kEventFault,
+                                                   "slb-controller: " + fault + "; the arms hold",
+                                                   comm::Sender::kController, &stamp_);
+  bus_.lcm().publish(comm::kTrialEventChannel, &e);
+  arm_fault_trial_ = phase_.trial;
+}
+
+// The controller step on the latest feedback; its commands in out_, each checked against the
+// joint limits + margin (a command outside them is never sent: that arm holds).
+void ControllerProcess::Update(std::int64_t now_us) {
+  inputs_.now_us = now_us;
+  inputs_.mocap = mocap_.new_frame ? &mocap_.frame : nullptr;
+  mocap_.new_frame = false;
+  const int n = sys_.num_arms();
+  for (int a = 0; a < n; ++a) {
+    const drivers::ArmState& s = arms_->state(a);
+    inputs_.arms[a] = control::ArmFeedbackIn{s.utime_us, s.q, s.qd};
+  }
+  const control::ControllerOutput& result = controller_.Step(inputs_);
+  if (step_us_.size() < step_us_.capacity()) step_us_.push_back(static_cast<float>(result.status.step_us));
+  for (int a = 0; a < n; ++a) {
+    const auto i = static_cast<std::size_t>(a);
+    out_.command[i] = controller_.Command(a, now_us);
+    out_.hold[i] = !comm::PlausibleCommand(out_.command[i], backpack_.arms[i], bounds_, &command_why_);
+    if (out_.hold[i]) {
+      ++commands_refused_;
+      if (implausible_.first.empty()) implausible_.first = "its own arm command: " + command_why_;
+    }
+  }
+  status_ = &result.status;
+}
+
+void ControllerProcess::Write(std::int64_t now_us, bool stepped) {
+  if (stepped) {
+    arms_->Write(now_us, out_);
+    status_pub_.Publish(comm::ToMessage(controller_.counts().steps, *status_, static_cast<int>(loop_->overruns())));
+    return;
+  }
+  const bool fault_hold = now_us < hold_until_us_;
+  if (fault_hold && fault_event_.nonce != 0 && now_us - fault_sent_us_ >= 100000) {
+    bus_.lcm().publish(comm::kTrialEventChannel, &fault_event_);
+    fault_sent_us_ = now_us;
+  }
+  arms_->Idle(now_us, phase_, fault_hold);
+}
+
+ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
+  ControllerProcessSummary s;
+  s.seconds = seconds;
+  s.trials = trials_;
+  s.bad_events = events_.bad_events;
+  s.refused = events_.refused;
+  s.implausible_feedback = implausible_.count;
+  s.implausible_holds = implausible_holds_;
+  s.commands_refused = commands_refused_;
+  s.runner_silent_holds = silent_holds_;
+  s.silent_hold_ms = silent_hold_ms_;
+  s.dropped_messages = subs_.dropped();
+  s.datagrams = bus_.datagrams();
+  s.steps = controller_.counts();
+  s.overruns = overruns_;
+  s.mocap_frames = mocap_.frames;
+  s.rejected_messages = mocap_.rejected;
+  s.arm_commands_sent = commands_.sent();
+  arms_->Fill(&s);
+  s.mocap_hz = mocap_.frames / seconds;
+  s.arm_status_hz_per_arm = s.arm_status_messages / seconds / std::max(1, sys_.num_arms());
+  s.step_us = TimingSummary::Of(step_us_);
+  s.realtime = realtime_.empty();
+  s.arm_backend = o_.arm_backend;
+  return s;
+}
 
 }  // namespace
 
-ControllerProcessSummary RunControllerProcess(const ControllerProcessOptions& o) {
-  const auto dir = o.data_dir.empty() ? DataDir() : o.data_dir;
-  const model::AnthropometricTable table = model::LoadAnthropometricTable(dir / "anthropometrics/winter.toml");
-  const model::MarkerSet markers = model::LoadMarkerSet(dir / "markersets/muve.toml");
-  const model::BackpackModel backpack = model::LoadBackpack(dir / "backpack.toml");
-  model::SystemModel sys = model::PaperModel(table, o.height_m, o.mass_kg, backpack);
-  control::ControllerConfig cfg = control::ControllerConfig::Load(dir);
-  OverrideHorizon(o.horizon, &cfg.mpc);
-  ControllerStep controller;
-  controller.Setup(sys, markers, cfg);
-
-  const std::string url = o.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : o.lcm_url;
-  const std::string ttl_warning = comm::CheckLcmUrl(url, o.allow_lcm_ttl);
-  if (!ttl_warning.empty()) std::fprintf(stderr, "slb-controller: %s\n", ttl_warning.c_str());
-  comm::Bus bus(url);
-  lcm::LCM& lcm = bus.lcm();
-  comm::Stamp stamp;  // the running trial's session and nonce, on every command and event
-  std::unique_ptr<KortexSide> kortex;
-  if (o.arm_backend == ArmBackend::kKortex) {
-    kortex = std::make_unique<KortexSide>(
-        &lcm, o.lab_config.empty() ? gen3::DefaultKortexLabConfig(dir) : o.lab_config, backpack, &stamp);
-  }
-  Inbox in;
-  in.markers = &markers;
-  in.backpack = &backpack;
-  in.num_arms = sys.num_arms();
-  in.frame = model::MarkerFrame(markers.size());
-  in.incoming = model::MarkerFrame(markers.size());
-  comm::TrialEventInbox events{"slb-controller"};
-  comm::Subscriptions subs(&bus, "slb-controller");
-  subs.Add<slb_lcm::mocap_frame_t>(comm::kMocapChannel, [&in](const auto& m) { in.OnMocap(m); });
-  if (!kortex) subs.Add<slb_lcm::arm_status_t>(comm::kArmStatusChannel, [&in](const auto& m) { in.OnArm(m); });
-  subs.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [&events](const auto& m) { events.OnEvent(m); });
-  Phase phase;
-  if (!o.session) {  // one-trial mode drives the arms from the start (from the first arm status over LCM)
-    phase.condition = model::Condition::kComp;
-    phase.drive = true;
-  }
-  long trials = 0;
-  // Faults that hold the arms: the runner's silence, implausible feedback, an implausible own command.
-  std::int64_t hold_until_us = 0;  // explicit hold commands to the lab's arms until then
-  long silent_holds = 0, implausible_holds = 0, commands_refused = 0;
-  std::vector<double> silent_hold_ms;  // from the runner's last valid message to the hold
-  const comm::PlausibleBounds bounds;
-  std::string command_why;
-  slb_lcm::trial_event_t fault_event;  // said again every 100 ms of the hold (a lost packet is not lost news)
-  std::int64_t fault_sent_us = 0;
-  auto fault_trial = [&](const std::string& what, std::int64_t now_us) {
-    std::fprintf(stderr, "slb-controller: %s; the arms hold\n", what.c_str());
-    fault_event = slb_lcm::trial_event_t{};
-    if (o.session && phase.trial >= 0) {
-      fault_event = comm::MakeEvent(now_us, phase.trial, comm::kEventFault, "slb-controller: " + what + "; the arms hold",
-                                    comm::Sender::kController, &stamp);
-      lcm.publish(comm::kTrialEventChannel, &fault_event);
-      fault_sent_us = now_us;
-    }
-    phase.condition.reset();
-    phase.drive = false;
-    hold_until_us = now_us + 500000;
-  };
-
-  InstallStopHandlers();
-  const std::string rt = TryRealtime(o.rt_priority);
-  if (!rt.empty()) {
-    std::fprintf(stderr, "slb-controller: warning: %s; running with normal scheduling (overruns are counted)\n", rt.c_str());
-  }
-  if (kortex) kortex->Start();  // configure and activate before the first trial
-
-  // The 1 kHz loop's messages are fixed-size: encoded into buffers sized here, never allocated.
-  comm::FixedPublisher<slb_lcm::arm_command_t> command_pub(&lcm, comm::kArmCommandChannel, slb_lcm::arm_command_t{});
-  comm::FixedPublisher<slb_lcm::controller_status_t> status_pub(&lcm, comm::kControllerStatusChannel,
-                                                                slb_lcm::controller_status_t{});
-  DeadlineLoop loop(std::chrono::microseconds(1000));
-  // Step timings for the summary, reserved up front (at most 10 min of steps when running until a
-  // signal) so the 1 kHz loop never reallocates. With Kortex arms also the whole cycle: Read of
-  // every arm + the controller step + Write of every arm (wall time).
-  const auto capacity = static_cast<std::size_t>((o.duration_s > 0 ? o.duration_s : 600.0) * 1000) + 16;
-  std::vector<float> step_us, cycle_us;
-  step_us.reserve(capacity);
-  if (kortex) cycle_us.reserve(capacity);
-  long commands = 0;
-  control::ControllerInputs ci;
-  const std::int64_t t0 = BusClockUs();
-  while (!StopRequested() && (o.duration_s <= 0 || BusClockUs() - t0 < o.duration_s * 1e6)) {
-    bus.HandleReady();
-    if (o.session && events.pending_start) {
-      const comm::TrialStart start = *events.pending_start;
-      events.pending_start.reset();  // a trial_start re-arms, whatever its index
-      phase.trial = start.trial;
-      stamp.session = start.session;
-      stamp.nonce = start.nonce;
-      in.implausible.clear();
-      hold_until_us = 0;
-      phase.condition = start.condition;
-      phase.drive = phase.condition && model::ControllerOn(*phase.condition);
-      if (kortex) kortex->NewTrial();
-      if (phase.drive) {  // set up for this participant (allocates: between trials only)
-        sys.human = model::ComputeHumanSegments(table, start.height_m, start.mass_kg);
-        controller.Setup(sys, markers, cfg);
-        in.have_arm.fill(false);
-        in.new_frame = false;
-        ++trials;
-      }
-    }
-    if (o.session && phase.condition && !events.running()) {
-      phase.condition.reset();
-      phase.drive = false;
-    }
-    const std::int64_t cycle0 = BusClockUs();
-    if (o.session && phase.condition && events.RunnerSilent(cycle0)) {
-      silent_hold_ms.push_back((cycle0 - events.last_runner_us) * 1e-3);
-      fault_trial("the session runner went silent (no valid message for " +
-                      std::to_string((cycle0 - events.last_runner_us) / 1000) + " ms)",
-                  cycle0);
-      events.ended = true;
-      ++silent_holds;
-    }
-    if (phase.drive && !in.implausible.empty()) {
-      fault_trial(in.implausible, cycle0);
-      ++implausible_holds;
-    }
-    if (kortex) {
-      kortex->Read(cycle0, phase);
-      kortex->ReportFault(cycle0, phase);
-    }
-    const bool all_arms =
-        kortex || std::all_of(in.have_arm.begin(), in.have_arm.begin() + in.num_arms, [](bool b) { return b; });
-    if (phase.drive && all_arms) {
-      ci.now_us = kortex ? cycle0 : BusClockUs();
-      ci.mocap = in.new_frame ? &in.frame : nullptr;
-      in.new_frame = false;
-      for (int a = 0; a < in.num_arms; ++a) {
-        const drivers::ArmState& s = kortex ? kortex->arms().state(a) : in.arms[a];
-        // The drivers' own feedback gets the inbox's check (the LCM status was checked on arrival).
-        if (kortex && !comm::PlausibleArm(s, backpack.arms[static_cast<std::size_t>(a)], bounds, &command_why)) {
-          ++in.implausible_count;
-          if (in.implausible.empty()) in.implausible = "Kortex feedback of arm " + std::to_string(a) + ": " + command_why;
-        }
-        ci.arms[a] = control::ArmFeedbackIn{s.utime_us, s.q, s.qd};
-      }
-      const control::ControllerOutput& out = controller.Step(ci);
-      if (step_us.size() < step_us.capacity()) step_us.push_back(static_cast<float>(out.status.step_us));
-      for (int a = 0; a < in.num_arms; ++a) {
-        const drivers::ArmCommand command = controller.Command(a, ci.now_us);
-        // The last check before the arms: a command outside the joint limits + margin is never sent.
-        const bool hold = !comm::PlausibleCommand(command, backpack.arms[static_cast<std::size_t>(a)], bounds, &command_why);
-        if (hold) {
-          ++commands_refused;
-          if (in.implausible.empty()) in.implausible = "its own arm command: " + command_why;
-        }
-        if (kortex) {
-          if (hold) {
-            kortex->arms().Hold(a, ci.now_us);
-          } else {
-            kortex->arms().Write(a, ci.now_us, command);
-          }
-        }
-        slb_lcm::arm_command_t m = comm::ToMessage(a, hold ? drivers::ArmCommand{} : command, hold);
-        m.utime = ci.now_us;
-        stamp.Apply(&m);
-        command_pub.Publish(m);
-        ++commands;
-      }
-      if (kortex && cycle_us.size() < cycle_us.capacity()) {
-        cycle_us.push_back(static_cast<float>(BusClockUs() - cycle0));
-      }
-      status_pub.Publish(comm::ToMessage(controller.counts().steps, out.status, static_cast<int>(loop.overruns())));
-    } else if (kortex) {
-      kortex->HoldArms(cycle0, phase, backpack);
-    } else if (cycle0 < hold_until_us) {  // the lab's arms: an explicit braking hold, not silence
-      if (fault_event.nonce != 0 && cycle0 - fault_sent_us >= 100000) {
-        lcm.publish(comm::kTrialEventChannel, &fault_event);
-        fault_sent_us = cycle0;
-      }
-      for (int a = 0; a < in.num_arms; ++a) {
-        drivers::ArmCommand c;
-        c.utime_us = cycle0;
-        slb_lcm::arm_command_t m = comm::ToMessage(a, c, true);
-        stamp.Apply(&m);
-        command_pub.Publish(m);
-      }
-    }
-    loop.Wait();
-  }
-  if (kortex) kortex->Stop();  // brake to rest, single-level servoing, sessions closed
-  const double secs = (BusClockUs() - t0) * 1e-6;
-  const HoldCounts& n = controller.counts();
-  ControllerProcessSummary summary;
-  if (kortex) {
-    summary.kortex = kortex->Summary();
-    summary.kortex->cycle_us = TimingSummary::Of(cycle_us);
-  }
-  const long arm_status = summary.kortex ? summary.kortex->arm_status_messages : in.arm_status;
-  summary.seconds = secs;
-  summary.trials = trials;
-  summary.bad_events = events.bad_events;
-  summary.refused = events.refused;
-  summary.implausible_feedback = in.implausible_count;
-  summary.implausible_holds = implausible_holds;
-  summary.commands_refused = commands_refused;
-  summary.runner_silent_holds = silent_holds;
-  summary.silent_hold_ms = silent_hold_ms;
-  summary.dropped_messages = subs.dropped();
-  summary.datagrams = bus.datagrams();
-  summary.steps = n;
-  summary.overruns = loop.overruns();
-  summary.mocap_frames = in.mocap;
-  summary.arm_status_messages = arm_status;
-  summary.rejected_messages = in.rejected;
-  summary.arm_commands_sent = commands;
-  summary.mocap_hz = in.mocap / secs;
-  summary.arm_status_hz_per_arm = arm_status / secs / std::max(1, in.num_arms);
-  summary.step_us = TimingSummary::Of(step_us);
-  summary.realtime = rt.empty();
-  summary.arm_backend = o.arm_backend;
-  return summary;
-}
-
-nlohmann::json ControllerProcessSummary::ToJson() const {
-  const HoldCounts& n = steps;
-  nlohmann::json j{{"seconds", seconds},
-                   {"steps", n.steps},
-                   {"trials", trials},
-                   {"bad_events", bad_events},
-                   {"refused", comm::ToJson(refused)},
-                   {"implausible_feedback", implausible_feedback},
-                   {"implausible_holds", implausible_holds},
-                   {"commands_refused", commands_refused},
-                   {"runner_silent_holds", runner_silent_holds},
-                   {"silent_hold_ms", silent_hold_ms},
-                   {"dropped_messages", dropped_messages},
-                   {"datagrams", comm::ToJson(datagrams)},
-                   {"active_steps", n.active},
-                   {"hold_steps", n.holds},
-                   {"hold_reasons",
-                    {{"not_initialised", n.not_initialised},
-                     {"mocap_stale", n.mocap_stale},
-                     {"arm_stale", n.arm_stale},
-                     {"occlusion_stale", n.occlusion_stale},
-                     {"qp_failed", n.qp_failed}}},
-                   {"overruns", overruns},
-                   {"mocap_frames", mocap_frames},
-                   {"arm_status_messages", arm_status_messages},
-                   {"rejected_messages", rejected_messages},
-                   {"arm_commands_sent", arm_commands_sent},
-                   {"mocap_hz", mocap_hz},
-                   {"arm_status_hz_per_arm", arm_status_hz_per_arm},
-                   {"step_us", step_us.ToJson(/*with_p999=*/false)},
-                   {"realtime", realtime},
-                   {"arm_backend", ArmBackendName(arm_backend)}};
-  if (kortex) {
-    nlohmann::json arms = nlohmann::json::array();
-    for (const KortexArmCycles& a : kortex->arms) {
-      arms.push_back({{"address", a.address},
-                      {"refresh_per_s", a.refresh_per_s},
-                      {"frames_sent", a.frames_sent},
-                      {"feedback_received", a.feedback_received},
-                      {"lost", a.lost},
-                      {"late", a.late},
-                      {"longest_gap_cycles", a.longest_gap_cycles},
-                      {"lead_clamped", a.lead_clamped},
-                      {"rtt_us", {{"p50", a.rtt_p50_us}, {"p99", a.rtt_p99_us}, {"max", a.rtt_max_us}}},
-                      {"fault", a.fault},
-                      {"servoing_restored", a.servoing_restored}});
-    }
-    j["kortex"] = {{"active_s", kortex->active_s},
-                   {"stop_s", kortex->stop_s},
-                   {"arms", arms},
-                   {"fault", kortex->fault},
-                   {"arm_status_messages", kortex->arm_status_messages},
-                   {"cycle_us", kortex->cycle_us.ToJson(/*with_p999=*/false)}};
-  }
-  return j;
+ControllerProcessSummary RunControllerProcess(const ControllerProcessOptions& options) {
+  return ControllerProcess(options).Run();
 }
 
 }  // namespace slb::lab

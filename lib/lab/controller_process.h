@@ -14,12 +14,16 @@
 // any command of its own outside the joint limits. With the lab's arms the hold is explicit (hold
 // commands for 0.5 s; after that the lab's drivers brake on stale commands anyway).
 //
-// Arm backends:
-// - sim (default): the arms are the lab's, over LCM: arm status in, arm commands out.
+// The loop (ros2_control's controller manager is the model: controller_manager's ros2_control_node
+// loops read -> update -> write over hardware interfaces that hide the backend): every 1 ms it
+// reads the bus (motion capture, the runner's events) and the arms, updates the controller step on
+// that feedback, and writes the commands (or the hold) to the arms; the arms are one interface,
+// ArmsIo (controller_process.cc), with no backend branch in the loop. Its two implementations:
+// - sim (default): the lab's arms over LCM: arm status in, arm commands out.
 // - kortex: the process drives the arms itself through KortexGen3Driver (lib/gen3/kortex_lab.h;
 //   addresses, wire settings and the driver's feedback budget from the lab config, credentials
 //   from the file it names). The drivers are configured and activated before the loop starts and
-//   deactivated (after braking to rest) when it ends; every step reads each arm's answer, steps the
+//   deactivated (after braking to rest) when it ends; every cycle reads each arm's answer, steps the
 //   controller on that feedback and writes each arm's command: one Refresh per arm per 1 ms. The
 //   process publishes what the lab publishes for simulated arms, SLB_ARM_STATUS (the drivers'
 //   fresh feedback, while a trial wears the backpack), as well as SLB_ARM_COMMAND in Comp. Outside
@@ -28,30 +32,16 @@
 //   bank, IN_FAULT) holds the arms and is published as a "fault" trial event naming the arm's
 //   address, which ends the trial as a fault; every later trial is refused the same way (the fault
 //   is never cleared automatically: restart the process once its cause is cleared).
+// The process's steps (RunControllerProcess): set up (models, bus, arms), enter real time (stop
+// handlers, SCHED_FIFO or a warning), the loop, the arms stopped, the summary (controller_summary.h).
 #pragma once
 
 #include <filesystem>
-#include <optional>
 #include <string>
-#include <string_view>
 
-#include <cstdint>
-#include <vector>
-
-#include <nlohmann/json.hpp>
-
-#include "comm/bus_trust.h"
-#include "comm/lcm_datagram.h"
-#include "lab/controller_step.h"
-#include "lab/timing_summary.h"
+#include "lab/controller_summary.h"
 
 namespace slb::lab {
-
-/// Where the arms are: the lab's over LCM (sim: the virtual lab's simulated drivers), or Gen3 arms
-/// over Kinova's Kortex protocol.
-enum class ArmBackend { kSim, kKortex };
-inline constexpr ArmBackend kArmBackends[] = {ArmBackend::kSim, ArmBackend::kKortex};
-std::string_view ArmBackendName(ArmBackend backend);  // "sim", "kortex"
 
 struct ControllerProcessOptions {
   std::string lcm_url;             // empty: comm::kDefaultLcmUrl
@@ -64,52 +54,6 @@ struct ControllerProcessOptions {
   bool session{false};
   ArmBackend arm_backend{ArmBackend::kSim};
   std::filesystem::path lab_config;  // kortex: empty = gen3::DefaultKortexLabConfig(data_dir)
-};
-
-/// One Gen3 arm driven over Kortex (--arm-backend kortex), as its driver counted the 1 kHz loop.
-struct KortexArmCycles {
-  std::string address;
-  double refresh_per_s{0};  // Refreshes answered from Start to the end of the 1 kHz loop, per second
-  std::uint64_t frames_sent{0}, feedback_received{0}, lost{0}, late{0};
-  int longest_gap_cycles{0};
-  std::uint64_t lead_clamped{0};
-  double rtt_p50_us{0}, rtt_p99_us{0};  // type 7 (common/percentile.h), from the histogram's 1 us counts
-  std::int64_t rtt_max_us{0};
-  std::string fault;  // empty: none
-  bool servoing_restored{false};
-};
-
-/// The Kortex side of a controller run.
-struct KortexControllerSummary {
-  double active_s{0}, stop_s{0};  // the 1 kHz loop; the braking stop after it
-  std::vector<KortexArmCycles> arms;
-  std::string fault;  // empty: none
-  long arm_status_messages{0};
-  TimingSummary cycle_us;  // the arms' Read + Write per cycle, wall
-};
-
-/// What a run of the controller process did.
-struct ControllerProcessSummary {
-  double seconds{0};
-  long trials{0};
-  long bad_events{0};
-  comm::TrustCounts refused;  // runner messages refused by bus_trust.h
-  long implausible_feedback{0}, implausible_holds{0}, commands_refused{0};
-  long runner_silent_holds{0};
-  std::vector<double> silent_hold_ms;  // per hold: the runner's last valid message to the hold
-  std::uint64_t dropped_messages{0};
-  comm::DatagramCounts datagrams;
-  HoldCounts steps;  // steps, active steps and holds by reason
-  std::int64_t overruns{0};
-  long mocap_frames{0}, arm_status_messages{0}, rejected_messages{0}, arm_commands_sent{0};
-  double mocap_hz{0}, arm_status_hz_per_arm{0};
-  TimingSummary step_us;  // the controller step, wall
-  bool realtime{false};   // SCHED_FIFO was granted
-  ArmBackend arm_backend{ArmBackend::kSim};
-  std::optional<KortexControllerSummary> kortex;
-
-  /// The `--summary-json` object (its timing summaries give p50, p99 and max).
-  nlohmann::json ToJson() const;
 };
 
 /// Runs until done or a stop signal; returns the run's summary.
