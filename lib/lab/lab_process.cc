@@ -160,238 +160,329 @@ std::vector<KortexEndpointSummary> RackSummary(const KortexArmRack& rack) {
   return arms;
 }
 
-// ---- The lab's loop -----------------------------------------------------------------------------
+// ---- One trial -------------------------------------------------------------------------------
 
 // One trial at 1 kHz until `limit_s` of simulated time, a stop request, or the runner's trial_end
 // for `session_trial` (>= 0 in session mode; a new trial_start also ends it). With `rack`, the
-// trial's arms are served over Kortex (no arm commands taken, no arm status published).
-void RunTrial(comm::Bus& bus, Inbox& h, const sim::LabResources& res, const sim::LabTrial& trial, double limit_s,
-              int session_trial, KortexArmRack* rack, Counters* c) {
-  lcm::LCM& lcm = bus.lcm();
-  const std::int64_t setup0 = BusClockUs();
-  LabStep step(res, trial, LabStepOptions{rack});
-  c->setup_ms_max = std::max(c->setup_ms_max, (BusClockUs() - setup0) * 1e-3);
-  // One-trial mode keeps the start belt; a session trial waits for the runner's belt command.
-  h.ResetForTrial(step.num_arms(), session_trial >= 0 ? 0.0 : h.belt_command);
-
-  // What the paper's model says of this body, for the summary.
-  const model::SystemModel paper_model =
-      model::PaperModel(res.anthropometrics, trial.participant.height_m, trial.participant.mass_kg,
-                        model::WearsBackpack(trial.condition) ? std::optional<model::BackpackModel>(res.backpack)
-                                                              : std::nullopt);
-  const std::int64_t wall0 = BusClockUs();
-  step.SetDriverClock(wall0);
-  if (session_trial >= 0) {
-    const slb_lcm::trial_event_t ready =
-        comm::MakeEvent(wall0, session_trial, comm::kEventLabReady, "", comm::Sender::kLab, &h.stamp);
-    lcm.publish(comm::kTrialEventChannel, &ready);
+// trial's arms are served over Kortex (no arm commands taken, no arm status published). Each tick:
+// the runner's events (the end), the lab step with the commands heard, what the devices measured
+// published, the summary's figures.
+class LabTrialRun {
+ public:
+  LabTrialRun(comm::Bus* bus, Inbox* inbox, const sim::LabResources& res, const sim::LabTrial& trial, double limit_s,
+              int session_trial, KortexArmRack* rack, Counters* counters)
+      : bus_(*bus), lcm_(bus->lcm()), h_(*inbox), limit_s_(limit_s), session_trial_(session_trial),
+        rack_(rack), c_(*counters), setup0_us_(BusClockUs()), step_(res, trial, LabStepOptions{rack}),
+        markers_(res.markers),
+        // What the paper's model says of this body, for the summary.
+        paper_model_(model::PaperModel(res.anthropometrics, trial.participant.height_m, trial.participant.mass_kg,
+                                       model::WearsBackpack(trial.condition)
+                                           ? std::optional<model::BackpackModel>(res.backpack)
+                                           : std::nullopt)),
+        status_pub_(&lcm_, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
+    c_.setup_ms_max = std::max(c_.setup_ms_max, (BusClockUs() - setup0_us_) * 1e-3);
+    // One-trial mode keeps the start belt; a session trial waits for the runner's belt command.
+    h_.ResetForTrial(step_.num_arms(), session() ? 0.0 : h_.belt_command);
   }
+
+  void Run() {
+    wall0_us_ = BusClockUs();
+    step_.SetDriverClock(wall0_us_);
+    if (session()) Event(wall0_us_, comm::kEventLabReady, "");
+    DeadlineLoop loop(std::chrono::microseconds(1000));
+    while (!StopRequested() && (limit_s_ <= 0 || step_.lab().now_us() < limit_s_ * 1e6)) {
+      bus_.HandleReady();
+      if (session() && h_.events.pending_start) break;  // the runner moved on
+      if (session() && Ended()) break;
+      const LabTick& tick = Step();
+      Publish(tick);
+      Tally(tick);
+      WaitForTick(&loop, rack_);
+    }
+    step_.Finish();
+    c_.overruns += loop.overruns();
+    c_.seconds += step_.lab().now_us() * 1e-6;
+  }
+
+ private:
+  bool session() const { return session_trial_ >= 0; }
+
   // The end: on the runner's trial_end, or when its heartbeat goes silent, the belt is stopped here
-  // and the trial ends once the belt is at rest (or 3 s later); meanwhile the trial's status goes on,
-  // so the runner sees the stop confirmed.
-  std::int64_t stopping_since_us = 0, at_rest_us = 0, fault_sent_us = 0;
-  bool silent = false;
-  slb_lcm::trial_event_t silence_fault;  // said every 100 ms of the wind-down: a lost packet is not lost news
-  std::int32_t frame_id = 0;
-  DeadlineLoop loop(std::chrono::microseconds(1000));
-  comm::FixedPublisher<slb_lcm::arm_status_t> status_pub(&lcm, comm::kArmStatusChannel, slb_lcm::arm_status_t{});
-  bool said_release = false, said_lift = false;
-  while (!StopRequested() && (limit_s <= 0 || step.lab().now_us() < limit_s * 1e6)) {
-    bus.HandleReady();
-    if (session_trial >= 0 && h.events.pending_start) break;  // the runner moved on
-    if (session_trial >= 0 && stopping_since_us == 0 && h.events.ended) stopping_since_us = BusClockUs();
-    if (session_trial >= 0 && stopping_since_us == 0 && h.events.RunnerSilent(BusClockUs())) {
-      stopping_since_us = h.events.last_runner_us;
-      silent = true;
-      const std::int64_t now_us = BusClockUs();
-      const std::string why = "slb-lab: the session runner went silent (no valid message for " +
-                              std::to_string((now_us - stopping_since_us) / 1000) + " ms); belt stopped";
-      std::fprintf(stderr, "%s\n", why.c_str());
-      silence_fault = comm::MakeEvent(now_us, session_trial, comm::kEventFault, why, comm::Sender::kLab, &h.stamp);
-      ++c->runner_silent_stops;
+  // and the trial ends once the belt is at rest (or 3 s later); meanwhile the trial's status goes
+  // on, so the runner sees the stop confirmed. True when the trial is over.
+  bool Ended() {
+    if (stopping_since_us_ == 0 && h_.events.ended) stopping_since_us_ = BusClockUs();
+    if (stopping_since_us_ == 0 && h_.events.RunnerSilent(BusClockUs())) Silence();
+    if (stopping_since_us_ == 0) return false;
+    h_.belt_command = 0;
+    const std::int64_t now_us = BusClockUs();
+    if (silent_ && now_us - fault_sent_us_ >= 100000) {
+      lcm_.publish(comm::kTrialEventChannel, &silence_fault_);
+      fault_sent_us_ = now_us;
     }
-    if (stopping_since_us != 0) {
-      h.belt_command = 0;
-      const std::int64_t now_us = BusClockUs();
-      if (silent && now_us - fault_sent_us >= 100000) {
-        lcm.publish(comm::kTrialEventChannel, &silence_fault);
-        fault_sent_us = now_us;
-      }
-      // At rest, the trial's status goes on for 100 ms (the runner confirms the stop from it).
-      if (at_rest_us == 0 && std::abs(step.lab().treadmill().speed_mps()) < 1e-4) {
-        at_rest_us = now_us;
-        if (silent) c->silent_belt_stop_ms.push_back((now_us - stopping_since_us) * 1e-3);
-      }
-      if ((at_rest_us != 0 && now_us - at_rest_us > 100000) || now_us - stopping_since_us > 3000000) {
-        h.events.ended = true;  // ended here after a silence: a new session may start the next trial
-        break;
-      }
+    // At rest, the trial's status goes on for 100 ms (the runner confirms the stop from it).
+    if (at_rest_us_ == 0 && std::abs(step_.lab().treadmill().speed_mps()) < 1e-4) {
+      at_rest_us_ = now_us;
+      if (silent_) c_.silent_belt_stop_ms.push_back((now_us - stopping_since_us_) * 1e-3);
     }
-    step.CommandBelt(h.belt_command);
-    const LabTick& tick = step.Step();
-    const std::int64_t now = wall0 + tick.now_us;
-    for (int a = 0; a < step.num_arms() && rack == nullptr; ++a) {
-      if (h.have_command[static_cast<std::size_t>(a)]) step.Command(a, h.commands[static_cast<std::size_t>(a)]);
-      status_pub.Publish(comm::ToMessage(a, frame_id, tick.arms[a], 2));
-      ++c->status_msgs;
+    if ((at_rest_us_ != 0 && now_us - at_rest_us_ > 100000) || now_us - stopping_since_us_ > 3000000) {
+      h_.events.ended = true;  // ended here after a silence: a new session may start the next trial
+      return true;
     }
-    ++frame_id;
+    return false;
+  }
+
+  // The runner went silent: the belt stops, and "fault" says why every 100 ms of the wind-down
+  // (a lost packet is not lost news).
+  void Silence() {
+    stopping_since_us_ = h_.events.last_runner_us;
+    silent_ = true;
+    const std::int64_t now_us = BusClockUs();
+    const std::string why = "slb-lab: the session runner went silent (no valid message for " +
+                            std::to_string((now_us - stopping_since_us_) / 1000) + " ms); belt stopped";
+    std::fprintf(stderr, "%s\n", why.c_str());
+    silence_fault_ = comm::MakeEvent(now_us, session_trial_, comm::kEventFault, why, comm::Sender::kLab, &h_.stamp);
+    ++c_.runner_silent_stops;
+  }
+
+  // The lab's millisecond, with the belt and the arms as last commanded; the arms' status.
+  const LabTick& Step() {
+    step_.CommandBelt(h_.belt_command);
+    const LabTick& tick = step_.Step();
+    for (int a = 0; a < step_.num_arms() && rack_ == nullptr; ++a) {
+      const auto i = static_cast<std::size_t>(a);
+      if (h_.have_command[i]) step_.Command(a, h_.commands[i]);
+      status_pub_.Publish(comm::ToMessage(a, frame_id_, tick.arms[a], 2));
+      ++c_.status_msgs;
+    }
+    ++frame_id_;
+    return tick;
+  }
+
+  // What the devices measured this tick, on the wall clock: motion capture, plates, belt, button,
+  // and the stop events (once each).
+  void Publish(const LabTick& tick) {
+    const std::int64_t now = wall0_us_ + tick.now_us;
     if (tick.new_frame) {
       model::MarkerFrame frame = tick.frame;
-      frame.utime_us += wall0;
-      const slb_lcm::mocap_frame_t m = comm::ToMessage(frame, res.markers);
-      lcm.publish(comm::kMocapChannel, &m);
-      ++c->mocap;
+      frame.utime_us += wall0_us_;
+      const slb_lcm::mocap_frame_t m = comm::ToMessage(frame, markers_);
+      lcm_.publish(comm::kMocapChannel, &m);
+      ++c_.mocap;
     }
     if (tick.new_plates) {
       for (int p = 0; p < sim::kNumPlates; ++p) {
-        const slb_lcm::force_plate_t m = comm::ToMessage(wall0 + tick.plates_utime_us, p, tick.plates[p]);
-        lcm.publish(comm::kForcePlateChannel, &m);
-        ++c->plate_msgs;
+        const slb_lcm::force_plate_t m = comm::ToMessage(wall0_us_ + tick.plates_utime_us, p, tick.plates[p]);
+        lcm_.publish(comm::kForcePlateChannel, &m);
+        ++c_.plate_msgs;
       }
       slb_lcm::treadmill_t t{};
       t.utime = now;
       t.belt_speed = tick.belt_measured_mps;
-      t.belt_position = -step.lab().treadmill().displacement_m();
-      h.stamp.Apply(&t);
-      lcm.publish(comm::kTreadmillStatusChannel, &t);
+      t.belt_position = -step_.lab().treadmill().displacement_m();
+      h_.stamp.Apply(&t);
+      lcm_.publish(comm::kTreadmillStatusChannel, &t);
       slb_lcm::button_t b{};
       b.utime = now;
       b.pressed = tick.button_pressed;
       b.foot_lift = tick.foot_lifted;
-      h.stamp.Apply(&b);
-      lcm.publish(comm::kButtonChannel, &b);
+      h_.stamp.Apply(&b);
+      lcm_.publish(comm::kButtonChannel, &b);
     }
-    if (session_trial >= 0 && tick.button_released && !said_release) {
-      said_release = true;
-      const slb_lcm::trial_event_t e =
-          comm::MakeEvent(now, session_trial, comm::kEventButtonRelease, "", comm::Sender::kLab, &h.stamp);
-      lcm.publish(comm::kTrialEventChannel, &e);
+    if (session() && tick.button_released && !said_release_) {
+      said_release_ = true;
+      Event(now, comm::kEventButtonRelease, "");
     }
-    if (session_trial >= 0 && tick.foot_lifted && !said_lift) {
-      said_lift = true;
-      const slb_lcm::trial_event_t e =
-          comm::MakeEvent(now, session_trial, comm::kEventFootLift, "", comm::Sender::kLab, &h.stamp);
-      lcm.publish(comm::kTrialEventChannel, &e);
+    if (session() && tick.foot_lifted && !said_lift_) {
+      said_lift_ = true;
+      Event(now, comm::kEventFootLift, "");
     }
-    if (c->stop == "none") {
-      if (tick.foot_lifted) c->stop = "foot_lift";
-      if (tick.button_released) c->stop = "button_release";
-      if (c->stop != "none") c->stop_s = tick.now_us * 1e-6;
-    }
-    if (c->stop == "none" && h.belt_command > 0) {
-      const sim::BodyState& body = step.lab().body();
-      std::array<model::FullJoints, model::kMaxArms> q{};
-      for (int a = 0; a < step.num_arms(); ++a) q[a] = step.lab().arm(a).true_q();
-      model::SystemData d;
-      model::ComputeSystem(paper_model, body.hip_left, body.hip_right, body.trunk, q, &d);
-      const model::Vec2 sup = model::Horizontal(body.trunk.translation());
-      c->com_sup_model += (model::Horizontal(d.com) - sup).norm();
-      c->com_sup_phys += (model::Horizontal(body.com) - sup).norm();
-      ++c->n;
-    }
-    WaitForTick(&loop, rack);
   }
-  step.Finish();
-  c->overruns += loop.overruns();
-  c->seconds += step.lab().now_us() * 1e-6;
-}
 
-}  // namespace
+  // The summary's figures: the first stop rule that fired, and CoM-SUP while the belt runs before
+  // it, by the paper's model on the body's true segments and by the simulator's true CoM.
+  void Tally(const LabTick& tick) {
+    if (c_.stop == "none") {
+      if (tick.foot_lifted) c_.stop = "foot_lift";
+      if (tick.button_released) c_.stop = "button_release";
+      if (c_.stop != "none") c_.stop_s = tick.now_us * 1e-6;
+    }
+    if (c_.stop != "none" || h_.belt_command <= 0) return;
+    const sim::BodyState& body = step_.lab().body();
+    std::array<model::FullJoints, model::kMaxArms> q{};
+    for (int a = 0; a < step_.num_arms(); ++a) q[a] = step_.lab().arm(a).true_q();
+    model::SystemData d;
+    model::ComputeSystem(paper_model_, body.hip_left, body.hip_right, body.trunk, q, &d);
+    const model::Vec2 sup = model::Horizontal(body.trunk.translation());
+    c_.com_sup_model += (model::Horizontal(d.com) - sup).norm();
+    c_.com_sup_phys += (model::Horizontal(body.com) - sup).norm();
+    ++c_.n;
+  }
 
-LabProcessSummary RunLabProcess(const LabProcessOptions& o) {
-  const std::filesystem::path data_dir = o.data_dir.empty() ? DataDir() : o.data_dir;
-  const sim::LabResources res = sim::LabResources::Load(data_dir);
-  const std::unique_ptr<KortexArmRack> rack = o.kortex_arms ? MakeKortexRack(o, res, data_dir) : nullptr;
-  const std::string url = o.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : o.lcm_url;
-  const std::string ttl_warning = comm::CheckLcmUrl(url, o.allow_lcm_ttl);
-  if (!ttl_warning.empty()) std::fprintf(stderr, "slb-lab: %s\n", ttl_warning.c_str());
-  comm::Bus bus(url);
-  lcm::LCM& lcm = bus.lcm();
-  Inbox h;
-  h.session = o.session;
-  comm::Subscriptions subs(&bus, "slb-lab");
-  if (!rack) subs.Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [&h](const auto& m) { h.OnArm(m); });
-  subs.Add<slb_lcm::treadmill_t>(comm::kTreadmillCommandChannel, [&h](const auto& m) { h.OnTreadmill(m); });
-  subs.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [&h](const auto& m) { h.events.OnEvent(m); });
-  if (o.start_belt_mps) h.belt_command = *o.start_belt_mps;
+  void Event(std::int64_t utime, const char* kind, const std::string& detail) {
+    const slb_lcm::trial_event_t e = comm::MakeEvent(utime, session_trial_, kind, detail, comm::Sender::kLab, &h_.stamp);
+    lcm_.publish(comm::kTrialEventChannel, &e);
+  }
 
-  InstallStopHandlers();
-  const std::string rt = TryRealtime(70);
-  if (!rt.empty()) std::fprintf(stderr, "slb-lab: warning: %s; running with normal scheduling (overruns are counted)\n", rt.c_str());
+  comm::Bus& bus_;
+  lcm::LCM& lcm_;
+  Inbox& h_;
+  const double limit_s_;
+  const int session_trial_;
+  KortexArmRack* rack_;
+  Counters& c_;
+  const std::int64_t setup0_us_;
+  LabStep step_;
+  const model::MarkerSet& markers_;
+  const model::SystemModel paper_model_;
+  comm::FixedPublisher<slb_lcm::arm_status_t> status_pub_;
+  std::int64_t wall0_us_{0};
+  std::int64_t stopping_since_us_{0}, at_rest_us_{0}, fault_sent_us_{0};
+  bool silent_{false};
+  slb_lcm::trial_event_t silence_fault_;
+  std::int32_t frame_id_{0};
+  bool said_release_{false}, said_lift_{false};
+};
 
-  Counters c;
-  long trials = 0;
-  if (!o.session) {
-    const sim::LabTrial one = VirtualTrial(res, o.task, o.condition, o.participant, o.height_m, o.mass_kg, o.seed, 0);
-    RunTrial(bus, h, res, one, o.duration_s, -1, rack.get(), &c);
-    trials = 1;
-  } else {
+// ---- The process --------------------------------------------------------------------------------
+
+// The lab process's steps: set up (the lab's resources, the Kortex rack, the bus), enter real time,
+// one trial or the session (idle between the runner's trials), summarise.
+class LabProcess {
+ public:
+  explicit LabProcess(const LabProcessOptions& o)
+      : o_(o),
+        data_dir_(o.data_dir.empty() ? DataDir() : o.data_dir),
+        res_(sim::LabResources::Load(data_dir_)),
+        rack_(o.kortex_arms ? MakeKortexRack(o, res_, data_dir_) : nullptr),
+        bus_(CheckedUrl(o)),
+        subs_(&bus_, "slb-lab") {
+    h_.session = o.session;
+    if (!rack_) subs_.Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [this](const auto& m) { h_.OnArm(m); });
+    subs_.Add<slb_lcm::treadmill_t>(comm::kTreadmillCommandChannel, [this](const auto& m) { h_.OnTreadmill(m); });
+    subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { h_.events.OnEvent(m); });
+    if (o.start_belt_mps) h_.belt_command = *o.start_belt_mps;
+  }
+
+  LabProcessSummary Run() {
+    InstallStopHandlers();
+    realtime_ = TryRealtime(70);
+    if (!realtime_.empty()) {
+      std::fprintf(stderr, "slb-lab: warning: %s; running with normal scheduling (overruns are counted)\n",
+                   realtime_.c_str());
+    }
+    if (o_.session) {
+      Session();
+    } else {
+      const sim::LabTrial one =
+          VirtualTrial(res_, o_.task, o_.condition, o_.participant, o_.height_m, o_.mass_kg, o_.seed, 0);
+      LabTrialRun(&bus_, &h_, res_, one, o_.duration_s, -1, rack_.get(), &c_).Run();
+      trials_ = 1;
+    }
+    return Summary();
+  }
+
+ private:
+  // The URL, refused when its ttl lets the lab's packets leave the machine (comm::CheckLcmUrl).
+  static std::string CheckedUrl(const LabProcessOptions& o) {
+    const std::string url = o.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : o.lcm_url;
+    const std::string ttl_warning = comm::CheckLcmUrl(url, o.allow_lcm_ttl);
+    if (!ttl_warning.empty()) std::fprintf(stderr, "slb-lab: %s\n", ttl_warning.c_str());
+    return url;
+  }
+
+  // The lab of `slb session run --lab lcm`: idle (lab_idle once a second; with Kortex arms the
+  // parked arms step at 1 kHz) until the runner's trial_start, then that trial.
+  void Session() {
     const std::int64_t t0 = BusClockUs();
     std::int64_t last_idle = 0;
     std::optional<DeadlineLoop> idle;  // with Kortex arms: the parked arms' 1 kHz between trials
-    while (!StopRequested() && (o.duration_s <= 0 || BusClockUs() - t0 < o.duration_s * 1e6)) {
-      if (h.events.pending_start) {
-        const comm::TrialStart start = *h.events.pending_start;
-        h.events.pending_start.reset();
-        h.stamp.session = start.session;
-        h.stamp.nonce = start.nonce;
-        const sim::LabTrial trial = VirtualTrial(res, start.task, start.condition, start.participant, start.height_m,
-                                                 start.mass_kg, start.seed, start.trial);
-        // The runner ends the trial; should it vanish, the lab ends it 10 s after the time limit.
-        c.stop = "none";
-        RunTrial(bus, h, res, trial, start.max_duration_s + 10.0, start.trial, rack.get(), &c);
-        if (h.events.nonce == start.nonce) {  // not when the runner's next trial_start ended it
-          h.events.ended = true;
-          h.stamp.nonce = 0;
-        }
-        ++trials;
+    while (!StopRequested() && (o_.duration_s <= 0 || BusClockUs() - t0 < o_.duration_s * 1e6)) {
+      if (h_.events.pending_start) {
+        const comm::TrialStart start = *h_.events.pending_start;
+        h_.events.pending_start.reset();
+        Trial(start);
         last_idle = 0;
         idle.reset();
         continue;
       }
       const std::int64_t now = BusClockUs();
       if (now - last_idle >= 1000000) {
-        const slb_lcm::trial_event_t e = comm::MakeEvent(now, -1, comm::kEventLabIdle, "", comm::Sender::kLab, &h.stamp);
-        lcm.publish(comm::kTrialEventChannel, &e);
+        const slb_lcm::trial_event_t e = comm::MakeEvent(now, -1, comm::kEventLabIdle, "", comm::Sender::kLab, &h_.stamp);
+        bus_.lcm().publish(comm::kTrialEventChannel, &e);
         last_idle = now;
       }
-      if (rack) {
+      if (rack_) {
         if (!idle) idle.emplace(std::chrono::microseconds(1000));
-        bus.HandleReady();
-        rack->StepParked();
-        WaitForTick(&*idle, rack.get());
+        bus_.HandleReady();
+        rack_->StepParked();
+        WaitForTick(&*idle, rack_.get());
       } else {
-        bus.Handle(50);
+        bus_.Handle(50);
       }
     }
   }
-  LabProcessSummary summary;
-  summary.seconds = c.seconds;
-  summary.trials = trials;
-  summary.mocap_frames = c.mocap;
-  summary.plate_messages = c.plate_msgs;
-  summary.arm_status_messages = c.status_msgs;
-  summary.arm_commands_received = h.arm_commands;
-  summary.arm_commands_rejected = h.rejected;
-  summary.bad_events = h.events.bad_events;
-  summary.refused = h.events.refused;
-  summary.implausible_belt_commands = h.implausible_belt;
-  summary.runner_silent_stops = c.runner_silent_stops;
-  summary.silent_belt_stop_ms = c.silent_belt_stop_ms;
-  summary.dropped_messages = subs.dropped();
-  summary.datagrams = bus.datagrams();
-  summary.overruns = c.overruns;
-  summary.trial_setup_ms_max = c.setup_ms_max;
-  summary.stop = c.stop;
-  summary.stop_s = c.stop_s;
-  summary.mean_com_sup_model_m = c.n ? c.com_sup_model / static_cast<double>(c.n) : 0.0;
-  summary.mean_com_sup_physics_m = c.n ? c.com_sup_phys / static_cast<double>(c.n) : 0.0;
-  summary.realtime = rt.empty();
-  summary.kortex_arms = rack != nullptr;
-  if (rack) summary.kortex_endpoints = RackSummary(*rack);
-  return summary;
-}
+
+  // The runner's trial: its participant on the belt (the same virtual participant and trial
+  // variation as the in-process lab) until the runner ends it; should the runner vanish, the lab
+  // ends it 10 s after the time limit.
+  void Trial(const comm::TrialStart& start) {
+    h_.stamp.session = start.session;
+    h_.stamp.nonce = start.nonce;
+    const sim::LabTrial trial = VirtualTrial(res_, start.task, start.condition, start.participant, start.height_m,
+                                             start.mass_kg, start.seed, start.trial);
+    c_.stop = "none";
+    LabTrialRun(&bus_, &h_, res_, trial, start.max_duration_s + 10.0, start.trial, rack_.get(), &c_).Run();
+    if (h_.events.nonce == start.nonce) {  // not when the runner's next trial_start ended it
+      h_.events.ended = true;
+      h_.stamp.nonce = 0;
+    }
+    ++trials_;
+  }
+
+  LabProcessSummary Summary() const {
+    LabProcessSummary s;
+    s.seconds = c_.seconds;
+    s.trials = trials_;
+    s.mocap_frames = c_.mocap;
+    s.plate_messages = c_.plate_msgs;
+    s.arm_status_messages = c_.status_msgs;
+    s.arm_commands_received = h_.arm_commands;
+    s.arm_commands_rejected = h_.rejected;
+    s.bad_events = h_.events.bad_events;
+    s.refused = h_.events.refused;
+    s.implausible_belt_commands = h_.implausible_belt;
+    s.runner_silent_stops = c_.runner_silent_stops;
+    s.silent_belt_stop_ms = c_.silent_belt_stop_ms;
+    s.dropped_messages = subs_.dropped();
+    s.datagrams = bus_.datagrams();
+    s.overruns = c_.overruns;
+    s.trial_setup_ms_max = c_.setup_ms_max;
+    s.stop = c_.stop;
+    s.stop_s = c_.stop_s;
+    s.mean_com_sup_model_m = c_.n ? c_.com_sup_model / static_cast<double>(c_.n) : 0.0;
+    s.mean_com_sup_physics_m = c_.n ? c_.com_sup_phys / static_cast<double>(c_.n) : 0.0;
+    s.realtime = realtime_.empty();
+    s.kortex_arms = rack_ != nullptr;
+    if (rack_) s.kortex_endpoints = RackSummary(*rack_);
+    return s;
+  }
+
+  const LabProcessOptions o_;
+  const std::filesystem::path data_dir_;
+  const sim::LabResources res_;
+  const std::unique_ptr<KortexArmRack> rack_;
+  comm::Bus bus_;
+  Inbox h_;
+  comm::Subscriptions subs_;
+  Counters c_;
+  long trials_{0};
+  std::string realtime_;  // why SCHED_FIFO was not granted ("" = granted)
+};
+
+}  // namespace
+
+LabProcessSummary RunLabProcess(const LabProcessOptions& o) { return LabProcess(o).Run(); }
 
 nlohmann::json LabProcessSummary::ToJson() const {
   nlohmann::json j{{"seconds", seconds},
