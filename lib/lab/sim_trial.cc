@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <optional>
 #include <cmath>
 #include <thread>
 
@@ -48,133 +49,192 @@ TrialOutcome SimTrialExecutor::RunUnrecorded(const TrialPlan& plan, const store:
   return RunTrial(plan, participant, 0, nullptr, nullptr, {}, nullptr, stats, keep_timings, observe);
 }
 
-TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Participant& participant,
-                                        std::int64_t trial_id, store::Database* database, store::Recorder* recorder,
-                                        const std::function<void(const LiveStatus&)>& live,
-                                        const std::atomic<bool>* abort, SimTrialStats* stats, bool keep_timings,
-                                        const StepObserver& observe) {
-  TrialOutcome outcome;
-  // The participant and this trial's variation, deterministic for (id, seed, trial index).
-  const sim::LabTrial lab_trial = VirtualTrial(resources_, plan.task, plan.condition, participant.id,
-                                               participant.height_m, participant.mass_kg, options_.seed, plan.index);
-  try {
-    LabStep step(resources_, lab_trial);
-    const bool comp = model::ControllerOn(plan.condition);
-    const model::SystemModel controller_model =
-        model::PaperModel(resources_.anthropometrics, participant.height_m, participant.mass_kg, resources_.backpack);
-    ControllerStep controller;
-    if (comp) controller.Setup(controller_model, resources_.markers, controller_config_);
-    std::vector<std::int64_t> marker_ids(static_cast<std::size_t>(resources_.markers.size()), 0);
+namespace {
+
+// One trial in process: set up (the participant's lab step, in Comp the controller for them, the
+// marker ids), then every simulated millisecond the lab step, in Comp the controller step, the
+// arms' commands, the recording, the live line and the stop rules; then the stats.
+class SimTrialRun {
+ public:
+  SimTrialRun(const sim::LabResources& res, const control::ControllerConfig& config, const sim::LabTrial& trial,
+              const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
+              store::Database* database, store::Recorder* recorder, SimTrialStats* stats, bool keep_timings)
+      : res_(res), plan_(plan), trial_id_(trial_id), recorder_(recorder), stats_(stats), keep_timings_(keep_timings),
+        comp_(model::ControllerOn(plan.condition)), timed_(stats != nullptr && keep_timings && comp_),
+        step_(res, trial),
+        controller_model_(model::PaperModel(res.anthropometrics, participant.height_m, participant.mass_kg, res.backpack)),
+        marker_ids_(static_cast<std::size_t>(res.markers.size()), 0),
+        // Recorded samples are on the session clock: the trial's start there plus the lab's time.
+        origin_(plan.clock_origin_us),
+        controller_state_(comp_ ? "active" : (step_.num_arms() > 0 ? "hold" : "off")) {
+    if (comp_) controller_.Setup(controller_model_, res.markers, config);
     if (database != nullptr) {
-      for (int i = 0; i < resources_.markers.size(); ++i) marker_ids[i] = database->MarkerId(resources_.markers.markers[i].name);
+      for (int i = 0; i < res.markers.size(); ++i) marker_ids_[i] = database->MarkerId(res.markers.markers[i].name);
     }
-    const bool timed = stats != nullptr && keep_timings && comp;
-    if (timed) {
+    if (timed_) {
       const std::size_t n = static_cast<std::size_t>(plan.max_duration_s * 1000) + 16;
       stats->step_us.reserve(n);
       stats->step_cpu_us.reserve(n);
       stats->qp_us.reserve(n);
       stats->iterations.reserve(n);
     }
+  }
 
-    control::ControllerInputs in;
-    // Recorded samples are on the session clock: the trial's start there plus the lab's time.
-    const std::int64_t origin = plan.clock_origin_us;
-    DeadlineLoop pace(std::chrono::microseconds(1000));
-    double com_sup_sum = 0;
-    step.CommandBelt(plan.treadmill_speed_mps);
-    const char* controller_state = comp ? "active" : (step.num_arms() > 0 ? "hold" : "off");
-    HealthMeter health;
-
-    while (true) {
-      const LabTick& tick = step.Step();
-      const std::int64_t now = tick.now_us;
+  /// Until a stop rule fires (or the observer stops it), paced at real time when asked.
+  TrialOutcome Run(bool real_time, const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort,
+                   const StepObserver& observe) {
+    TrialOutcome outcome;
+    pace_.emplace(std::chrono::microseconds(1000));  // its deadlines count from the belt's start
+    step_.CommandBelt(plan_.treadmill_speed_mps);
+    for (;;) {
+      const LabTick& tick = step_.Step();
       const control::ControllerOutput* out = nullptr;
-      if (comp) {
-        in.now_us = now;
-        in.mocap = tick.new_frame ? &tick.frame : nullptr;
-        for (int a = 0; a < step.num_arms(); ++a) in.arms[a] = control::ArmFeedbackIn{now, tick.arms[a].q, tick.arms[a].qd};
-        const double cpu0 = timed ? ThreadCpuUs() : 0.0;
-        out = &controller.Step(in);
-        const double cpu_us = timed ? ThreadCpuUs() - cpu0 : 0.0;
-        const control::ControllerStatus& st = out->status;
-        if (stats != nullptr) {
-          if (keep_timings) {
-            stats->step_us.push_back(static_cast<float>(st.step_us));
-            stats->step_cpu_us.push_back(static_cast<float>(cpu_us));
-            stats->qp_us.push_back(static_cast<float>(st.qp_us));
-            stats->iterations.push_back(st.iterations);
-          }
-          stats->max_kkt_residual = std::max(stats->max_kkt_residual, st.kkt_residual);
-        }
-        controller_state = controller.holding() ? "safe-hold" : "active";
-        if (observe && !observe(controller, now)) {
+      if (comp_) {
+        out = &StepController(tick);
+        if (observe && !observe(controller_, tick.now_us)) {
           outcome.reason = model::StopReason::kOperatorAbort;
           break;
         }
       }
-      for (int a = 0; a < step.num_arms(); ++a) {
-        drivers::ArmCommand cmd;
-        if (comp) {
-          cmd = controller.Command(a, now);
-          step.Command(a, cmd);
-        } else {
-          step.HoldHome(a);
-          cmd.q.setZero();
-          const model::ArmModel& m = resources_.backpack.arms[static_cast<std::size_t>(a)];
-          for (int j = 0; j < model::kArmJoints; ++j) cmd.q[j] = m.home_rad[j];
-        }
-        if (recorder != nullptr) {
-          recorder->Push(ArmStatusSample(trial_id, origin + now, a, tick.arms[a]));
-          const bool qp_failed = out != nullptr && (out->status.flags & control::kStatusQpFailed);
-          recorder->Push(ArmCommandSample(trial_id, origin + now, a, cmd, CommandFlagsOf(step.limiter_flags(a), qp_failed)));
-        }
-      }
-      if (recorder != nullptr) {
-        if (out != nullptr) recorder->Push(ControllerSample(trial_id, origin + now, out->status, static_cast<int>(pace.overruns())));
-        if (tick.new_frame) {
-          RecordMocap(trial_id, origin + tick.frame.utime_us, tick.frame.utime_us / 10000, tick.frame, marker_ids, recorder);
-          health.Frame(tick.frame);
-        }
-        if (tick.new_plates) {
-          double fz = 0;
-          for (int p = 0; p < sim::kNumPlates; ++p) fz += tick.plates[p].force_n.z();
-          health.Plates(fz);
-          for (int p = 0; p < sim::kNumPlates; ++p) recorder->Push(PlateSample(trial_id, origin + tick.plates_utime_us, p, tick.plates[p]));
-          recorder->Push(store::TreadmillSample{trial_id, origin + now, tick.belt_commanded_mps, tick.belt_measured_mps});
-          recorder->Push(store::ButtonSample{trial_id, origin + now, tick.button_pressed});
-        }
-      }
-      const sim::BodyState& body = step.lab().body();
-      const double com_sup = (model::Horizontal(body.com) - model::Horizontal(body.trunk.translation())).norm();
-      com_sup_sum += com_sup;
-      if (live && now % 100000 == 0) {
-        LiveStatus status{now * 1e-6, tick.belt_measured_mps, step.lab().button_pressed(), com_sup, controller_state};
-        health.Fill(now, &status);
-        live(status);
-      }
+      CommandArms(tick, out);
+      if (recorder_ != nullptr) Record(tick, out);
+      Live(tick, live);
       const std::optional<model::StopReason> stop =
-          StopNow(plan, StopSignals{now, tick.foot_lifted, tick.button_released, abort != nullptr && abort->load()});
+          StopNow(plan_, StopSignals{tick.now_us, tick.foot_lifted, tick.button_released, abort != nullptr && abort->load()});
       if (stop) {
         outcome.reason = *stop;
         break;
       }
-      if (options_.real_time) pace.Wait();
+      if (real_time) pace_->Wait();
     }
-    step.Finish();
-    outcome.duration_s = step.lab().now_us() * 1e-6;
-    if (stats != nullptr) {
-      stats->steps = step.lab().now_us() / sim::VirtualLab::kDtUs;
-      stats->overruns = pace.overruns();
-      stats->holds = controller.counts().holds;
-      stats->qp_failures = controller.counts().qp_failed;
-      stats->mean_com_sup_true_m = com_sup_sum / static_cast<double>(std::max<std::int64_t>(1, stats->steps));
+    step_.Finish();
+    outcome.duration_s = step_.lab().now_us() * 1e-6;
+    if (stats_ != nullptr) Stats();
+    return outcome;
+  }
+
+ private:
+  // The controller on this tick's feedback, its timings kept.
+  const control::ControllerOutput& StepController(const LabTick& tick) {
+    in_.now_us = tick.now_us;
+    in_.mocap = tick.new_frame ? &tick.frame : nullptr;
+    for (int a = 0; a < step_.num_arms(); ++a) in_.arms[a] = control::ArmFeedbackIn{tick.now_us, tick.arms[a].q, tick.arms[a].qd};
+    const double cpu0 = timed_ ? ThreadCpuUs() : 0.0;
+    const control::ControllerOutput& out = controller_.Step(in_);
+    const double cpu_us = timed_ ? ThreadCpuUs() - cpu0 : 0.0;
+    const control::ControllerStatus& st = out.status;
+    if (stats_ != nullptr) {
+      if (keep_timings_) {
+        stats_->step_us.push_back(static_cast<float>(st.step_us));
+        stats_->step_cpu_us.push_back(static_cast<float>(cpu_us));
+        stats_->qp_us.push_back(static_cast<float>(st.qp_us));
+        stats_->iterations.push_back(st.iterations);
+      }
+      stats_->max_kkt_residual = std::max(stats_->max_kkt_residual, st.kkt_residual);
     }
+    controller_state_ = controller_.holding() ? "safe-hold" : "active";
+    return out;
+  }
+
+  // Comp: the controller's commands; otherwise the home posture held. Each arm's command recorded.
+  void CommandArms(const LabTick& tick, const control::ControllerOutput* out) {
+    for (int a = 0; a < step_.num_arms(); ++a) {
+      drivers::ArmCommand cmd;
+      if (comp_) {
+        cmd = controller_.Command(a, tick.now_us);
+        step_.Command(a, cmd);
+      } else {
+        step_.HoldHome(a);
+        cmd.q.setZero();
+        const model::ArmModel& m = res_.backpack.arms[static_cast<std::size_t>(a)];
+        for (int j = 0; j < model::kArmJoints; ++j) cmd.q[j] = m.home_rad[j];
+      }
+      if (recorder_ != nullptr) {
+        recorder_->Push(ArmStatusSample(trial_id_, origin_ + tick.now_us, a, tick.arms[a]));
+        const bool qp_failed = out != nullptr && (out->status.flags & control::kStatusQpFailed);
+        recorder_->Push(ArmCommandSample(trial_id_, origin_ + tick.now_us, a, cmd,
+                                         CommandFlagsOf(step_.limiter_flags(a), qp_failed)));
+      }
+    }
+  }
+
+  // The devices' samples of this tick, as the real lab records them.
+  void Record(const LabTick& tick, const control::ControllerOutput* out) {
+    const std::int64_t now = origin_ + tick.now_us;
+    if (out != nullptr) recorder_->Push(ControllerSample(trial_id_, now, out->status, static_cast<int>(pace_->overruns())));
+    if (tick.new_frame) {
+      RecordMocap(trial_id_, origin_ + tick.frame.utime_us, tick.frame.utime_us / 10000, tick.frame, marker_ids_, recorder_);
+      health_.Frame(tick.frame);
+    }
+    if (tick.new_plates) {
+      double fz = 0;
+      for (int p = 0; p < sim::kNumPlates; ++p) fz += tick.plates[p].force_n.z();
+      health_.Plates(fz);
+      for (int p = 0; p < sim::kNumPlates; ++p) {
+        recorder_->Push(PlateSample(trial_id_, origin_ + tick.plates_utime_us, p, tick.plates[p]));
+      }
+      recorder_->Push(store::TreadmillSample{trial_id_, now, tick.belt_commanded_mps, tick.belt_measured_mps});
+      recorder_->Push(store::ButtonSample{trial_id_, now, tick.button_pressed});
+    }
+  }
+
+  // The physics' CoM-SUP for the stats; the live line at 10 Hz of the trial clock.
+  void Live(const LabTick& tick, const std::function<void(const LiveStatus&)>& live) {
+    const sim::BodyState& body = step_.lab().body();
+    const double com_sup = (model::Horizontal(body.com) - model::Horizontal(body.trunk.translation())).norm();
+    com_sup_sum_ += com_sup;
+    if (!live || tick.now_us % 100000 != 0) return;
+    LiveStatus status{tick.now_us * 1e-6, tick.belt_measured_mps, step_.lab().button_pressed(), com_sup, controller_state_};
+    health_.Fill(tick.now_us, &status);
+    live(status);
+  }
+
+  void Stats() {
+    stats_->steps = step_.lab().now_us() / sim::VirtualLab::kDtUs;
+    stats_->overruns = pace_->overruns();
+    stats_->holds = controller_.counts().holds;
+    stats_->qp_failures = controller_.counts().qp_failed;
+    stats_->mean_com_sup_true_m = com_sup_sum_ / static_cast<double>(std::max<std::int64_t>(1, stats_->steps));
+  }
+
+  const sim::LabResources& res_;
+  const TrialPlan& plan_;
+  const std::int64_t trial_id_;
+  store::Recorder* recorder_;
+  SimTrialStats* stats_;
+  const bool keep_timings_, comp_, timed_;
+  LabStep step_;
+  const model::SystemModel controller_model_;  // the controller's model of the participant: outlives it
+  ControllerStep controller_;
+  std::vector<std::int64_t> marker_ids_;
+  const std::int64_t origin_;
+  std::optional<DeadlineLoop> pace_;
+  control::ControllerInputs in_;
+  const char* controller_state_;
+  HealthMeter health_;
+  double com_sup_sum_{0};
+};
+
+}  // namespace
+
+TrialOutcome SimTrialExecutor::RunTrial(const TrialPlan& plan, const store::Participant& participant,
+                                        std::int64_t trial_id, store::Database* database, store::Recorder* recorder,
+                                        const std::function<void(const LiveStatus&)>& live,
+                                        const std::atomic<bool>* abort, SimTrialStats* stats, bool keep_timings,
+                                        const StepObserver& observe) {
+  // The participant and this trial's variation, deterministic for (id, seed, trial index).
+  const sim::LabTrial lab_trial = VirtualTrial(resources_, plan.task, plan.condition, participant.id,
+                                               participant.height_m, participant.mass_kg, options_.seed, plan.index);
+  try {
+    SimTrialRun run(resources_, controller_config_, lab_trial, plan, participant, trial_id, database, recorder, stats,
+                    keep_timings);
+    return run.Run(options_.real_time, live, abort, observe);
   } catch (const std::exception& e) {
+    TrialOutcome outcome;
     outcome.reason = model::StopReason::kFault;
     outcome.detail = e.what();
+    return outcome;
   }
-  return outcome;
 }
 
 }  // namespace slb::lab
