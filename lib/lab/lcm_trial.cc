@@ -21,9 +21,8 @@
 #include "common/realtime.h"
 #include "control/status_codes.h"
 #include "lab/stop_rules.h"
+#include "lab/live_com_sup.h"
 #include "lab/wire_record.h"
-#include "model/body_pose.h"
-#include "model/system_model.h"
 #include "slb_lcm/button_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
@@ -70,11 +69,10 @@ struct LcmTrialExecutor::Receiver {
     HealthMeter health;  // what this trial recorded, for the live line
     std::array<double, model::kMaxPlates> plate_fz{};
     int controller_mode{-1};
-    double controller_com_sup{std::numeric_limits<double>::quiet_NaN()};
     bool button_pressed{true}, button_seen{false}, foot_lift{false};
     double belt_mps{0};
     model::MarkerFrame frame;
-    bool have_frame{false};
+    bool have_frame{false}, new_frame{false};  // the last frame was plausible; a plausible one came
     std::array<model::FullJoints, model::kMaxArms> arm_q;
     long rejected{0}, foreign{0}, implausible{0};
     std::string first_implausible;
@@ -140,6 +138,7 @@ struct LcmTrialExecutor::Receiver {
       return;
     }
     t.have_frame = Plausible(msg.utime, "motion capture", comm::PlausibleMarkers(t.frame, bounds, &why), why);
+    t.new_frame = t.new_frame || t.have_frame;
     if (!t.have_frame || !t.recording) return;
     auto id = [&t](const std::string& name) {
       auto it = t.marker_ids.find(name);
@@ -223,7 +222,6 @@ struct LcmTrialExecutor::Receiver {
     if (!Plausible(msg.utime, "controller status", ok, "mode or CoM-SUP distance out of range")) return;
     trial.last_controller_us = BusClockUs();
     trial.controller_mode = msg.mode;
-    trial.controller_com_sup = msg.com_sup_distance;
     store::ControllerSample row;
     if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) Record(row);
   }
@@ -388,45 +386,31 @@ class LcmTrialExecutor::Trial {
     return notes;
   }
 
-  // The live line at 10 Hz of the trial clock. Its CoM-SUP: the controller's estimate in Comp,
-  // else the paper's model on the last frame.
+  // The live line at 10 Hz of the trial clock: LiveStatus with the one CoM-SUP (live_com_sup.h).
   class LiveLine {
    public:
     LiveLine(const LcmTrialExecutor& ex, const store::Participant& p, model::Condition condition)
-        : ex_(ex),
-          condition_(condition),
-          system_(model::PaperModel(ex.anthropometrics_, p.height_m, p.mass_kg,
-                                    model::WearsBackpack(condition) ? std::optional<model::BackpackModel>(ex.backpack_)
-                                                                    : std::nullopt)) {}
+        : condition_(condition),
+          com_sup_(ex.anthropometrics_, p.height_m, p.mass_kg,
+                   model::WearsBackpack(condition) ? std::optional<model::BackpackModel>(ex.backpack_) : std::nullopt,
+                   ex.markers_, ex.backpack_.in_trunk) {}
     void Update(std::int64_t t_us, Receiver::TrialState* t, const std::function<void(const LiveStatus&)>& live) {
+      if (t->new_frame) com_sup_.Frame(t->frame);
+      if (!t->have_frame) com_sup_.Clear();  // the last frame did not decode or was implausible
+      t->new_frame = false;
       if (t_us < next_us_) return;
       next_us_ += 100000;
-      const bool comp = model::ControllerOn(condition_);
-      double com_sup = t->controller_com_sup;
-      if (!comp) {
-        com_sup = std::numeric_limits<double>::quiet_NaN();
-        if (t->have_frame) {
-          model::EstimateBodyPose(ex_.markers_, ex_.backpack_.in_trunk, t->frame, &body_);
-          if (body_.hips_valid && body_.trunk_valid) {
-            model::ComputeSystem(system_, body_, t->arm_q, &data_);
-            com_sup = (model::Horizontal(data_.com) - body_.sup).norm();
-          }
-        }
-      }
-      const std::string state =
-          comp ? (t->controller_mode == static_cast<int>(control::ControllerMode::kActive) ? "active" : "safe-hold")
-               : (model::WearsBackpack(condition_) ? "hold" : "off");
-      LiveStatus status{t_us * 1e-6, t->belt_mps, t->button_pressed, com_sup, state};
+      for (int a = 0; a < model::kMaxArms; ++a) com_sup_.Arm(a, t->arm_q[static_cast<std::size_t>(a)]);
+      const bool active = t->controller_mode == static_cast<int>(control::ControllerMode::kActive);
+      LiveStatus status{t_us * 1e-6, t->belt_mps, t->button_pressed, com_sup_.Value(),
+                        LiveControllerState(condition_, active)};
       t->health.Fill(t_us, &status);
       live(status);
     }
 
    private:
-    const LcmTrialExecutor& ex_;
     model::Condition condition_;
-    model::SystemModel system_;
-    model::BodyPose body_;
-    model::SystemData data_;
+    LiveComSup com_sup_;
     std::int64_t next_us_{0};
   };
 

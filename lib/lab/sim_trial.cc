@@ -12,6 +12,7 @@
 #include "common/realtime.h"
 #include "lab/controller_step.h"
 #include "lab/lab_step.h"
+#include "lab/live_com_sup.h"
 #include "lab/record.h"
 #include "lab/stop_rules.h"
 #include "lab/virtual_trial.h"
@@ -66,7 +67,9 @@ class SimTrialRun {
         marker_ids_(static_cast<std::size_t>(res.markers.size()), 0),
         // Recorded samples are on the session clock: the trial's start there plus the lab's time.
         origin_(plan.clock_origin_us),
-        controller_state_(comp_ ? "active" : (step_.num_arms() > 0 ? "hold" : "off")) {
+        com_sup_(res.anthropometrics, participant.height_m, participant.mass_kg,
+                 model::WearsBackpack(plan.condition) ? std::optional<model::BackpackModel>(res.backpack) : std::nullopt,
+                 res.markers, res.backpack.in_trunk) {
     if (comp_) controller_.Setup(controller_model_, res.markers, config);
     if (database != nullptr) {
       for (int i = 0; i < res.markers.size(); ++i) marker_ids_[i] = database->MarkerId(res.markers.markers[i].name);
@@ -132,7 +135,7 @@ class SimTrialRun {
       }
       stats_->max_kkt_residual = std::max(stats_->max_kkt_residual, st.kkt_residual);
     }
-    controller_state_ = controller_.holding() ? "safe-hold" : "active";
+    active_ = !controller_.holding();
     return out;
   }
 
@@ -178,13 +181,17 @@ class SimTrialRun {
     }
   }
 
-  // The physics' CoM-SUP for the stats; the live line at 10 Hz of the trial clock.
+  // The physics' CoM-SUP for the stats (the simulator's true CoM to the hips' midpoint); the live
+  // line at 10 Hz of the trial clock, with the CoM-SUP every executor shows (live_com_sup.h).
   void Live(const LabTick& tick, const std::function<void(const LiveStatus&)>& live) {
     const sim::BodyState& body = step_.lab().body();
-    const double com_sup = (model::Horizontal(body.com) - model::Horizontal(body.trunk.translation())).norm();
-    com_sup_sum_ += com_sup;
-    if (!live || tick.now_us % 100000 != 0) return;
-    LiveStatus status{tick.now_us * 1e-6, tick.belt_measured_mps, step_.lab().button_pressed(), com_sup, controller_state_};
+    com_sup_sum_ += (model::Horizontal(body.com) - model::Horizontal(body.trunk.translation())).norm();
+    if (!live) return;
+    if (tick.new_frame) com_sup_.Frame(tick.frame);
+    if (tick.now_us % 100000 != 0) return;
+    for (int a = 0; a < step_.num_arms(); ++a) com_sup_.Arm(a, tick.arms[a].q);
+    LiveStatus status{tick.now_us * 1e-6, tick.belt_measured_mps, step_.lab().button_pressed(), com_sup_.Value(),
+                      LiveControllerState(plan_.condition, active_)};
     health_.Fill(tick.now_us, &status);
     live(status);
   }
@@ -210,7 +217,8 @@ class SimTrialRun {
   const std::int64_t origin_;
   std::optional<DeadlineLoop> pace_;
   control::ControllerInputs in_;
-  const char* controller_state_;
+  bool active_{true};  // Comp: the controller's last step drove the arms
+  LiveComSup com_sup_;
   HealthMeter health_;
   double com_sup_sum_{0};
 };

@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <string_view>
 
 #include "model/marker_set.h"
 #include "model/study.h"
@@ -36,13 +37,36 @@ struct TrialPlan {
   std::int64_t clock_origin_us{0};
 };
 
-/// What the experimenter sees during a trial (at about 10 Hz).
+/// What drives the arms during a trial, as the live line shows it.
+enum class ControllerState {
+  kOff,       // no arms (HOnly)
+  kHold,      // the arms hold their home posture (NoComp)
+  kActive,    // the balance controller drives them (Comp)
+  kSafeHold,  // Comp, but the controller holds them (stale inputs, a rejected solution, not active yet)
+};
+/// Its word on the experimenter's screen: "off", "hold", "active", "safe-hold".
+constexpr std::string_view ControllerStateName(ControllerState s) {
+  switch (s) {
+    case ControllerState::kOff: return "off";
+    case ControllerState::kHold: return "hold";
+    case ControllerState::kActive: return "active";
+    case ControllerState::kSafeHold: return "safe-hold";
+  }
+  return "?";
+}
+/// The state of a trial of `condition` whose controller (Comp) is `active`; every executor's rule.
+constexpr ControllerState LiveControllerState(model::Condition condition, bool active) {
+  if (model::ControllerOn(condition)) return active ? ControllerState::kActive : ControllerState::kSafeHold;
+  return model::WearsBackpack(condition) ? ControllerState::kHold : ControllerState::kOff;
+}
+
+/// What the experimenter sees during a trial (at about 10 Hz of the trial clock).
 struct LiveStatus {
   double t_s{0};
   double belt_speed_mps{0};  // measured, as stored: negative = backward
   bool button_pressed{true};
-  double com_sup_m{0};
-  std::string controller_state;  // "off", "hold", "active", "safe-hold"
+  double com_sup_m{0};  // the paper's model on the last motion-capture frame (live_com_sup.h); NaN: not seen
+  ControllerState controller_state{ControllerState::kOff};
   // Stream health, from what the executor records (HealthMeter): motion-capture frames per second
   // since the previous update (NaN: none yet), markers occluded in the last frame (-1: no frame),
   // the load on the force plates, N = -(sum of F_z), the body's weight on the belt (NaN: none).

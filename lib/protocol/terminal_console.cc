@@ -252,7 +252,7 @@ void TerminalConsole::OnLive(const lab::LiveStatus& s) {
   std::snprintf(line, sizeof(line),
                 "  t %.1f/%.1f s  belt %+6.3f m/s  button %-4s  CoM-SUP %6.1f mm  controller %s  |  %s%s  %s", s.t_s,
                 limit_s_, s.belt_speed_mps, s.button_pressed ? "down" : "up", 1000.0 * s.com_sup_m,
-                s.controller_state.c_str(), mocap, occluded, plates);
+                std::string(lab::ControllerStateName(s.controller_state)).c_str(), mocap, occluded, plates);
   Status(line);
 }
 

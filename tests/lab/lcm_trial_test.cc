@@ -7,50 +7,34 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "comm/bus.h"
 #include "lab/lcm_trial.h"
+#include "model/anthropometrics.h"
 #include "model/backpack.h"
 #include "model/marker_set.h"
+#include "model/system_model.h"
 #include "store/database.h"
 #include "store/recorder.h"
 #include "store/sample_io.h"
 #include "tests/lab/scripted_lab.h"
+#include "tests/lab/standing_frame.h"
 #include "tests/support/participant.h"
 #include "tests/support/test_files.h"
 
 namespace slb::lab {
 namespace {
 
+using testing::ClosedFormComSup;
 using testing::ScriptedLab;
+using testing::StandingFrame;
 
 constexpr const char* kNoConfirmation = "the treadmill did not confirm the belt's stop within 2 s";
-
-// A frame of `set` for a participant standing with the hips' midpoint at `hips` (m, world) and the
-// trunk pitched forward by `tilt_rad` about world y, the backpack cluster worn on it: hips 0.2 m
-// apart, the cluster's markers where BackpackModel::in_trunk and the marker set put them, the
-// other markers (feet, finger) at fixed places.
-model::MarkerFrame StandingFrame(const model::MarkerSet& set, const model::BackpackModel& backpack,
-                                 const model::Vec3& hips, double tilt_rad) {
-  model::Pose trunk = model::Pose::Identity();
-  trunk.linear() = Eigen::AngleAxisd(tilt_rad, model::Vec3::UnitY()).toRotationMatrix();
-  trunk.translation() = hips;
-  const model::Pose cluster = trunk * backpack.in_trunk;
-  model::MarkerFrame f(set.size());
-  for (int i = 0; i < set.size(); ++i) {
-    model::Vec3 p(0.1 * i, 0.0, 0.05);
-    if (i == set.hip_left) p = hips + model::Vec3(0.0, 0.1, 0.0);
-    if (i == set.hip_right) p = hips - model::Vec3(0.0, 0.1, 0.0);
-    if (set.markers[static_cast<std::size_t>(i)].role == model::MarkerRole::kBackpack) {
-      p = cluster * set.markers[static_cast<std::size_t>(i)].in_backpack;
-    }
-    f.position.col(i) = p;
-  }
-  return f;
-}
 
 class LcmTrialTest : public ::testing::Test {
  protected:
@@ -78,11 +62,12 @@ class LcmTrialTest : public ::testing::Test {
     return p;
   }
 
-  TrialOutcome Run(const TrialPlan& plan, const std::atomic<bool>* abort = nullptr) {
+  TrialOutcome Run(const TrialPlan& plan, const std::atomic<bool>* abort = nullptr,
+                   const std::function<void(const LiveStatus&)>& live = {}) {
     const std::int64_t id = db_.StartTrial(store::TrialSpec{session_, plan.index, plan.task, plan.condition, 1,
                                                              ++attempt_, 0});
     last_trial_id_ = id;
-    const TrialOutcome out = executor_->Run(plan, participant_, id, &db_, recorder_.get(), {}, abort);
+    const TrialOutcome out = executor_->Run(plan, participant_, id, &db_, recorder_.get(), live, abort);
     while (bus_.HandleReady() > 0) {  // the lab hears what the executor said last
     }
     recorder_->Flush();
@@ -220,6 +205,58 @@ TEST_F(LcmTrialTest, FramesHeardBeforeATrialAreDroppedAndATrialsFramesRecorded) 
   lab_.PublishFrame();  // between trials
   EXPECT_EQ(Run(Plan(1, model::Condition::kHOnly, 0.2)).reason, model::StopReason::kTimeout);
   EXPECT_GT(MocapRows(), 0);
+}
+
+// LiveStatus::com_sup_m is the paper's model on the last frame (lib/lab/live_com_sup.h): HOnly
+// against the closed form of a rigidly pitched trunk; with the backpack against the model placed
+// by the true hips and trunk (not by the markers' fit); the state by the condition.
+TEST_F(LcmTrialTest, TheLiveLineShowsThePaperModelsComSupOnTheLastFrame) {
+  const model::Vec3 hips(0.1, 0.05, 0.9);
+  const double tilt = 0.3;
+  lab_.Mocap(&markers_, StandingFrame(markers_, backpack_, hips, tilt));
+  const model::AnthropometricTable table =
+      model::LoadAnthropometricTable(std::string(SLB_TEST_DATA_DIR) + "/anthropometrics/winter.toml");
+  int index = 0;
+  for (const model::Condition c : {model::Condition::kHOnly, model::Condition::kNoComp, model::Condition::kComp}) {
+    SCOPED_TRACE(std::string(model::ConditionName(c)));
+    lab_.script.controller = model::ControllerOn(c);
+    std::vector<LiveStatus> seen;
+    const TrialOutcome out = Run(Plan(index++, c, 0.35), nullptr, [&](const LiveStatus& s) { seen.push_back(s); });
+    ASSERT_EQ(out.reason, model::StopReason::kTimeout) << out.detail;
+    ASSERT_GE(seen.size(), 3u);  // t = 0, 0.1, 0.2 (, 0.3) s of the trial clock
+    double expected = ClosedFormComSup(participant_.height_m, tilt);
+    if (model::WearsBackpack(c)) {
+      const model::SystemModel m =
+          model::PaperModel(table, participant_.height_m, participant_.mass_kg, std::optional<model::BackpackModel>(backpack_));
+      std::array<model::FullJoints, model::kMaxArms> q;
+      for (auto& qa : q) qa.setZero();  // no arm status heard: the joints at zero
+      model::SystemData d;
+      model::ComputeSystem(m, hips + model::Vec3(0, 0.1, 0), hips - model::Vec3(0, 0.1, 0), testing::TrunkPose(hips, tilt),
+                           q, &d);
+      expected = (model::Horizontal(d.com) - model::Horizontal(hips)).norm();
+    }
+    EXPECT_TRUE(std::isnan(seen[0].com_sup_m) || std::abs(seen[0].com_sup_m - expected) < 1e-9)
+        << "at t = 0 the lab may not have sent a frame yet";
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+      EXPECT_NEAR(seen[k].t_s, 0.1 * static_cast<double>(k), 0.05);
+      if (k > 0) {
+        EXPECT_NEAR(seen[k].com_sup_m, expected, 1e-9) << k;
+      }
+      EXPECT_EQ(seen[k].controller_state, LiveControllerState(c, true));
+    }
+  }
+}
+
+TEST_F(LcmTrialTest, TheLiveLinesComSupIsNotAValueWhileAHipIsNotSeen) {
+  model::MarkerFrame frame = StandingFrame(markers_, backpack_, model::Vec3(0.0, 0.0, 0.9), 0.2);
+  frame.occluded[static_cast<std::size_t>(markers_.hip_left)] = 1;
+  lab_.Mocap(&markers_, frame);
+  std::vector<LiveStatus> seen;
+  ASSERT_EQ(Run(Plan(0, model::Condition::kHOnly, 0.25), nullptr, [&](const LiveStatus& s) { seen.push_back(s); }).reason,
+            model::StopReason::kTimeout);
+  ASSERT_GE(seen.size(), 2u);
+  for (const LiveStatus& s : seen) EXPECT_TRUE(std::isnan(s.com_sup_m)) << s.com_sup_m;
+  EXPECT_EQ(seen.back().occluded_markers, 1);
 }
 
 }  // namespace

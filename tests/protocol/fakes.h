@@ -63,7 +63,7 @@ class FakeExecutor : public TrialExecutor {
       if (marker_id > 0) {
         last_accepted += recorder->Push(store::MocapSample{trial_id, utime, i, marker_id, {0.0, 0.0, 1.4}, false}) ? 1 : 0;
       }
-      if (live && i % 10 == 0) live(LiveStatus{1e-3 * i, -plan.treadmill_speed_mps, true, 0.01, "active"});
+      if (live && i % 10 == 0) live(LiveStatus{1e-3 * i, -plan.treadmill_speed_mps, true, 0.01, lab::ControllerState::kActive});
       if (sleep_.count() > 0) std::this_thread::sleep_for(sleep_);
       if (on_sample) on_sample(trial_id, i);
     }
