@@ -7,27 +7,27 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/sample_step.h"
 #include "model/study.h"
 #include "store/sample_io.h"
 
 namespace slb::analysis {
 namespace {
 
-// The sampling period of the times `t` (µs): the median step locates the grid; the period is the
-// whole span over the number of grid steps in it (each step counted as round(step / median)), so a
-// rate like 600 Hz, whose period is not a whole number of microseconds, comes out exact rather than
-// 1e6 / 1667 us. 0 for fewer than two times.
+// The sampling period of the times `t` (µs): the median step (common/sample_step.h) locates the
+// grid; the period is the whole span over the number of grid steps in it (each step between
+// distinct times counted as round(step / median)), so a rate like 600 Hz, whose period is not a
+// whole number of microseconds, comes out exact rather than 1e6 / 1667 us. 0 for fewer than two
+// distinct times.
 double Period(std::vector<std::int64_t> t) {
+  const double median = static_cast<double>(MedianStepUs(t));
+  if (median <= 0.0) return 0.0;
   std::sort(t.begin(), t.end());
   t.erase(std::unique(t.begin(), t.end()), t.end());
-  if (t.size() < 2) return 0.0;
-  std::vector<std::int64_t> steps;
-  for (std::size_t k = 1; k < t.size(); ++k) steps.push_back(t[k] - t[k - 1]);
-  std::vector<std::int64_t> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double median = static_cast<double>(sorted[sorted.size() / 2]);
   double grid_steps = 0.0;
-  for (const std::int64_t s : steps) grid_steps += std::max(1.0, std::round(static_cast<double>(s) / median));
+  for (std::size_t k = 1; k < t.size(); ++k) {
+    grid_steps += std::max(1.0, std::round(static_cast<double>(t[k] - t[k - 1]) / median));
+  }
   return static_cast<double>(t.back() - t.front()) / grid_steps;
 }
 

@@ -7,6 +7,7 @@
 
 #include "analysis/io/csv.h"
 #include "common/error.h"
+#include "common/sample_step.h"
 
 namespace slb::analysis::bids {
 namespace {
@@ -27,11 +28,7 @@ void Close(std::ofstream* out, const std::filesystem::path& path) {
 std::string Cell(double value) { return std::isfinite(value) ? FormatNumber(value) : "n/a"; }
 
 double MotionTable::NominalRateHz() const {
-  if (utime.size() < 2) return 0.0;
-  std::vector<std::int64_t> steps(utime.size() - 1);
-  for (std::size_t i = 1; i < utime.size(); ++i) steps[i - 1] = utime[i] - utime[i - 1];
-  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-  const std::int64_t median = steps[steps.size() / 2];
+  const std::int64_t median = MedianStepUs(utime);
   return median > 0 ? 1e6 / static_cast<double>(median) : 0.0;
 }
 

@@ -36,7 +36,7 @@ struct MotionTable {
   std::vector<std::vector<double>> rows;  // rows[i][c]; NaN is written as n/a
 
   bool empty() const { return utime.empty(); }
-  /// 1e6 / median step (0 for fewer than 2 samples).
+  /// 1e6 / the median step of utime (common/sample_step.h); 0 for fewer than 2 distinct stamps.
   double NominalRateHz() const;
 };
 

@@ -36,17 +36,6 @@ void FilterRuns(const TransferFunction& tf, PadConvention pad, const std::vector
   }
 }
 
-std::int64_t MedianStepUs(const std::vector<std::int64_t>& utime) {
-  std::vector<std::int64_t> steps;
-  for (std::size_t i = 1; i < utime.size(); ++i) {
-    if (utime[i] > utime[i - 1]) steps.push_back(utime[i] - utime[i - 1]);
-  }
-  if (steps.empty()) return 0;
-  auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
-  std::nth_element(steps.begin(), mid, steps.end());
-  return *mid;
-}
-
 bool Bracket(const std::vector<std::int64_t>& times, std::int64_t t, std::int64_t max_gap_us, std::size_t* cursor,
              std::size_t* i0, double* w) {
   const std::size_t n = times.size();

@@ -24,9 +24,6 @@ std::vector<std::pair<int, int>> ValidRuns(const std::vector<std::uint8_t>& vali
 void FilterRuns(const TransferFunction& tf, PadConvention pad, const std::vector<std::pair<int, int>>& runs,
                 std::vector<double>* x, std::vector<std::uint8_t>* valid);
 
-/// Median of the positive time steps of `utime` (µs), 0 when there are fewer than two samples.
-std::int64_t MedianStepUs(const std::vector<std::int64_t>& utime);
-
 /// Linear interpolation weights for target time t in the ascending `times`: on success sets
 /// i0 (and i0 + 1, unless t equals times[i0]) and the weight w of sample i0 + 1. `cursor` is a
 /// search hint for ascending targets (start it at 0). False when t is outside the samples or its

@@ -11,6 +11,7 @@
 #include "analysis/metrics/runs.h"
 #include "common/data_file.h"
 #include "common/error.h"
+#include "common/sample_step.h"
 #include "model/body_pose.h"
 #include "model/force_plate.h"
 

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "common/error.h"
+#include "common/sample_step.h"
 #include "model/force_plate.h"
 #include "store/sample_io.h"
 
@@ -100,14 +101,11 @@ CopSeries PlateCopSeries(const std::vector<store::ForcePlateSample>& rows, const
   s.utime = std::vector<std::int64_t>(s.utime.begin() + b, s.utime.begin() + e);
   if (s.utime.size() < 2) throw Error(what + ": fewer than 2 force-plate sample times with load");
 
-  std::vector<std::int64_t> steps(s.utime.size() - 1);
-  for (std::size_t k = 1; k < s.utime.size(); ++k) steps[k - 1] = s.utime[k] - s.utime[k - 1];
-  std::vector<std::int64_t> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const std::int64_t median = sorted[sorted.size() / 2];
-  for (std::size_t k = 0; k < steps.size(); ++k) {
-    if (2 * steps[k] > 3 * median)
-      throw Error(what + ": force-plate gap of " + std::to_string(steps[k]) + " us at t = " +
+  const std::int64_t median = MedianStepUs(s.utime);
+  for (std::size_t k = 0; k + 1 < s.utime.size(); ++k) {
+    const std::int64_t step = s.utime[k + 1] - s.utime[k];
+    if (2 * step > 3 * median)
+      throw Error(what + ": force-plate gap of " + std::to_string(step) + " us at t = " +
                   Seconds(1e-6 * static_cast<double>(s.utime[k] - t0_utime)) + " (median step " +
                   std::to_string(median) + " us); a sway trajectory needs uniform sampling");
   }

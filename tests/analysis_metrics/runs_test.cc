@@ -69,7 +69,6 @@ TEST(RunsTest, BracketInterpolatesOnlyAcrossSmallGaps) {
   EXPECT_FALSE(Bracket(times, 5000, 1500, &cursor, &i0, &w));  // 7 ms apart
   EXPECT_FALSE(Bracket(times, 10001, 1500, &cursor, &i0, &w));
   EXPECT_FALSE(Bracket(times, -1, 1500, &cursor, &i0, &w));
-  EXPECT_EQ(MedianStepUs(times), 1000);
 }
 
 }  // namespace
