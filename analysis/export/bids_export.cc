@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <set>
@@ -13,6 +12,7 @@
 #include "analysis/export/motion_table.h"
 #include "analysis/export/trial_tables.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/text.h"
 #include "model/study.h"
 #include "store/sample_io.h"
@@ -164,7 +164,7 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
   }
 
   const auto write_json = [&](const fs::path& path, const nlohmann::json& j) {
-    WriteJson(path, j);
+    WriteJsonFile(path, j);
     ++summary.files;
   };
   const auto write_tsv = [&](const fs::path& path, const std::vector<std::string>& header,
@@ -182,15 +182,15 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
                  {"Version", software_version},
                  {"Description", "slb export bids from the study database " + db->path()}}}}});
   {
-    std::ofstream readme(out_dir / "README");
-    readme
-        << "Balance-augmentation study exported by slbalance (slb export bids) from " << db->path() << ".\n\n"
-        << "Per trial (run) up to five tracking systems: mocap (marker positions, m), forceplates (force on "
-           "the plate and moment about its origin, N and N.m), arms (Gen3 joint angles, deg), treadmill "
-           "(belt speed, m/s) and button (held = 1). World frame: x forward, y left, z up (ALS), origin on "
-           "the belt surface. The acq entity is the experimental condition (honly, nocomp, comp); scans.tsv "
-           "lists trial ids, repetitions, attempts, status and stop reasons. Missing samples are n/a.\n";
-    if (!readme) throw Error((out_dir / "README").string() + ": cannot write");
+    WriteFile(out_dir / "README",
+              "Balance-augmentation study exported by slbalance (slb export bids) from " + db->path() +
+                  ".\n\n"
+                  "Per trial (run) up to five tracking systems: mocap (marker positions, m), forceplates (force "
+                  "on the plate and moment about its origin, N and N.m), arms (Gen3 joint angles, deg), "
+                  "treadmill (belt speed, m/s) and button (held = 1). World frame: x forward, y left, z up "
+                  "(ALS), origin on the belt surface. The acq entity is the experimental condition (honly, "
+                  "nocomp, comp); scans.tsv lists trial ids, repetitions, attempts, status and stop reasons. "
+                  "Missing samples are n/a.\n");
     ++summary.files;
   }
   std::vector<std::vector<std::string>> participant_rows;

@@ -2,29 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 
 #include "analysis/io/csv.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/sample_step.h"
 
 namespace slb::analysis::bids {
-namespace {
-
-std::ofstream OpenForWrite(const std::filesystem::path& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(path.string() + ": cannot create file");
-  return out;
-}
-
-void Close(std::ofstream* out, const std::filesystem::path& path) {
-  out->close();
-  if (!*out) throw Error(path.string() + ": write failed (disk full?)");
-}
-
-}  // namespace
-
 std::string Cell(double value) { return std::isfinite(value) ? FormatNumber(value) : "n/a"; }
 
 double MotionTable::NominalRateHz() const {
@@ -34,27 +19,9 @@ double MotionTable::NominalRateHz() const {
 
 void WriteTsv(const std::filesystem::path& path, const std::vector<std::string>& header,
               const std::vector<std::vector<std::string>>& rows) {
-  std::ofstream out = OpenForWrite(path);
-  auto line = [&](const std::vector<std::string>& cells) {
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      SLB_DEMAND(cells[c].find_first_of("\t\n\r") == std::string::npos,
-                 "a TSV cell holds a tab or line break");
-      out << (c ? "\t" : "") << cells[c];
-    }
-    out << '\n';
-  };
-  line(header);
-  for (const auto& r : rows) {
-    SLB_DEMAND(r.size() == header.size(), "TSV row width differs from the header");
-    line(r);
-  }
-  Close(&out, path);
-}
-
-void WriteJson(const std::filesystem::path& path, const nlohmann::json& json) {
-  std::ofstream out = OpenForWrite(path);
-  out << json.dump(2) << '\n';
-  Close(&out, path);
+  DelimitedWriter w(header, Delimited::kTsv);
+  for (const auto& r : rows) w.AddRow(r);
+  w.WriteTo(path);
 }
 
 void WriteMotionTable(const MotionTable& table, const std::filesystem::path& stem,
@@ -66,23 +33,20 @@ void WriteMotionTable(const MotionTable& table, const std::filesystem::path& ste
 
   // _motion.tsv: headerless, LATENCY last.
   {
-    const std::filesystem::path path = file("_motion.tsv");
-    std::ofstream out = OpenForWrite(path);
-    std::string line;
+    std::vector<std::string> names;
+    for (const Channel& c : table.channels) names.push_back(c.name);
+    names.push_back(table.tracksys + "_latency");
+    DelimitedWriter w(names, Delimited::kTsv, /*header_row=*/false);
+    std::vector<std::string> cells(names.size());
     const std::int64_t t0 = table.utime.front();
     for (std::size_t i = 0; i < table.rows.size(); ++i) {
       SLB_DEMAND(table.rows[i].size() == table.channels.size(),
                  "motion table row width differs from its channels");
-      line.clear();
-      for (const double v : table.rows[i]) {
-        line += Cell(v);
-        line += '\t';
-      }
-      line += FormatNumber(static_cast<double>(table.utime[i] - t0) / 1e6);  // correctly rounded
-      line += '\n';
-      out << line;
+      for (std::size_t c = 0; c < table.channels.size(); ++c) cells[c] = Cell(table.rows[i][c]);
+      cells.back() = FormatNumber(static_cast<double>(table.utime[i] - t0) / 1e6);  // correctly rounded
+      w.AddRow(cells);
     }
-    Close(&out, path);
+    w.WriteTo(file("_motion.tsv"));
   }
   // _channels.tsv
   std::vector<std::vector<std::string>> rows;
@@ -114,7 +78,7 @@ void WriteMotionTable(const MotionTable& table, const std::filesystem::path& ste
   for (const auto& [type, count] : counts) j[type + "ChannelCount"] = count;
   j["MissingValues"] = "n/a";
   j["SoftwareFilters"] = "n/a";
-  WriteJson(file("_motion.json"), j);
+  WriteJsonFile(file("_motion.json"), j);
 }
 
 }  // namespace slb::analysis::bids

@@ -45,12 +45,10 @@ struct MotionTable {
 void WriteMotionTable(const MotionTable& table, const std::filesystem::path& stem,
                       const std::string& task_name, const std::string& task_description);
 
-/// A BIDS TSV table: header + rows, cells as given (callers write "n/a" for missing values).
+/// A BIDS TSV table: header + rows, cells as given (callers write "n/a" for missing values), by
+/// the one delimited-table writer (analysis/io/csv.h, Delimited::kTsv).
 void WriteTsv(const std::filesystem::path& path, const std::vector<std::string>& header,
               const std::vector<std::vector<std::string>>& rows);
-
-/// Writes `json` (2-space indent, trailing newline); throws slb::Error naming the path on failure.
-void WriteJson(const std::filesystem::path& path, const nlohmann::json& json);
 
 /// The cell text of a number: shortest round-trip form, "n/a" for NaN or infinity.
 std::string Cell(double value);

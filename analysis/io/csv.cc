@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/text.h"
 
 namespace slb::analysis {
@@ -307,41 +308,76 @@ std::vector<double> CsvTable::Numeric(int column) const {
   return out;
 }
 
-CsvWriter::CsvWriter(std::vector<std::string> names) : names_(std::move(names)) {}
+DelimitedWriter::DelimitedWriter(std::vector<std::string> names, Delimited format, bool header_row)
+    : names_(std::move(names)), format_(format), header_row_(header_row) {}
 
-void CsvWriter::AddNumeric(std::vector<double> values) {
+void DelimitedWriter::AddNumeric(const std::vector<double>& values) {
   std::vector<std::string> text(values.size());
   for (size_t i = 0; i < values.size(); ++i) text[i] = FormatNumber(values[i]);
   AddText(std::move(text));
 }
 
-void CsvWriter::AddText(std::vector<std::string> values) {
+void DelimitedWriter::AddText(std::vector<std::string> values) {
   SLB_DEMAND(columns_.size() < names_.size(), "more columns added than names given");
-  SLB_DEMAND(columns_.empty() || values.size() == columns_[0].size(), "CSV columns of unequal length");
+  SLB_DEMAND(columns_.empty() || values.size() == columns_[0].size(), "table columns of unequal length");
   columns_.push_back(std::move(values));
 }
 
-std::string QuoteField(const std::string& field) {
-  if (field.find_first_of(",\"\r\n") == std::string::npos && Trim(field) == field) return field;
-  std::string q = "\"";
-  for (char c : field) {
-    if (c == '"') q += '"';
-    q += c;
-  }
-  return q + "\"";
+void DelimitedWriter::AddRow(const std::vector<std::string>& cells) {
+  SLB_DEMAND(cells.size() == names_.size(), "a table row's width differs from its names");
+  if (columns_.empty()) columns_.resize(names_.size());
+  SLB_DEMAND(columns_.size() == names_.size(), "rows added to a table built by columns");
+  for (size_t c = 0; c < cells.size(); ++c) columns_[c].push_back(cells[c]);
 }
 
-std::string CsvWriter::ToString() const {
-  SLB_DEMAND(columns_.size() == names_.size(), "CSV writer: not every column was added");
+namespace {
+
+// Appends one cell by the rule of `format` (csv.h); `row` (0 = the header) and `name` for messages.
+void AppendCell(Delimited format, const std::string& cell, size_t row, const std::string& name, std::string* out) {
+  if (format == Delimited::kTsv) {
+    if (cell.find_first_of("\t\r\n") != std::string::npos) {
+      throw Error("TSV " + (row == 0 ? std::string("header") : "row " + std::to_string(row)) + ", column '" + name +
+                  "': '" + Escaped(cell) + "' holds a tab or a line break, which TSV cannot hold");
+    }
+    *out += cell;
+    return;
+  }
+  if (cell.find_first_of(",\"\r\n") == std::string::npos && Trim(cell) == cell) {
+    *out += cell;
+    return;
+  }
+  *out += '"';
+  for (char c : cell) {
+    if (c == '"') *out += '"';
+    *out += c;
+  }
+  *out += '"';
+}
+
+}  // namespace
+
+std::string DelimitedWriter::ToString() const {
+  SLB_DEMAND(columns_.size() == names_.size(), "table writer: not every column was added");
+  const char separator = format_ == Delimited::kTsv ? '\t' : ',';
   std::string out;
-  for (size_t c = 0; c < names_.size(); ++c) out += (c ? "," : "") + QuoteField(names_[c]);
-  out += '\n';
+  if (header_row_) {
+    for (size_t c = 0; c < names_.size(); ++c) {
+      if (c) out += separator;
+      AppendCell(format_, names_[c], 0, names_[c], &out);
+    }
+    out += '\n';
+  }
   const size_t rows = columns_.empty() ? 0 : columns_[0].size();
   for (size_t r = 0; r < rows; ++r) {
-    for (size_t c = 0; c < columns_.size(); ++c) out += (c ? "," : "") + QuoteField(columns_[c][r]);
+    for (size_t c = 0; c < columns_.size(); ++c) {
+      if (c) out += separator;
+      AppendCell(format_, columns_[c][r], r + 1, names_[c], &out);
+    }
     out += '\n';
   }
   return out;
 }
+
+void DelimitedWriter::WriteTo(const std::filesystem::path& path) const { WriteFile(path, ToString()); }
 
 }  // namespace slb::analysis

@@ -10,6 +10,7 @@
 // not numbers.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -82,23 +83,36 @@ bool ParseNumber(const std::string& cell, double* value);
 /// Formats a double with the shortest text that reads back to the same value (std::to_chars).
 std::string FormatNumber(double value);
 
-/// Writes CSV: a header row, then `columns` (column-major, all the same length; text cells are
-/// quoted when they contain a comma, a quote or a line break).
-class CsvWriter {
+/// The two delimited formats the toolkit writes, each with its rule for a cell:
+///  kCsv  RFC 4180: a cell holding a comma, a double quote, a CR or an LF, or with spaces at either
+///        end (CsvTable trims them), is quoted, its quotes doubled ("a ""b"", c").
+///  kTsv  IANA text/tab-separated-values, as BIDS uses it: there is no quoting, so a cell holding a
+///        tab, a CR or an LF cannot be written and is an slb::Error naming its row and column.
+enum class Delimited { kCsv, kTsv };
+
+/// The one delimited-table writer: a header row of the column names (unless `header_row` is
+/// false: BIDS _motion.tsv has none), then the rows, LF line ends. Cells are added a row at a time
+/// (AddRow) or a column at a time (AddNumeric, AddText: columns in the order of the names, all of
+/// one length), not both in one table.
+class DelimitedWriter {
  public:
-  explicit CsvWriter(std::vector<std::string> names);
-  /// Adds a column of numbers or of text; all columns must have the same length.
-  void AddNumeric(std::vector<double> values);
+  explicit DelimitedWriter(std::vector<std::string> names, Delimited format = Delimited::kCsv,
+                           bool header_row = true);
+  /// Adds the next column; numbers as FormatNumber writes them.
+  void AddNumeric(const std::vector<double>& values);
   void AddText(std::vector<std::string> values);
-  /// The CSV text (header + rows, LF line ends).
+  /// Adds a row of one cell per name.
+  void AddRow(const std::vector<std::string>& cells);
+  /// The table's text; throws slb::Error for a TSV cell that cannot be written.
   std::string ToString() const;
+  /// ToString() as the whole content of `path` (common/file_write.h).
+  void WriteTo(const std::filesystem::path& path) const;
 
  private:
   std::vector<std::string> names_;
+  Delimited format_;
+  bool header_row_;
   std::vector<std::vector<std::string>> columns_;
 };
-
-/// Quotes a CSV field if needed.
-std::string QuoteField(const std::string& field);
 
 }  // namespace slb::analysis

@@ -1,5 +1,5 @@
 // ExportCsv (`slb export csv`): a study as tidy CSV files for R, pandas and `slb stats`
-// (analysis/io CsvWriter; every file and column is described in data_dictionary.csv):
+// (analysis/io DelimitedWriter; every file and column is described in data_dictionary.csv):
 //   metrics.csv                       one row per completed trial used by the analysis;
 //   trials/<participant>_<task>_<condition>_rep<N>.csv   the trial's series per mocap frame;
 //   participants.csv                  one row per participant of the database;
@@ -11,7 +11,6 @@
 // times 1e-3 s, fractions 1e-4; an invalid value is an empty cell, never a made-up number.
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <set>
 
@@ -40,12 +39,6 @@ std::vector<std::string> Cells(const std::vector<double>& v, int decimals) {
   out.reserve(v.size());
   for (double x : v) out.push_back(Fixed(x, decimals));
   return out;
-}
-
-void Write(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw Error("cannot write " + path.string());
 }
 
 // A file-name part: letters, digits, '-' and '.' kept, anything else '_'.
@@ -120,7 +113,7 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
   std::filesystem::create_directories(out_dir / "participant_means");
 
   // metrics.csv and the per-trial series.
-  std::vector<std::vector<std::string>> m(kMetricsColumns.size());
+  DelimitedWriter metrics(Names(kMetricsColumns));
   std::map<std::string, int> completed;
   std::set<std::string> files;
   for (const TrialRecord& t : study.trials) {
@@ -130,14 +123,14 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
     std::string name = "trials/" + FilePart(t.participant) + "_" + FilePart(task) + "_" + FilePart(condition) +
                        "_rep" + std::to_string(t.repetition) + ".csv";
     if (!files.insert(name).second) name = name.substr(0, name.size() - 4) + "_trial" + std::to_string(t.trial_id) + ".csv";
-    CsvWriter w(Names(kSeriesColumns));
+    DelimitedWriter w(Names(kSeriesColumns));
     w.AddText(Cells(s.t_s, kDecimalsS));
     for (const auto* v : {&s.sup_x, &s.sup_y, &s.com_x, &s.com_y, &s.cop_x, &s.cop_y, &s.com_sup_m, &s.cop_sup_m}) {
       w.AddText(Cells(*v, kDecimalsM));
     }
     w.AddText(Cells(s.grf_x_n, kDecimalsN));
     w.AddText(Cells(s.grf_y_n, kDecimalsN));
-    Write(out_dir / name, w.ToString());
+    w.WriteTo(out_dir / name);
     ++completed[t.participant];
     const std::vector<std::string> row = {
         t.participant, task, condition, std::to_string(t.repetition), std::to_string(t.attempt),
@@ -148,23 +141,19 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
         s.frames ? Fixed(static_cast<double>(s.com_valid) / s.frames, kDecimalsFraction) : "",
         s.frames ? Fixed(static_cast<double>(s.cop_valid) / s.frames, kDecimalsFraction) : "",
         s.com_excluded ? s.com_reason : "", s.cop_excluded ? s.cop_reason : "", name};
-    for (std::size_t c = 0; c < row.size(); ++c) m[c].push_back(row[c]);
+    metrics.AddRow(row);
   }
-  CsvWriter metrics(Names(kMetricsColumns));
-  for (auto& column : m) metrics.AddText(std::move(column));
-  Write(out_dir / "metrics.csv", metrics.ToString());
+  metrics.WriteTo(out_dir / "metrics.csv");
 
   // participants.csv: every participant of the database.
-  std::vector<std::vector<std::string>> p(kParticipantColumns.size());
+  DelimitedWriter participants(Names(kParticipantColumns));
   for (const store::Participant& q : db.ListParticipants()) {
     const std::vector<std::string> row = {q.id, Fixed(q.height_m, 3), Fixed(q.mass_kg, 2),
                                           q.age_y ? Fixed(*q.age_y, 1) : "", q.sex.value_or(""),
                                           std::to_string(completed[q.id])};
-    for (std::size_t c = 0; c < row.size(); ++c) p[c].push_back(row[c]);
+    participants.AddRow(row);
   }
-  CsvWriter participants(Names(kParticipantColumns));
-  for (auto& column : p) participants.AddText(std::move(column));
-  Write(out_dir / "participants.csv", participants.ToString());
+  participants.WriteTo(out_dir / "participants.csv");
 
   // The per participant x condition means: one wide file per task x metric, and all in one.
   std::vector<Column> dictionary_wide{{"participant", "", "participant id"}};
@@ -199,14 +188,14 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
         per_file.push_back({file, {condition, "m", "participant's mean " + std::string(column_name) + " of " + task +
                                                    " in " + condition + " (empty: no usable trial)"}});
       }
-      CsvWriter out(header);
+      DelimitedWriter out(header);
       for (auto& c : cols) out.AddText(std::move(c));
-      Write(out_dir / file, out.ToString());
+      out.WriteTo(out_dir / file);
     }
   }
-  CsvWriter wide(Names(dictionary_wide));
+  DelimitedWriter wide(Names(dictionary_wide));
   for (auto& c : all) wide.AddText(std::move(c));
-  Write(out_dir / "participant_means.csv", wide.ToString());
+  wide.WriteTo(out_dir / "participant_means.csv");
 
   // data_dictionary.csv.
   std::vector<std::string> d_file, d_column, d_unit, d_description;
@@ -227,13 +216,12 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
     if (described.insert(file).second) describe(file, {{"participant", "", "participant id"}});
     describe(file, {column});
   }
-  CsvWriter dictionary({"file", "column", "unit", "description"});
+  DelimitedWriter dictionary({"file", "column", "unit", "description"});
   dictionary.AddText(d_file);
   dictionary.AddText(d_column);
   dictionary.AddText(d_unit);
   dictionary.AddText(d_description);
-  Write(out_dir / "data_dictionary.csv",
-        dictionary.ToString());
+  dictionary.WriteTo(out_dir / "data_dictionary.csv");
   return static_cast<int>(study.trials.size());
 }
 

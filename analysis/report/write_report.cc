@@ -9,6 +9,7 @@
 #include "analysis/report/report.h"
 #include "analysis/stats/results_text.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/numbers.h"
 
 namespace slb::analysis {
@@ -20,12 +21,6 @@ std::string ReadFile(const std::filesystem::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-void WriteFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw Error("cannot write " + path.string());
 }
 
 std::string Html(const std::string& s) {
@@ -261,7 +256,7 @@ std::string Base64(const std::string& bytes) {
 int WriteReport(const StudyMetrics& study, const nlohmann::json& stats, const ReportSummary& summary,
                 const std::filesystem::path& out_dir, const RenderOptions& render, std::vector<std::string>* messages) {
   std::filesystem::create_directories(out_dir);
-  WriteFile(out_dir / "stats.json", stats.dump(2) + "\n");
+  WriteJsonFile(out_dir / "stats.json", stats);
   const std::vector<FigureSpec> figures = StudyFigures(study);
   const std::filesystem::path figures_dir = out_dir / "figures";
   const std::vector<std::string> gnuplot = RenderFigures(figures, figures_dir, render);

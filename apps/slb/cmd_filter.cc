@@ -38,7 +38,7 @@ int RunFilter(const std::vector<std::string>& args) {
   for (const auto& k : keep) t.ColumnIndex(k);  // unknown names are errors
   t.RequireRows(analysis::FiltFiltPadLength(tf, pad_convention) + 1,
                 std::string("zero-phase filtering with ") + analysis::PadConventionName(pad_convention) + " padding");
-  analysis::CsvWriter out(t.names());
+  analysis::DelimitedWriter out(t.names());
   std::string copied;
   for (int c = 0; c < t.num_columns(); ++c) {
     const bool kept = std::find(keep.begin(), keep.end(), t.names()[c]) != keep.end();

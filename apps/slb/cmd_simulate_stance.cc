@@ -1,9 +1,9 @@
 // slb simulate-stance: a quiet stance of one virtual participant (lib/studies/stance.h).
 #include <cstdio>
-#include <fstream>
 
 #include "command.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/options.h"
 #include "studies/stance.h"
 
@@ -34,9 +34,7 @@ int Run(const std::vector<std::string>& args) {
   if (!o.Parse(args)) return 0;
   const studies::StanceResult s = studies::RunStance(r);
   if (!csv.empty()) {
-    std::ofstream out(csv, std::ios::binary | std::ios::trunc);
-    out << studies::StanceCsv(s);
-    if (!out.flush()) throw Error(csv + ": cannot write");
+    WriteFile(csv, studies::StanceCsv(s));
   }
   if (json) {
     std::printf("%s\n", studies::StanceJson(s).dump(2).c_str());

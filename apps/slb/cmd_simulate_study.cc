@@ -7,6 +7,7 @@
 #include "command.h"
 #include "common/data_file.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/options.h"
 #include "protocol/protocol.h"
 #include "studies/study_runner.h"
@@ -23,12 +24,6 @@ nlohmann::json ReadJson(const std::string& file) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(file + ": not JSON (" + std::string(e.what()) + ")");
   }
-}
-
-void WriteJson(const std::string& file, const nlohmann::json& j) {
-  std::ofstream out(file);
-  out << j.dump(1) << "\n";
-  if (!out) throw Error(file + ": cannot write");
 }
 
 int Run(const std::vector<std::string>& args) {
@@ -71,7 +66,7 @@ int Run(const std::vector<std::string>& args) {
     std::vector<studies::SweepResult> parts;
     for (const auto& f : merge_files) parts.push_back(studies::SweepResult::FromJson(ReadJson(f), f));
     const studies::SweepResult merged = studies::MergeSweeps(parts);
-    WriteJson(out_file, merged.ToJson());
+    WriteJsonFile(out_file, merged.ToJson());
     std::printf("%s", studies::SummaryTable(merged).c_str());
     return merged.summary.complete ? 0 : 1;
   }
@@ -95,7 +90,7 @@ int Run(const std::vector<std::string>& args) {
     const studies::SweepResult result = studies::RunSweep(s, [](const studies::SweepDraw& d) {
       std::fprintf(stderr, "draw %d done\n", d.index);
     });
-    WriteJson(out_file, result.ToJson());
+    WriteJsonFile(out_file, result.ToJson());
     std::printf("%s", studies::SummaryTable(result).c_str());
     return 0;
   }

@@ -3,10 +3,10 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
-#include <fstream>
 #include <string>
 
 #include "common/error.h"
+#include "common/file_write.h"
 #include "lab/controller_step.h"
 #include "lab/sim_trial.h"
 #include "mpc/qp_export.h"
@@ -55,9 +55,7 @@ QpDumpSummary DumpControllerQps(const QpDumpRequest& r) {
     char name[32];
     std::snprintf(name, sizeof(name), "dump_%04d.json", summary.written);
     const std::filesystem::path path = r.out_dir / name;
-    std::ofstream f(path);
-    if (!f) throw Error(path.string() + ": cannot write");
-    f << j.dump() << '\n';
+    WriteJsonFile(path, j);
     return ++summary.written < r.steps;
   };
   for (int trial = 0; summary.written < r.steps; ++trial) {

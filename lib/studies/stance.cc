@@ -85,7 +85,7 @@ nlohmann::json StanceJson(const StanceResult& r) {
 std::string StanceCsv(const StanceResult& r) {
   std::vector<double> time_s(r.cop_ap_cm.size());
   for (std::size_t i = 0; i < time_s.size(); ++i) time_s[i] = static_cast<double>(i) / r.fs_hz;
-  analysis::CsvWriter w({"time[s]", "cop_ap[cm]", "cop_ml[cm]"});
+  analysis::DelimitedWriter w({"time[s]", "cop_ap[cm]", "cop_ml[cm]"});
   w.AddNumeric(std::move(time_s));
   w.AddNumeric(r.cop_ap_cm);
   w.AddNumeric(r.cop_ml_cm);

@@ -146,7 +146,7 @@ TEST(CsvTest, WriterRoundTripsDoublesExactly) {
     y[i] = std::ldexp(u(rng), -60);  // tiny values need the exponent form
   }
   x[0] = 0.1 + 0.2;
-  CsvWriter w({"label", "x", "y,odd"});
+  DelimitedWriter w({"label", "x", "y,odd"});
   std::vector<std::string> labels(x.size(), "a \"q\", b");
   w.AddText(labels);
   w.AddNumeric(x);
@@ -157,6 +157,26 @@ TEST(CsvTest, WriterRoundTripsDoublesExactly) {
   EXPECT_EQ(t.Numeric(1), x);  // bit-exact
   EXPECT_EQ(t.Numeric(2), y);
   EXPECT_EQ(FormatNumber(0.1), "0.1");
+}
+
+TEST(CsvTest, TheWriterQuotesCsvByRfc4180AndRefusesWhatTsvCannotHold) {
+  DelimitedWriter csv({"id", "note"});
+  csv.AddRow({"P01", "plain"});
+  csv.AddRow({"P02", "a \"q\", b"});
+  csv.AddRow({"P03", " padded"});
+  csv.AddRow({"P04", "two\nlines"});
+  EXPECT_EQ(csv.ToString(), "id,note\nP01,plain\nP02,\"a \"\"q\"\", b\"\nP03,\" padded\"\nP04,\"two\nlines\"\n");
+  // TSV has no quoting: commas and quotes are text, a tab or a line break cannot be written.
+  DelimitedWriter tsv({"id", "note"}, Delimited::kTsv);
+  tsv.AddRow({"P01", "a, \"b\""});
+  EXPECT_EQ(tsv.ToString(), "id\tnote\nP01\ta, \"b\"\n");
+  tsv.AddRow({"P02", "x\ty"});
+  EXPECT_EQ(ErrorOf([&] { tsv.ToString(); }), "TSV row 2, column 'note': 'x\\x09y' holds a tab or a line break, which TSV cannot hold");
+  // A headerless table (BIDS _motion.tsv), built a column at a time.
+  DelimitedWriter motion({"x", "t"}, Delimited::kTsv, /*header_row=*/false);
+  motion.AddNumeric({0.5, -1e-7});
+  motion.AddText({"0", "0.01"});
+  EXPECT_EQ(motion.ToString(), "0.5\t0\n-1e-07\t0.01\n");
 }
 
 TEST(CsvTest, TabSeparatedFiles) {

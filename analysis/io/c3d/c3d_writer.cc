@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <optional>
 
 #include "common/error.h"
+#include "common/file_write.h"
 
 namespace slb::analysis::c3d {
 namespace {
@@ -240,10 +240,7 @@ std::vector<std::uint8_t> EncodeC3d(const C3dWriteData& d) {
 
 void WriteC3d(const std::string& path, const C3dWriteData& data) {
   const std::vector<std::uint8_t> bytes = EncodeC3d(data);
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error(path + ": cannot create the C3D file");
-  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!out.flush()) throw Error(path + ": write failed");
+  WriteFile(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 }  // namespace slb::analysis::c3d

@@ -1,0 +1,54 @@
+// Writing an output file, one rule for every writer of the toolkit (reports, exports, sweep results,
+// data-file overlays): the file is created or truncated, written, and closed, and a failure at any
+// of the three steps is an slb::Error "<file>: <what failed> (<the system's reason>)". The check is
+// made through the close: a full disk often shows only when the last buffer is written out, so a
+// file is never reported written before it is closed. JSON files have one layout: an indent of
+// kJsonIndent spaces and a final newline.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace slb {
+
+/// An output file being written: buffered, closed (and checked) by Close(). Destroying a
+/// FileWriter that was not closed closes it without a check (an error is already on its way).
+class FileWriter {
+ public:
+  /// Creates or truncates `path` (mode 0644 before the umask).
+  explicit FileWriter(std::filesystem::path path);
+  FileWriter(const FileWriter&) = delete;
+  FileWriter& operator=(const FileWriter&) = delete;
+  ~FileWriter();
+
+  void Write(std::string_view bytes);
+  /// Writes what is buffered and closes the file; throws when any write or the close failed.
+  void Close();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void Flush();
+  void WriteAll(std::string_view bytes);
+  std::filesystem::path path_;
+  int fd_{-1};
+  std::string buffer_;
+};
+
+/// `bytes` as the whole content of `path` (FileWriter: created, written, closed, checked).
+void WriteFile(const std::filesystem::path& path, std::string_view bytes);
+
+/// The indent of every JSON file the toolkit writes.
+inline constexpr int kJsonIndent = 2;
+/// The JSON text of a file: `json` (an nlohmann::json: a template, so lib/common needs no JSON
+/// library) dumped with kJsonIndent and a final newline.
+template <class Json>
+std::string JsonFileText(const Json& json) {
+  return json.dump(kJsonIndent) + "\n";
+}
+template <class Json>
+void WriteJsonFile(const std::filesystem::path& path, const Json& json) {
+  WriteFile(path, JsonFileText(json));
+}
+
+}  // namespace slb

@@ -1,0 +1,70 @@
+// The one file writer (common/file_write.h): what it writes is the file's whole content, and every
+// way a write fails is an slb::Error naming the file and the system's reason, including a full
+// disk (/dev/full: every write fails with ENOSPC) that shows only when the buffer is written out
+// at the close.
+#include "common/file_write.h"
+
+#include <gtest/gtest.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "common/error.h"
+#include "tests/support/test_files.h"
+
+namespace slb {
+namespace {
+
+using testutil::ErrorOf;
+
+TEST(FileWriteTest, TheFileHoldsExactlyWhatWasWrittenAndIsTruncatedFirst) {
+  testutil::TempDir dir;
+  const auto path = dir.File("out.txt");
+  WriteFile(path, std::string(100, 'x'));
+  WriteFile(path, "short\n");
+  EXPECT_EQ(testutil::ReadBytes(path), "short\n");
+  // Pieces larger and smaller than the buffer, in order.
+  std::string expected;
+  FileWriter out(path);
+  for (int k = 0; k < 40; ++k) {
+    const std::string piece(static_cast<std::size_t>(1 + 997 * k * k % 150000), static_cast<char>('a' + k % 26));
+    out.Write(piece);
+    expected += piece;
+  }
+  out.Close();
+  EXPECT_EQ(testutil::ReadBytes(path), expected);
+}
+
+TEST(FileWriteTest, AFullDiskIsAnErrorAtTheCloseNamingTheFile) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  // A small write sits in the buffer: the failure shows when the file is closed.
+  FileWriter out("/dev/full");
+  out.Write("{}\n");
+  const std::string e = ErrorOf([&] { out.Close(); });
+  EXPECT_NE(e.find("/dev/full: write failed"), std::string::npos) << e;
+  EXPECT_NE(e.find(std::strerror(ENOSPC)), std::string::npos) << e;
+  EXPECT_NE(ErrorOf([] { WriteFile("/dev/full", std::string(1 << 20, 'x')); }).find("/dev/full"), std::string::npos);
+}
+
+TEST(FileWriteTest, AFileThatCannotBeCreatedIsAnErrorNamingIt) {
+  testutil::TempDir dir;
+  const std::filesystem::path path = std::filesystem::path(dir.File("no_such_folder")) / "out.json";
+  const std::string e = ErrorOf([&] { WriteFile(path, "x"); });
+  EXPECT_NE(e.find(path.string() + ": cannot create the file"), std::string::npos) << e;
+  EXPECT_NE(e.find(std::strerror(ENOENT)), std::string::npos) << e;
+  EXPECT_FALSE(std::filesystem::exists(path));
+}
+
+// A stand-in for nlohmann::json: the writer asks only for dump(indent).
+struct FakeJson {
+  std::string dump(int indent) const { return "indent " + std::to_string(indent); }
+};
+
+TEST(FileWriteTest, JsonFilesHaveOneIndentAndAFinalNewline) {
+  EXPECT_EQ(JsonFileText(FakeJson{}), "indent 2\n");
+}
+
+}  // namespace
+}  // namespace slb
