@@ -285,6 +285,27 @@ DataFile DataFile::Load(const std::filesystem::path& file) {
   return FromString(ss.str(), file.string());
 }
 
+std::string DataFile::TextWithNumbers(const std::vector<std::pair<std::string, double>>& numbers) const {
+  toml::table copy = *table_;  // (a copy keeps no source lines: the checks look at the original)
+  for (const auto& [path, value] : numbers) {
+    const auto dot = path.rfind('.');
+    const std::string parent_path = dot == std::string::npos ? std::string() : path.substr(0, dot);
+    const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
+    const toml::table* parent = parent_path.empty() ? table_.get() : table_->at_path(parent_path).as_table();
+    const toml::node* n = parent == nullptr ? nullptr : parent->get(key);
+    if (n == nullptr) ThrowAt(name_, 1, path, "missing field (expected a number to replace)");
+    if (!n->is_floating_point() && !n->is_integer()) {
+      ThrowAt(name_, static_cast<int>(n->source().begin.line), path,
+              "expected a number to replace, found " + TypeName(*n));
+    }
+    toml::table* target = parent_path.empty() ? &copy : copy.at_path(parent_path).as_table();
+    target->insert_or_assign(key, value);
+  }
+  std::ostringstream os;
+  os << copy << "\n";
+  return os.str();
+}
+
 TableView DataFile::root() const { return TableView(this, table_.get(), ""); }
 
 double DataFile::UnitFactor(Dimension d) const {

@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "common/units.h"
@@ -112,6 +113,11 @@ class DataFile {
 
   TableView root() const;
   const std::string& name() const { return name_; }
+  /// This file as TOML text with the number at each dotted key path ("neural.delay") replaced by
+  /// its value (written as a float, in the file's own unit): the data files of a parameter sweep's
+  /// overlay. A path that does not name a number is an slb::Error
+  /// "<file>:<line>: <path>: expected a number to replace, found ..." (or "missing field").
+  std::string TextWithNumbers(const std::vector<std::pair<std::string, double>>& numbers) const;
   /// SI factor of the unit this file declares for `d` in its [units] table; fails naming
   /// `units.<dimension>` when it is missing or of the wrong dimension. Dimensionless is always 1.
   double UnitFactor(Dimension d) const;

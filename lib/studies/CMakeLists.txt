@@ -6,4 +6,4 @@ slb_add_library(NAME slb_studies
   SOURCES study_runner.cc study_sweep.cc marker_mirror.cc progress_bar.cc stance.cc controller_bench.cc kortex_bench.cc
           kortex_lockstep.cc qp_dump.cc
   DEPS slb_protocol slb_lab slb_gen3 slb_analysis_posturography slb_analysis_filter slb_analysis_metrics nlohmann_json::nlohmann_json
-       tomlplusplus::tomlplusplus Threads::Threads)
+       Threads::Threads)

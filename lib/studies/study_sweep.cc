@@ -3,17 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
-
-#include <toml++/toml.h>
 
 #include "analysis/metrics/study.h"
 #include "analysis/metrics/study_stats.h"
 #include "common/data_file.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/numbers.h"
 #include "common/text.h"
 #include "protocol/protocol.h"
@@ -104,26 +102,22 @@ void WriteOverlay(const std::filesystem::path& data_dir, const std::vector<Sweep
     fs::create_symlink(fs::absolute(e.path()), dir / "sim" / name);
   }
   for (const std::string& file : {std::string("sim/human.toml"), std::string("sim/lab.toml")}) {
-    toml::table t;
-    try {
-      t = toml::parse_file((data_dir / file).string());
-    } catch (const toml::parse_error& e) {
-      throw Error((data_dir / file).string() + ": " + std::string(e.description()));
-    }
+    std::vector<std::pair<std::string, double>> numbers;
+    std::string names;
     for (std::size_t i = 0; i < vary.size(); ++i) {
       const auto [f, key] = FileAndKey(vary[i].name);
       if (f != file) continue;
-      toml::node* n = t.at_path(key).node();
-      const auto dot = key.rfind('.');
-      toml::table* parent = dot == std::string::npos ? &t : t.at_path(key.substr(0, dot)).as_table();
-      if (n == nullptr || parent == nullptr || !(n->is_floating_point() || n->is_integer())) {
-        throw Error("--vary " + vary[i].name + ": " + (data_dir / file).string() + " has no number at '" + key + "'");
-      }
-      parent->insert_or_assign(key.substr(dot == std::string::npos ? 0 : dot + 1), values[i]);
+      numbers.emplace_back(key, values[i]);
+      names += (names.empty() ? "" : ", ") + vary[i].name;
     }
-    std::ofstream out(dir / file);
-    out << t << "\n";
-    if (!out) throw Error((dir / file).string() + ": cannot write");
+    const DataFile source = DataFile::Load(data_dir / file);
+    std::string text;
+    try {
+      text = source.TextWithNumbers(numbers);
+    } catch (const Error& e) {
+      throw Error("--vary " + names + ": " + e.what());
+    }
+    WriteFile(dir / file, text);
   }
 }
 

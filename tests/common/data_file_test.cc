@@ -63,6 +63,20 @@ TEST(DataFile, SyntaxErrorsAndMissingFiles) {
   EXPECT_NE(missing.find("/no/such/file.toml"), std::string::npos) << missing;
 }
 
+TEST(DataFile, TextWithNumbersReplacesOnlyTheNamedNumbers) {
+  const DataFile f = DataFile::FromString(kText, "cfg.toml");
+  const DataFile changed = DataFile::FromString(f.TextWithNumbers({{"arm.reach", 0.25}, {"arm.count", 7.5}}), "new.toml");
+  const TableView arm = changed.root().Table("arm");
+  EXPECT_DOUBLE_EQ(arm.Quantity("reach", Dimension::kLength), 0.25e-3);  // in the file's unit, mm
+  EXPECT_DOUBLE_EQ(arm.Number("count"), 7.5);
+  EXPECT_DOUBLE_EQ(arm.Quantity("tilt", Dimension::kAngle), 1.5707963267948966);
+  EXPECT_EQ(arm.String("name"), "left");
+  EXPECT_EQ(changed.root().TableArray("mount").size(), 2u);
+  EXPECT_EQ(ErrorOf([&] { f.TextWithNumbers({{"arm.name", 1.0}}); }), "cfg.toml:9: arm.name: expected a number to replace, found a string");
+  EXPECT_EQ(ErrorOf([&] { f.TextWithNumbers({{"arm.nope", 1.0}}); }), "cfg.toml:1: arm.nope: missing field (expected a number to replace)");
+  EXPECT_EQ(ErrorOf([&] { f.TextWithNumbers({{"no.such.table", 1.0}}); }), "cfg.toml:1: no.such.table: missing field (expected a number to replace)");
+}
+
 TEST(DataFile, WrongDimensionUnit) {
   const DataFile f = DataFile::FromString("[units]\nlength = \"kg\"\n[a]\nx = 1\n", "u.toml");
   const std::string msg = ErrorOf([&] { f.root().Table("a").Quantity("x", Dimension::kLength); });
