@@ -3,7 +3,9 @@
 #include <sqlite3.h>
 
 #include <cmath>
+#include <type_traits>
 #include <utility>
+#include <vector>
 
 #include "common/error.h"
 #include "store/database_access.h"
@@ -13,7 +15,15 @@ namespace slb::store {
 
 namespace {
 
-using ResetOnExit = ScopedReset;
+// Every row of the bound statement `s`, each made by read(s); `s` is reset afterwards (also when
+// `read` throws): the bind-step-column loop of every List* and Read*, once.
+template <class Read>
+auto AllRows(Statement& s, Read&& read) {
+  ScopedReset reset(&s);
+  std::vector<std::decay_t<decltype(read(s))>> out;
+  while (s.Step()) out.push_back(read(s));
+  return out;
+}
 
 constexpr const char* kSelectParticipant =
     "SELECT id, height_m, mass_kg, age_y, sex, created_utc FROM participants WHERE id = ?";
@@ -139,19 +149,13 @@ void Database::AddParticipant(const Participant& participant) {
 
 std::optional<Participant> Database::GetParticipant(const std::string& id) {
   Statement& s = Prepared(kSelectParticipant);
-  ResetOnExit reset(&s);
+  ScopedReset reset(&s);
   s.Bind(1, id);
   if (!s.Step()) return std::nullopt;
   return ReadParticipant(s);
 }
 
-std::vector<Participant> Database::ListParticipants() {
-  Statement& s = Prepared(kListParticipants);
-  ResetOnExit reset(&s);
-  std::vector<Participant> out;
-  while (s.Step()) out.push_back(ReadParticipant(s));
-  return out;
-}
+std::vector<Participant> Database::ListParticipants() { return AllRows(Prepared(kListParticipants), ReadParticipant); }
 
 int64_t Database::CreateSession(const SessionInfo& info) {
   RequireWritable("create session");
@@ -177,7 +181,7 @@ int64_t Database::CreateSession(const SessionInfo& info) {
 
 Session Database::GetSession(int64_t session_id) {
   Statement& s = Prepared(kSelectSession);
-  ResetOnExit reset(&s);
+  ScopedReset reset(&s);
   s.Bind(1, session_id);
   if (!s.Step()) throw Error(path() + ": no session with id " + std::to_string(session_id));
   return ReadSession(s);
@@ -185,11 +189,8 @@ Session Database::GetSession(int64_t session_id) {
 
 std::vector<Session> Database::ListSessions(const std::string& participant_id) {
   Statement& s = Prepared(kListSessions);
-  ResetOnExit reset(&s);
   s.Bind(1, participant_id);
-  std::vector<Session> out;
-  while (s.Step()) out.push_back(ReadSession(s));
-  return out;
+  return AllRows(s, ReadSession);
 }
 
 void Database::EndSession(int64_t session_id) {
@@ -307,7 +308,7 @@ void Database::SupersedeTrial(int64_t trial_id, int next_attempt, int64_t utime)
 
 Trial Database::GetTrial(int64_t trial_id) {
   Statement& s = Prepared(kSelectTrial);
-  ResetOnExit reset(&s);
+  ScopedReset reset(&s);
   s.Bind(1, trial_id);
   if (!s.Step()) throw Error(path() + ": no trial with id " + std::to_string(trial_id));
   return ReadTrialRow(s, path());
@@ -315,11 +316,8 @@ Trial Database::GetTrial(int64_t trial_id) {
 
 std::vector<Trial> Database::ListTrials(int64_t session_id) {
   Statement& s = Prepared(kListTrials);
-  ResetOnExit reset(&s);
   s.Bind(1, session_id);
-  std::vector<Trial> out;
-  while (s.Step()) out.push_back(ReadTrialRow(s, path()));
-  return out;
+  return AllRows(s, [this](const Statement& row) { return ReadTrialRow(row, path()); });
 }
 
 int Database::RecoverInterruptedTrials() {
@@ -344,7 +342,7 @@ int64_t Database::MarkerId(const std::string& name) {
   if (name.empty()) throw Error(path() + ": marker name is empty");
   {
     Statement& find = Prepared("SELECT id FROM markers WHERE name = ?");
-    ResetOnExit reset(&find);
+    ScopedReset reset(&find);
     find.Bind(1, name);
     if (find.Step()) return find.ColumnInt64(0);
   }
@@ -356,11 +354,8 @@ int64_t Database::MarkerId(const std::string& name) {
 }
 
 std::vector<Marker> Database::ListMarkers() {
-  Statement& s = Prepared("SELECT id, name FROM markers ORDER BY id");
-  ResetOnExit reset(&s);
-  std::vector<Marker> out;
-  while (s.Step()) out.push_back(Marker{s.ColumnInt64(0), s.ColumnText(1)});
-  return out;
+  return AllRows(Prepared("SELECT id, name FROM markers ORDER BY id"),
+                 [](const Statement& s) { return Marker{s.ColumnInt64(0), s.ColumnText(1)}; });
 }
 
 void Database::AddMarkers(const std::vector<Marker>& markers) {
@@ -407,20 +402,17 @@ std::vector<Event> Database::ListEvents(int64_t session_id) {
   Statement& s = Prepared(
       "SELECT id, session_id, trial_id, utime, kind, detail FROM events WHERE session_id = ? "
       "ORDER BY utime, id");
-  ResetOnExit reset(&s);
   s.Bind(1, session_id);
-  std::vector<Event> out;
-  while (s.Step()) {
+  return AllRows(s, [](const Statement& row) {
     Event e;
-    e.id = s.ColumnInt64(0);
-    e.session_id = s.ColumnInt64(1);
-    e.trial_id = s.ColumnOptionalInt64(2);
-    e.utime = s.ColumnInt64(3);
-    e.kind = s.ColumnText(4);
-    e.detail = s.ColumnText(5);
-    out.push_back(std::move(e));
-  }
-  return out;
+    e.id = row.ColumnInt64(0);
+    e.session_id = row.ColumnInt64(1);
+    e.trial_id = row.ColumnOptionalInt64(2);
+    e.utime = row.ColumnInt64(3);
+    e.kind = row.ColumnText(4);
+    e.detail = row.ColumnText(5);
+    return e;
+  });
 }
 
 int64_t Database::CreateAnalysis(const std::string& params_json, const std::string& software_version) {
@@ -475,30 +467,26 @@ std::vector<AnalysisResult> Database::ReadAnalysisResults(int64_t analysis_id) {
   Statement& s = Prepared(
       "SELECT analysis_id, trial_id, participant_id, task, condition, metric, value "
       "FROM analysis_results WHERE analysis_id = ? ORDER BY rowid");
-  ResetOnExit reset(&s);
   s.Bind(1, analysis_id);
-  std::vector<AnalysisResult> out;
-  while (s.Step()) {
+  return AllRows(s, [this](const Statement& row) {
     AnalysisResult r;
-    r.analysis_id = s.ColumnInt64(0);
-    r.trial_id = s.ColumnOptionalInt64(1);
-    r.participant_id = s.ColumnOptionalText(2);
+    r.analysis_id = row.ColumnInt64(0);
+    r.trial_id = row.ColumnOptionalInt64(1);
+    r.participant_id = row.ColumnOptionalText(2);
     const std::string where = path() + ": analysis_results of analysis " + std::to_string(r.analysis_id);
-    if (const auto task = s.ColumnOptionalText(3)) r.task = ReadTask(*task, where + " task");
-    if (const auto condition = s.ColumnOptionalText(4)) r.condition = ReadCondition(*condition, where + " condition");
-    r.metric = s.ColumnText(5);
-    r.value = s.ColumnOptionalDouble(6);
-    out.push_back(std::move(r));
-  }
-  return out;
+    if (const auto task = row.ColumnOptionalText(3)) r.task = ReadTask(*task, where + " task");
+    if (const auto condition = row.ColumnOptionalText(4)) r.condition = ReadCondition(*condition, where + " condition");
+    r.metric = row.ColumnText(5);
+    r.value = row.ColumnOptionalDouble(6);
+    return r;
+  });
 }
 
 std::vector<AnalysisInfo> Database::ListAnalyses() {
-  Statement& s = Prepared("SELECT id, created_utc, params_json, software_version FROM analyses ORDER BY id");
-  ResetOnExit reset(&s);
-  std::vector<AnalysisInfo> out;
-  while (s.Step()) out.push_back(AnalysisInfo{s.ColumnInt64(0), s.ColumnText(1), s.ColumnText(2), s.ColumnText(3)});
-  return out;
+  return AllRows(Prepared("SELECT id, created_utc, params_json, software_version FROM analyses ORDER BY id"),
+                 [](const Statement& s) {
+                   return AnalysisInfo{s.ColumnInt64(0), s.ColumnText(1), s.ColumnText(2), s.ColumnText(3)};
+                 });
 }
 
 void Database::UseMemoryMappedReads(int64_t bytes) {

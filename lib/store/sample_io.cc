@@ -1,6 +1,8 @@
 #include "store/sample_io.h"
 
+#include <array>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "common/error.h"
@@ -10,205 +12,336 @@
 
 namespace slb::store {
 
+namespace {
+
+// ---- The columns of each stream, named once -------------------------------------------------
+//
+// Table<Row> holds a stream's table name and its columns after trial_id, in the table's order
+// (SCHEMA.md): the one list the INSERT and the SELECT are built from, and by which every row is
+// bound and read. A visitor V is called as v(name, field) for a scalar (int64_t, int, double,
+// bool), v(names, array) for an array of doubles with one column per element, and
+// v.Nullable(names, array) for doubles stored as NULL when not finite (an occluded marker).
+
+template <std::size_t N>
+using Names = std::array<const char*, N>;
+constexpr Names<3> kPosition{"x", "y", "z"};
+constexpr Names<3> kForce{"fx", "fy", "fz"};
+constexpr Names<3> kMoment{"mx", "my", "mz"};
+constexpr Names<3> kOrigin{"origin_x", "origin_y", "origin_z"};
+constexpr Names<7> kQ7{"q1", "q2", "q3", "q4", "q5", "q6", "q7"};
+constexpr Names<7> kQd7{"qd1", "qd2", "qd3", "qd4", "qd5", "qd6", "qd7"};
+constexpr Names<7> kTau7{"tau1", "tau2", "tau3", "tau4", "tau5", "tau6", "tau7"};
+constexpr Names<4> kQ4{"q1", "q2", "q3", "q4"};
+constexpr Names<4> kQd4{"qd1", "qd2", "qd3", "qd4"};
+constexpr Names<4> kQdd4{"qdd1", "qdd2", "qdd3", "qdd4"};
+constexpr Names<2> kCom{"com_x", "com_y"};
+constexpr Names<2> kSup{"sup_x", "sup_y"};
+constexpr Names<2> kHcom{"hcom_x", "hcom_y"};
+
+template <class Row>
+struct Table;
+
+template <>
+struct Table<MocapSample> {
+  static constexpr const char* kName = "mocap_samples";
+  template <class V, class R>
+  static void Columns(V& v, R& m) {
+    v("utime", m.utime);
+    v("frame", m.frame);
+    v("marker_id", m.marker_id);
+    v.Nullable(kPosition, m.position_m);
+    v("occluded", m.occluded);
+  }
+};
+
+template <>
+struct Table<ForcePlateSample> {
+  static constexpr const char* kName = "force_plate_samples";
+  template <class V, class R>
+  static void Columns(V& v, R& f) {
+    v("utime", f.utime);
+    v("plate", f.plate);
+    v(kForce, f.force_n);
+    v(kMoment, f.moment_nm);
+    v(kOrigin, f.origin_m);
+  }
+};
+
+template <>
+struct Table<TreadmillSample> {
+  static constexpr const char* kName = "treadmill_samples";
+  template <class V, class R>
+  static void Columns(V& v, R& t) {
+    v("utime", t.utime);
+    v("commanded_mps", t.commanded_mps);
+    v("measured_mps", t.measured_mps);
+  }
+};
+
+template <>
+struct Table<ButtonSample> {
+  static constexpr const char* kName = "button_samples";
+  template <class V, class R>
+  static void Columns(V& v, R& b) {
+    v("utime", b.utime);
+    v("pressed", b.pressed);
+  }
+};
+
+// ArmJointSample reads the leading columns of arm_status_samples: the same list.
+template <class V, class R>
+void ArmJointColumns(V& v, R& a) {
+  v("utime", a.utime);
+  v("arm", a.arm);
+  v(kQ7, a.q_rad);
+}
+
+template <>
+struct Table<ArmStatusSample> {
+  static constexpr const char* kName = "arm_status_samples";
+  template <class V, class R>
+  static void Columns(V& v, R& a) {
+    ArmJointColumns(v, a);
+    v(kQd7, a.qd_rad_s);
+    v(kTau7, a.tau_nm);
+  }
+};
+
+template <>
+struct Table<ArmJointSample> {
+  static constexpr const char* kName = Table<ArmStatusSample>::kName;
+  template <class V, class R>
+  static void Columns(V& v, R& a) {
+    ArmJointColumns(v, a);
+  }
+};
+
+template <>
+struct Table<ArmCommandSample> {
+  static constexpr const char* kName = "arm_command_samples";
+  template <class V, class R>
+  static void Columns(V& v, R& a) {
+    v("utime", a.utime);
+    v("arm", a.arm);
+    v(kQ4, a.q_rad);
+    v(kQd4, a.qd_rad_s);
+    v(kQdd4, a.qdd_rad_s2);
+    v("flags", a.flags);
+  }
+};
+
+template <>
+struct Table<ControllerSample> {
+  static constexpr const char* kName = "controller_samples";
+  template <class V, class R>
+  static void Columns(V& v, R& c) {
+    v("utime", c.utime);
+    v("mode", c.mode);
+    v("flags", c.flags);
+    v("k_f", c.k_f);
+    v(kCom, c.com_m);
+    v(kSup, c.sup_m);
+    v(kHcom, c.hcom_m);
+    v("solve_us", c.solve_us);
+    v("iterations", c.iterations);
+    v("kkt_residual", c.kkt_residual);
+    v("overruns", c.overruns);
+  }
+};
+
+// ---- Visitors: the names (for the SQL), binding a row, reading a row ---------------------------
+
+struct NameList {
+  std::string names;
+  void Add(const char* name) {
+    if (!names.empty()) names += ", ";
+    names += name;
+  }
+  template <class T>
+  void operator()(const char* name, const T&) {
+    Add(name);
+  }
+  template <std::size_t N>
+  void operator()(const Names<N>& names_of, const std::array<double, N>&) {
+    for (const char* n : names_of) Add(n);
+  }
+  template <std::size_t N>
+  void Nullable(const Names<N>& names_of, const std::array<double, N>& a) {
+    (*this)(names_of, a);
+  }
+};
+
+template <class Row>
+std::string ColumnNames() {
+  NameList n;
+  Row row{};
+  Table<Row>::Columns(n, row);
+  return n.names;
+}
+
+// "INSERT INTO t(trial_id, a, b) VALUES (?, ?, ?)". A static string: the statement caches are
+// keyed by its address.
+template <class Row>
+const char* InsertSql() {
+  static const std::string sql = [] {
+    NameList n;
+    Row row{};
+    Table<Row>::Columns(n, row);
+    std::string values = "?";
+    for (std::size_t k = 0; k < n.names.size(); ++k) {
+      if (n.names[k] == ',') values += ", ?";
+    }
+    return "INSERT INTO " + std::string(Table<Row>::kName) + "(trial_id, " + n.names + ") VALUES (?, " + values + ")";
+  }();
+  return sql.c_str();
+}
+
+// Every reader: the trial's rows in time order, then insertion order (SCHEMA.md).
+template <class Row>
+const char* SelectSql() {
+  static const std::string sql = "SELECT " + ColumnNames<Row>() + " FROM " + Table<Row>::kName +
+                                 " WHERE trial_id = ? ORDER BY utime, rowid";
+  return sql.c_str();
+}
+
+class Binder {
+ public:
+  explicit Binder(Statement* s) : s_(s) {}
+  template <class T>
+  void operator()(const char*, const T& value) {
+    s_->Bind(next_++, value);
+  }
+  template <std::size_t N>
+  void operator()(const Names<N>&, const std::array<double, N>& a) {
+    for (const double x : a) s_->Bind(next_++, x);
+  }
+  template <std::size_t N>
+  void Nullable(const Names<N>&, const std::array<double, N>& a) {
+    for (const double x : a) {
+      if (std::isfinite(x)) {
+        s_->Bind(next_++, x);
+      } else {
+        s_->BindNull(next_++);
+      }
+    }
+  }
+
+ private:
+  Statement* s_;
+  int next_{2};  // 1 is trial_id
+};
+
+class Reader {
+ public:
+  explicit Reader(const Statement& s) : s_(s) {}
+  void operator()(const char*, int64_t& v) { v = s_.ColumnInt64(next_++); }
+  void operator()(const char*, int& v) { v = s_.ColumnInt(next_++); }
+  void operator()(const char*, double& v) { v = s_.ColumnDouble(next_++); }
+  void operator()(const char*, bool& v) { v = s_.ColumnInt64(next_++) != 0; }
+  template <std::size_t N>
+  void operator()(const Names<N>&, std::array<double, N>& a) {
+    for (double& x : a) x = s_.ColumnDouble(next_++);  // NULL reads as NaN
+  }
+  template <std::size_t N>
+  void Nullable(const Names<N>& names, std::array<double, N>& a) {
+    (*this)(names, a);
+  }
+
+ private:
+  const Statement& s_;
+  int next_{0};
+};
+
+bool Finish(Statement* s) { return s->RunAllowingConstraint() == 0; }
+
+template <class Row>
+bool InsertRow(Statement* st, const Row& row) {
+  st->Bind(1, row.trial_id);
+  Binder bind(st);
+  Table<Row>::Columns(bind, row);
+  return Finish(st);
+}
+
+// The trial's rows of the stream of Row, by the cached SELECT.
+template <class Row>
+std::vector<Row> ReadTrial(Database* db, int64_t trial_id, std::size_t reserve = 0) {
+  Statement& s = DatabaseAccess::Prepared(db, SelectSql<Row>());
+  ScopedReset reset(&s);
+  s.Bind(1, trial_id);
+  std::vector<Row> out;
+  out.reserve(reserve);
+  while (s.Step()) {
+    Row row{};
+    if constexpr (requires { row.trial_id; }) row.trial_id = trial_id;
+    Reader read(s);
+    Table<Row>::Columns(read, row);
+    out.push_back(row);
+  }
+  return out;
+}
+
+template <class Row>
+std::string CountSql() {
+  return std::string("SELECT count(*) FROM ") + Table<Row>::kName + " WHERE trial_id = ?";
+}
+
+// One count per stream, indexed by Stream (static: the statement caches are keyed by address).
+const std::array<std::string, kNumStreams>& CountSqls() {
+  static const std::array<std::string, kNumStreams> sql = {
+      CountSql<MocapSample>(),     CountSql<ForcePlateSample>(), CountSql<TreadmillSample>(),
+      CountSql<ButtonSample>(),    CountSql<ArmStatusSample>(),  CountSql<ArmCommandSample>(),
+      CountSql<ControllerSample>()};
+  return sql;
+}
+
+// The frames' reader joins each row's marker name: a SELECT of its own over the mocap columns
+// above (utime, frame, x, y, z, occluded), with the name in place of marker_id.
+constexpr const char* kMocapFramesSelect =
+    "SELECT m.utime, m.frame, k.name, m.x, m.y, m.z, m.occluded FROM mocap_samples m "
+    "JOIN markers k ON k.id = m.marker_id WHERE m.trial_id = ? ORDER BY m.utime, m.frame, m.rowid";
+
+}  // namespace
+
 const char* StreamTable(Stream stream) {
   switch (stream) {
-    case Stream::kMocap: return "mocap_samples";
-    case Stream::kForcePlate: return "force_plate_samples";
-    case Stream::kTreadmill: return "treadmill_samples";
-    case Stream::kButton: return "button_samples";
-    case Stream::kArmStatus: return "arm_status_samples";
-    case Stream::kArmCommand: return "arm_command_samples";
-    case Stream::kController: return "controller_samples";
+    case Stream::kMocap: return Table<MocapSample>::kName;
+    case Stream::kForcePlate: return Table<ForcePlateSample>::kName;
+    case Stream::kTreadmill: return Table<TreadmillSample>::kName;
+    case Stream::kButton: return Table<ButtonSample>::kName;
+    case Stream::kArmStatus: return Table<ArmStatusSample>::kName;
+    case Stream::kArmCommand: return Table<ArmCommandSample>::kName;
+    case Stream::kController: return Table<ControllerSample>::kName;
   }
   SLB_DEMAND(false, "unknown stream");
   return "";
 }
 
-namespace {
-
-constexpr const char* kMocapInsert =
-    "INSERT INTO mocap_samples(trial_id, utime, frame, marker_id, x, y, z, occluded) VALUES (?,?,?,?,?,?,?,?)";
-constexpr const char* kForcePlateInsert =
-    "INSERT INTO force_plate_samples(trial_id, utime, plate, fx, fy, fz, mx, my, mz, "
-    "origin_x, origin_y, origin_z) VALUES (?,?,?, ?,?,?, ?,?,?, ?,?,?)";
-constexpr const char* kTreadmillInsert =
-    "INSERT INTO treadmill_samples(trial_id, utime, commanded_mps, measured_mps) VALUES (?,?,?,?)";
-constexpr const char* kButtonInsert = "INSERT INTO button_samples(trial_id, utime, pressed) VALUES (?,?,?)";
-constexpr const char* kArmStatusInsert =
-    "INSERT INTO arm_status_samples(trial_id, utime, arm, q1, q2, q3, q4, q5, q6, q7, "
-    "qd1, qd2, qd3, qd4, qd5, qd6, qd7, tau1, tau2, tau3, tau4, tau5, tau6, tau7) "
-    "VALUES (?,?,?, ?,?,?,?,?,?,?, ?,?,?,?,?,?,?, ?,?,?,?,?,?,?)";
-constexpr const char* kArmCommandInsert =
-    "INSERT INTO arm_command_samples(trial_id, utime, arm, q1, q2, q3, q4, qd1, qd2, qd3, qd4, "
-    "qdd1, qdd2, qdd3, qdd4, flags) VALUES (?,?,?, ?,?,?,?, ?,?,?,?, ?,?,?,?, ?)";
-constexpr const char* kControllerInsert =
-    "INSERT INTO controller_samples(trial_id, utime, mode, flags, k_f, com_x, com_y, sup_x, sup_y, hcom_x, hcom_y, "
-    "solve_us, iterations, kkt_residual, overruns) VALUES (?,?,?,?,?, ?,?,?,?,?,?, ?,?,?,?)";
-
-// Every reader: the trial's rows in time order, then insertion order (SCHEMA.md).
-constexpr const char* kMocapSelect =
-    "SELECT utime, frame, marker_id, x, y, z, occluded FROM mocap_samples WHERE trial_id = ? ORDER BY utime, rowid";
-constexpr const char* kMocapFramesSelect =
-    "SELECT m.utime, m.frame, k.name, m.x, m.y, m.z, m.occluded FROM mocap_samples m "
-    "JOIN markers k ON k.id = m.marker_id WHERE m.trial_id = ? ORDER BY m.utime, m.frame, m.rowid";
-constexpr const char* kForcePlateSelect =
-    "SELECT utime, plate, fx, fy, fz, mx, my, mz, origin_x, origin_y, origin_z FROM force_plate_samples "
-    "WHERE trial_id = ? ORDER BY utime, rowid";
-constexpr const char* kTreadmillSelect =
-    "SELECT utime, commanded_mps, measured_mps FROM treadmill_samples WHERE trial_id = ? ORDER BY utime, rowid";
-constexpr const char* kButtonSelect =
-    "SELECT utime, pressed FROM button_samples WHERE trial_id = ? ORDER BY utime, rowid";
-constexpr const char* kArmStatusSelect =
-    "SELECT utime, arm, q1, q2, q3, q4, q5, q6, q7, qd1, qd2, qd3, qd4, qd5, qd6, qd7, "
-    "tau1, tau2, tau3, tau4, tau5, tau6, tau7 FROM arm_status_samples WHERE trial_id = ? ORDER BY utime, rowid";
-constexpr const char* kArmJointsSelect =
-    "SELECT utime, arm, q1, q2, q3, q4, q5, q6, q7 FROM arm_status_samples WHERE trial_id = ? ORDER BY utime, rowid";
-constexpr const char* kArmCommandSelect =
-    "SELECT utime, arm, q1, q2, q3, q4, qd1, qd2, qd3, qd4, qdd1, qdd2, qdd3, qdd4, flags FROM arm_command_samples "
-    "WHERE trial_id = ? ORDER BY utime, rowid";
-constexpr const char* kControllerSelect =
-    "SELECT utime, mode, flags, k_f, com_x, com_y, sup_x, sup_y, hcom_x, hcom_y, solve_us, iterations, "
-    "kkt_residual, overruns FROM controller_samples WHERE trial_id = ? ORDER BY utime, rowid";
-
-// One count per stream, indexed by Stream.
-constexpr const char* kCount[kNumStreams] = {
-    "SELECT count(*) FROM mocap_samples WHERE trial_id = ?",
-    "SELECT count(*) FROM force_plate_samples WHERE trial_id = ?",
-    "SELECT count(*) FROM treadmill_samples WHERE trial_id = ?",
-    "SELECT count(*) FROM button_samples WHERE trial_id = ?",
-    "SELECT count(*) FROM arm_status_samples WHERE trial_id = ?",
-    "SELECT count(*) FROM arm_command_samples WHERE trial_id = ?",
-    "SELECT count(*) FROM controller_samples WHERE trial_id = ?",
-};
-
-template <std::size_t N>
-int BindArray(Statement* s, int first, const std::array<double, N>& values) {
-  for (std::size_t i = 0; i < N; ++i) s->Bind(first + static_cast<int>(i), values[i]);
-  return first + static_cast<int>(N);
-}
-
-template <std::size_t N>
-int ReadArray(const Statement& s, int first, std::array<double, N>* values) {
-  for (std::size_t i = 0; i < N; ++i) (*values)[i] = s.ColumnDouble(first + static_cast<int>(i));
-  return first + static_cast<int>(N);
-}
-
-bool Finish(Statement* s) { return s->RunAllowingConstraint() == 0; }
-
-// Runs the cached statement `sql` for `trial_id` and calls `row` for every result row.
-template <typename T, typename RowFn>
-std::vector<T> ReadTrial(Database* db, const char* sql, int64_t trial_id, RowFn row) {
-  Statement& s = DatabaseAccess::Prepared(db, sql);
-  ScopedReset reset(&s);
-  s.Bind(1, trial_id);
-  std::vector<T> out;
-  while (s.Step()) {
-    T sample{};
-    row(s, &sample);
-    out.push_back(sample);
-  }
-  return out;
-}
-
-}  // namespace
-
 SampleInserter::SampleInserter(Connection* db)
-    : mocap_(std::make_unique<Statement>(db, kMocapInsert)),
-      force_plate_(std::make_unique<Statement>(db, kForcePlateInsert)),
-      treadmill_(std::make_unique<Statement>(db, kTreadmillInsert)),
-      button_(std::make_unique<Statement>(db, kButtonInsert)),
-      arm_status_(std::make_unique<Statement>(db, kArmStatusInsert)),
-      arm_command_(std::make_unique<Statement>(db, kArmCommandInsert)),
-      controller_(std::make_unique<Statement>(db, kControllerInsert)) {}
+    : mocap_(std::make_unique<Statement>(db, InsertSql<MocapSample>())),
+      force_plate_(std::make_unique<Statement>(db, InsertSql<ForcePlateSample>())),
+      treadmill_(std::make_unique<Statement>(db, InsertSql<TreadmillSample>())),
+      button_(std::make_unique<Statement>(db, InsertSql<ButtonSample>())),
+      arm_status_(std::make_unique<Statement>(db, InsertSql<ArmStatusSample>())),
+      arm_command_(std::make_unique<Statement>(db, InsertSql<ArmCommandSample>())),
+      controller_(std::make_unique<Statement>(db, InsertSql<ControllerSample>())) {}
 
 SampleInserter::~SampleInserter() = default;
 
 bool SampleInserter::Insert(const MocapSample& s) {
-  const bool occluded = s.occluded || !std::isfinite(s.position_m[0]) ||
-                        !std::isfinite(s.position_m[1]) || !std::isfinite(s.position_m[2]);
-  Statement& st = *mocap_;
-  st.Bind(1, s.trial_id);
-  st.Bind(2, s.utime);
-  st.Bind(3, s.frame);
-  st.Bind(4, s.marker_id);
-  for (int i = 0; i < 3; ++i) {
-    if (occluded) {
-      st.BindNull(5 + i);
-    } else {
-      st.Bind(5 + i, s.position_m[static_cast<std::size_t>(i)]);
-    }
-  }
-  st.Bind(8, occluded);
-  return Finish(&st);
+  // A marker without a finite position is occluded, and an occluded one has no position (NULL).
+  MocapSample row = s;
+  row.occluded = s.occluded || !std::isfinite(s.position_m[0]) || !std::isfinite(s.position_m[1]) ||
+                 !std::isfinite(s.position_m[2]);
+  if (row.occluded) row.position_m.fill(std::numeric_limits<double>::quiet_NaN());
+  return InsertRow(mocap_.get(), row);
 }
 
-bool SampleInserter::Insert(const ForcePlateSample& s) {
-  Statement& st = *force_plate_;
-  st.Bind(1, s.trial_id);
-  st.Bind(2, s.utime);
-  st.Bind(3, s.plate);
-  int k = BindArray(&st, 4, s.force_n);
-  k = BindArray(&st, k, s.moment_nm);
-  BindArray(&st, k, s.origin_m);
-  return Finish(&st);
-}
-
-bool SampleInserter::Insert(const TreadmillSample& s) {
-  Statement& st = *treadmill_;
-  st.Bind(1, s.trial_id);
-  st.Bind(2, s.utime);
-  st.Bind(3, s.commanded_mps);
-  st.Bind(4, s.measured_mps);
-  return Finish(&st);
-}
-
-bool SampleInserter::Insert(const ButtonSample& s) {
-  Statement& st = *button_;
-  st.Bind(1, s.trial_id);
-  st.Bind(2, s.utime);
-  st.Bind(3, s.pressed);
-  return Finish(&st);
-}
-
-bool SampleInserter::Insert(const ArmStatusSample& s) {
-  Statement& st = *arm_status_;
-  st.Bind(1, s.trial_id);
-  st.Bind(2, s.utime);
-  st.Bind(3, s.arm);
-  int k = BindArray(&st, 4, s.q_rad);
-  k = BindArray(&st, k, s.qd_rad_s);
-  BindArray(&st, k, s.tau_nm);
-  return Finish(&st);
-}
-
-bool SampleInserter::Insert(const ArmCommandSample& s) {
-  Statement& st = *arm_command_;
-  st.Bind(1, s.trial_id);
-  st.Bind(2, s.utime);
-  st.Bind(3, s.arm);
-  int k = BindArray(&st, 4, s.q_rad);
-  k = BindArray(&st, k, s.qd_rad_s);
-  k = BindArray(&st, k, s.qdd_rad_s2);
-  st.Bind(k, s.flags);
-  return Finish(&st);
-}
-
-bool SampleInserter::Insert(const ControllerSample& s) {
-  Statement& st = *controller_;
-  st.Bind(1, s.trial_id);
-  st.Bind(2, s.utime);
-  st.Bind(3, s.mode);
-  st.Bind(4, s.flags);
-  st.Bind(5, s.k_f);
-  int k = BindArray(&st, 6, s.com_m);
-  k = BindArray(&st, k, s.sup_m);
-  k = BindArray(&st, k, s.hcom_m);
-  st.Bind(k++, s.solve_us);
-  st.Bind(k++, s.iterations);
-  st.Bind(k++, s.kkt_residual);
-  st.Bind(k, s.overruns);
-  return Finish(&st);
-}
+bool SampleInserter::Insert(const ForcePlateSample& s) { return InsertRow(force_plate_.get(), s); }
+bool SampleInserter::Insert(const TreadmillSample& s) { return InsertRow(treadmill_.get(), s); }
+bool SampleInserter::Insert(const ButtonSample& s) { return InsertRow(button_.get(), s); }
+bool SampleInserter::Insert(const ArmStatusSample& s) { return InsertRow(arm_status_.get(), s); }
+bool SampleInserter::Insert(const ArmCommandSample& s) { return InsertRow(arm_command_.get(), s); }
+bool SampleInserter::Insert(const ControllerSample& s) { return InsertRow(controller_.get(), s); }
 
 bool SampleInserter::Insert(const AnySample& s) {
   return std::visit([this](const auto& sample) { return Insert(sample); }, s);
@@ -247,104 +380,25 @@ InsertCounts InsertSamples(Database* db, const std::vector<AnySample>& samples) 
   return counts;
 }
 
-std::vector<MocapSample> ReadMocap(Database* db, int64_t trial_id) {
-  return ReadTrial<MocapSample>(db, kMocapSelect, trial_id, [trial_id](const Statement& s, MocapSample* m) {
-    m->trial_id = trial_id;
-    m->utime = s.ColumnInt64(0);
-    m->frame = s.ColumnInt64(1);
-    m->marker_id = s.ColumnInt64(2);
-    ReadArray(s, 3, &m->position_m);
-    m->occluded = s.ColumnInt64(6) != 0;
-  });
-}
-
+std::vector<MocapSample> ReadMocap(Database* db, int64_t trial_id) { return ReadTrial<MocapSample>(db, trial_id); }
 std::vector<ForcePlateSample> ReadForcePlate(Database* db, int64_t trial_id) {
-  return ReadTrial<ForcePlateSample>(db, kForcePlateSelect, trial_id,
-                                     [trial_id](const Statement& s, ForcePlateSample* f) {
-                                       f->trial_id = trial_id;
-                                       f->utime = s.ColumnInt64(0);
-                                       f->plate = s.ColumnInt(1);
-                                       int k = ReadArray(s, 2, &f->force_n);
-                                       k = ReadArray(s, k, &f->moment_nm);
-                                       ReadArray(s, k, &f->origin_m);
-                                     });
+  return ReadTrial<ForcePlateSample>(db, trial_id);
 }
-
 std::vector<TreadmillSample> ReadTreadmill(Database* db, int64_t trial_id) {
-  return ReadTrial<TreadmillSample>(db, kTreadmillSelect, trial_id,
-                                    [trial_id](const Statement& s, TreadmillSample* t) {
-                                      t->trial_id = trial_id;
-                                      t->utime = s.ColumnInt64(0);
-                                      t->commanded_mps = s.ColumnDouble(1);
-                                      t->measured_mps = s.ColumnDouble(2);
-                                    });
+  return ReadTrial<TreadmillSample>(db, trial_id);
 }
-
-std::vector<ButtonSample> ReadButton(Database* db, int64_t trial_id) {
-  return ReadTrial<ButtonSample>(db, kButtonSelect, trial_id, [trial_id](const Statement& s, ButtonSample* b) {
-    b->trial_id = trial_id;
-    b->utime = s.ColumnInt64(0);
-    b->pressed = s.ColumnInt64(1) != 0;
-  });
-}
-
+std::vector<ButtonSample> ReadButton(Database* db, int64_t trial_id) { return ReadTrial<ButtonSample>(db, trial_id); }
 std::vector<ArmStatusSample> ReadArmStatus(Database* db, int64_t trial_id) {
-  return ReadTrial<ArmStatusSample>(db, kArmStatusSelect, trial_id,
-                                    [trial_id](const Statement& s, ArmStatusSample* a) {
-                                      a->trial_id = trial_id;
-                                      a->utime = s.ColumnInt64(0);
-                                      a->arm = s.ColumnInt(1);
-                                      int k = ReadArray(s, 2, &a->q_rad);
-                                      k = ReadArray(s, k, &a->qd_rad_s);
-                                      ReadArray(s, k, &a->tau_nm);
-                                    });
+  return ReadTrial<ArmStatusSample>(db, trial_id);
 }
-
 std::vector<ArmJointSample> ReadArmJoints(Database* db, int64_t trial_id) {
-  Statement& s = DatabaseAccess::Prepared(db, kArmJointsSelect);
-  ScopedReset reset(&s);
-  s.Bind(1, trial_id);
-  std::vector<ArmJointSample> out;
-  out.reserve(1 << 14);  // a 7.5 s trial of two arms at 1 kHz: 15 000 rows
-  while (s.Step()) {
-    ArmJointSample a;
-    a.utime = s.ColumnInt64(0);
-    a.arm = s.ColumnInt(1);
-    ReadArray(s, 2, &a.q_rad);
-    out.push_back(a);
-  }
-  return out;
+  return ReadTrial<ArmJointSample>(db, trial_id, 1 << 14);  // a 7.5 s trial of two arms at 1 kHz: 15 000 rows
 }
-
 std::vector<ArmCommandSample> ReadArmCommand(Database* db, int64_t trial_id) {
-  return ReadTrial<ArmCommandSample>(db, kArmCommandSelect, trial_id,
-                                     [trial_id](const Statement& s, ArmCommandSample* a) {
-                                       a->trial_id = trial_id;
-                                       a->utime = s.ColumnInt64(0);
-                                       a->arm = s.ColumnInt(1);
-                                       int k = ReadArray(s, 2, &a->q_rad);
-                                       k = ReadArray(s, k, &a->qd_rad_s);
-                                       k = ReadArray(s, k, &a->qdd_rad_s2);
-                                       a->flags = s.ColumnInt(k);
-                                     });
+  return ReadTrial<ArmCommandSample>(db, trial_id);
 }
-
 std::vector<ControllerSample> ReadController(Database* db, int64_t trial_id) {
-  return ReadTrial<ControllerSample>(db, kControllerSelect, trial_id,
-                                     [trial_id](const Statement& s, ControllerSample* c) {
-                                       c->trial_id = trial_id;
-                                       c->utime = s.ColumnInt64(0);
-                                       c->mode = s.ColumnInt(1);
-                                       c->flags = s.ColumnInt(2);
-                                       c->k_f = s.ColumnDouble(3);
-                                       int k = ReadArray(s, 4, &c->com_m);
-                                       k = ReadArray(s, k, &c->sup_m);
-                                       k = ReadArray(s, k, &c->hcom_m);
-                                       c->solve_us = s.ColumnDouble(k++);
-                                       c->iterations = s.ColumnInt(k++);
-                                       c->kkt_residual = s.ColumnDouble(k++);
-                                       c->overruns = s.ColumnInt(k);
-                                     });
+  return ReadTrial<ControllerSample>(db, trial_id);
 }
 
 std::vector<MocapFrame> ReadMocapFrames(Database* db, int64_t trial_id) {
@@ -360,7 +414,7 @@ std::vector<MocapFrame> ReadMocapFrames(Database* db, int64_t trial_id) {
     }
     MarkerPosition marker;
     marker.name = s.ColumnText(2);
-    ReadArray(s, 3, &marker.position_m);
+    for (int i = 0; i < 3; ++i) marker.position_m[static_cast<std::size_t>(i)] = s.ColumnDouble(3 + i);
     marker.occluded = s.ColumnInt64(6) != 0;
     frames.back().markers.push_back(std::move(marker));
   }
@@ -368,7 +422,7 @@ std::vector<MocapFrame> ReadMocapFrames(Database* db, int64_t trial_id) {
 }
 
 int64_t CountSamples(Database* db, Stream stream, int64_t trial_id) {
-  Statement& s = DatabaseAccess::Prepared(db, kCount[static_cast<std::size_t>(stream)]);
+  Statement& s = DatabaseAccess::Prepared(db, CountSqls()[static_cast<std::size_t>(stream)].c_str());
   ScopedReset reset(&s);
   s.Bind(1, trial_id);
   s.Step();

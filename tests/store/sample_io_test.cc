@@ -1,10 +1,17 @@
 // Round trip of every sample stream, written through the Recorder (the production path) and read
-// back with the Read* functions: every field, bit-exact, in time order.
+// back with the Read* functions: every field, bit-exact, in time order. And what is stored, read
+// with plain SQL column by column under the schema's names (SCHEMA.md), against the values the
+// test set: a pair of columns swapped in sample_io.cc's one list (which builds both the INSERT and
+// the SELECT, so a round trip cannot see it) fails here.
 #include "store/sample_io.h"
+
+#include <sqlite3.h>
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -42,6 +49,113 @@ class SampleIoTest : public ::testing::Test {
 template <std::size_t N>
 void ExpectSame(const std::array<double, N>& a, const std::array<double, N>& b) {
   for (std::size_t i = 0; i < N; ++i) EXPECT_EQ(a[i], b[i]) << "element " << i;
+}
+
+// A stored row as column name -> value (NULL as NaN; the test's integers are exact in a double).
+using ColumnValues = std::map<std::string, double>;
+
+// Every row of `table` for `trial_id`, in time then insertion order, by plain SQL through SQLite's
+// own API (`SELECT *`: every column the table has, named as SCHEMA.md names it), trial_id left out.
+std::vector<ColumnValues> StoredRows(const std::string& file, const std::string& table, int64_t trial_id) {
+  sqlite3* db = nullptr;
+  std::vector<ColumnValues> rows;
+  if (sqlite3_open_v2(file.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    ADD_FAILURE() << "cannot open " << file;
+    sqlite3_close(db);
+    return rows;
+  }
+  const std::string sql = "SELECT * FROM " + table + " WHERE trial_id = ? ORDER BY utime, rowid";
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) {
+    ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db);
+  } else {
+    sqlite3_bind_int64(st, 1, trial_id);
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      ColumnValues row;
+      for (int c = 0; c < sqlite3_column_count(st); ++c) {
+        const std::string name = sqlite3_column_name(st, c);
+        if (name == "trial_id") continue;
+        row[name] = sqlite3_column_type(st, c) == SQLITE_NULL ? std::nan("") : sqlite3_column_double(st, c);
+      }
+      rows.push_back(std::move(row));
+    }
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return rows;
+}
+
+// "q" and {a, b, c} -> q1 = a, q2 = b, q3 = c (the schema's numbered columns).
+template <std::size_t N>
+void Numbered(ColumnValues* row, const std::string& prefix, const std::array<double, N>& values) {
+  for (std::size_t i = 0; i < N; ++i) (*row)[prefix + std::to_string(i + 1)] = values[i];
+}
+// "origin_" and {a, b, c} -> origin_x = a, origin_y = b, origin_z = c.
+template <std::size_t N>
+void Axes(ColumnValues* row, const std::string& prefix, const std::array<double, N>& values) {
+  for (std::size_t i = 0; i < N; ++i) (*row)[prefix + "xyz"[i]] = values[i];
+}
+
+ColumnValues Columns(const MocapSample& m) {
+  ColumnValues r{{"utime", m.utime}, {"frame", m.frame}, {"marker_id", m.marker_id}, {"occluded", m.occluded}};
+  Axes(&r, "", m.position_m);  // NaN when occluded: stored NULL
+  return r;
+}
+ColumnValues Columns(const ForcePlateSample& f) {
+  ColumnValues r{{"utime", f.utime}, {"plate", f.plate}};
+  Axes(&r, "f", f.force_n);
+  Axes(&r, "m", f.moment_nm);
+  Axes(&r, "origin_", f.origin_m);
+  return r;
+}
+ColumnValues Columns(const TreadmillSample& t) {
+  return {{"utime", t.utime}, {"commanded_mps", t.commanded_mps}, {"measured_mps", t.measured_mps}};
+}
+ColumnValues Columns(const ButtonSample& b) { return {{"utime", b.utime}, {"pressed", b.pressed}}; }
+ColumnValues Columns(const ArmStatusSample& a) {
+  ColumnValues r{{"utime", a.utime}, {"arm", a.arm}};
+  Numbered(&r, "q", a.q_rad);
+  Numbered(&r, "qd", a.qd_rad_s);
+  Numbered(&r, "tau", a.tau_nm);
+  return r;
+}
+ColumnValues Columns(const ArmCommandSample& a) {
+  ColumnValues r{{"utime", a.utime}, {"arm", a.arm}, {"flags", a.flags}};
+  Numbered(&r, "q", a.q_rad);
+  Numbered(&r, "qd", a.qd_rad_s);
+  Numbered(&r, "qdd", a.qdd_rad_s2);
+  return r;
+}
+ColumnValues Columns(const ControllerSample& c) {
+  ColumnValues r{{"utime", c.utime},       {"mode", c.mode},           {"flags", c.flags},
+                 {"k_f", c.k_f},           {"solve_us", c.solve_us},   {"iterations", c.iterations},
+                 {"kkt_residual", c.kkt_residual}, {"overruns", c.overruns}};
+  Axes(&r, "com_", c.com_m);
+  Axes(&r, "sup_", c.sup_m);
+  Axes(&r, "hcom_", c.hcom_m);
+  return r;
+}
+
+// The stored rows of `table` are `set`, column by column under the schema's names, bit-exact;
+// the table has no column the test does not know.
+template <class Sample>
+void ExpectStoredByName(const std::string& file, const std::string& table, int64_t trial_id,
+                        const std::vector<Sample>& set) {
+  const std::vector<ColumnValues> stored = StoredRows(file, table, trial_id);
+  ASSERT_EQ(stored.size(), set.size()) << table;
+  for (std::size_t i = 0; i < set.size(); ++i) {
+    const ColumnValues want = Columns(set[i]);
+    ASSERT_EQ(stored[i].size(), want.size()) << table << ": the table's columns are not the test's";
+    for (const auto& [name, value] : want) {
+      const auto it = stored[i].find(name);
+      ASSERT_NE(it, stored[i].end()) << table << ": no column " << name;
+      if (std::isnan(value)) {
+        EXPECT_TRUE(std::isnan(it->second)) << table << " row " << i << " " << name;
+      } else {
+        EXPECT_EQ(it->second, value) << table << " row " << i << " " << name;
+      }
+    }
+  }
 }
 
 TEST_F(SampleIoTest, EveryStreamRoundTripsThroughTheRecorder) {
@@ -199,6 +313,17 @@ TEST_F(SampleIoTest, EveryStreamRoundTripsThroughTheRecorder) {
     EXPECT_GT(CountSamples(c, stream, trial_), 0) << StreamTable(stream);
     EXPECT_EQ(CountSamples(c, stream, trial_ + 1), 0);
   }
+
+  // What is stored, by name (the joints' positions, velocities and torques each in their own
+  // columns; an occluded marker's x, y, z NULL).
+  const std::string file = dir_.File("io.db");
+  ExpectStoredByName(file, "mocap_samples", trial_, mocap);
+  ExpectStoredByName(file, "force_plate_samples", trial_, plates);
+  ExpectStoredByName(file, "treadmill_samples", trial_, belts);
+  ExpectStoredByName(file, "button_samples", trial_, buttons);
+  ExpectStoredByName(file, "arm_status_samples", trial_, status);
+  ExpectStoredByName(file, "arm_command_samples", trial_, commands);
+  ExpectStoredByName(file, "controller_samples", trial_, controller);
 }
 
 TEST_F(SampleIoTest, NonFiniteMarkerIsStoredAsOccluded) {
