@@ -260,11 +260,28 @@ DataFile& DataFile::operator=(DataFile&&) noexcept = default;
 DataFile::~DataFile() = default;
 
 DataFile DataFile::FromString(std::string_view text, std::string name) {
+  std::unique_ptr<toml::table> t;
   try {
-    auto t = std::make_unique<toml::table>(toml::parse(text, std::string_view(name)));
-    return DataFile(std::move(t), std::move(name));
+    t = std::make_unique<toml::table>(toml::parse(text, std::string_view(name)));
   } catch (const toml::parse_error& e) {
     ThrowAt(name, static_cast<int>(e.source().begin.line), "syntax", e.description());
+  }
+  DataFile f(std::move(t), std::move(name));
+  f.CheckUnits();
+  return f;
+}
+
+void DataFile::CheckUnits() const {
+  const TableView r = root();
+  if (!r.Has("units")) return;
+  const TableView units = r.Table("units");
+  for (const std::string& key : units.Keys()) {
+    const std::optional<Dimension> d = DimensionNamed(key);
+    if (!d) units.Fail(key, "unknown field (expected one of " + DimensionNames() + ")");
+    const std::string unit = units.String(key);
+    if (!ToSiFactor(*d, unit)) {
+      units.Fail(key, "'" + unit + "' is not a unit of " + key + " (expected one of " + AcceptedUnits(*d) + ")");
+    }
   }
 }
 

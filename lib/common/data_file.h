@@ -1,9 +1,11 @@
 // Reading TOML data and configuration files with errors that name the file, the line and the field.
 //
 // Quantities are plain numbers; the file declares the unit of each dimension once in a [units]
-// table (e.g. `length = "mm"`), and values are converted to SI at load time. A unit of the wrong
-// dimension, a missing field, a non-numeric value or a non-finite number is an slb::Error whose
-// message reads "<file>:<line>: <field path>: <what was expected>".
+// table (e.g. `length = "mm"`), and values are converted to SI at load time. A [units] key that is
+// not a dimension or a unit of the wrong dimension (refused when the file is loaded, used or not),
+// a missing field, a non-numeric value or a non-finite number is an slb::Error whose message reads
+// "<file>:<line>: <field path>: <what was expected>". The fields of a format are declared once
+// with common/config_fields.h.
 #pragma once
 
 #include <Eigen/Core>
@@ -124,6 +126,8 @@ class DataFile {
 
  private:
   DataFile(std::unique_ptr<toml::table> table, std::string name);
+  // Refuses a [units] key that is not a dimension, or a unit that is not one of its dimension's.
+  void CheckUnits() const;
   std::unique_ptr<toml::table> table_;
   std::string name_;
 };

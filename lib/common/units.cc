@@ -14,6 +14,13 @@ struct UnitEntry {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+constexpr std::array kDimensions = {
+    Dimension::kDimensionless, Dimension::kLength,          Dimension::kMass,
+    Dimension::kTime,          Dimension::kAngle,           Dimension::kVelocity,
+    Dimension::kAngularVelocity, Dimension::kAngularAcceleration, Dimension::kForce,
+    Dimension::kTorque,        Dimension::kFrequency,
+};
+
 constexpr std::array kUnits = {
     UnitEntry{Dimension::kDimensionless, "1", 1.0},
     UnitEntry{Dimension::kLength, "m", 1.0},
@@ -55,6 +62,22 @@ std::string_view DimensionName(Dimension d) {
     case Dimension::kFrequency: return "frequency";
   }
   return "unknown";
+}
+
+std::optional<Dimension> DimensionNamed(std::string_view name) {
+  for (const Dimension d : kDimensions) {
+    if (DimensionName(d) == name) return d;
+  }
+  return std::nullopt;
+}
+
+std::string DimensionNames() {
+  std::string out;
+  for (const Dimension d : kDimensions) {
+    if (!out.empty()) out += ", ";
+    out += DimensionName(d);
+  }
+  return out;
 }
 
 std::optional<double> ToSiFactor(Dimension d, std::string_view unit) {

@@ -25,6 +25,10 @@ enum class Dimension {
 
 /// The dimension's name as written in [units] tables ("length", "mass", ...).
 std::string_view DimensionName(Dimension d);
+/// The dimension a [units] key names, or nullopt for a key that is not a dimension.
+std::optional<Dimension> DimensionNamed(std::string_view name);
+/// Every dimension's name, comma separated, for error messages.
+std::string DimensionNames();
 
 /// Factor that converts a value written in `unit` into SI, or nullopt when `unit` is not a known
 /// unit of dimension `d` (e.g. "kg" for a length).

@@ -78,10 +78,21 @@ TEST(DataFile, TextWithNumbersReplacesOnlyTheNamedNumbers) {
 }
 
 TEST(DataFile, WrongDimensionUnit) {
-  const DataFile f = DataFile::FromString("[units]\nlength = \"kg\"\n[a]\nx = 1\n", "u.toml");
-  const std::string msg = ErrorOf([&] { f.root().Table("a").Quantity("x", Dimension::kLength); });
-  EXPECT_NE(msg.find("u.toml"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("units.length"), std::string::npos) << msg;
+  // Refused when the file is read, whether a field uses the dimension or not.
+  const std::string msg = ErrorOf([] { DataFile::FromString("[units]\nlength = \"kg\"\n[a]\nx = 1\n", "u.toml"); });
+  EXPECT_EQ(msg.find("u.toml:2: units.length: 'kg' is not a unit of length"), 0u) << msg;
+}
+
+TEST(DataFile, UnitsTablesRefuseKeysThatAreNotDimensions) {
+  // Issue 22: a misspelt or unknown dimension was accepted in every data file, and noticed only if
+  // a field asked for the dimension it meant.
+  const std::string msg = ErrorOf([] { DataFile::FromString("[units]\nlength = \"mm\"\nlenght = \"m\"\n", "u.toml"); });
+  EXPECT_EQ(msg.find("u.toml:3: units.lenght: unknown field (expected one of dimensionless, length, mass,"), 0u) << msg;
+  EXPECT_NE(ErrorOf([] { DataFile::FromString("units = 3\n", "v.toml"); }).find("v.toml:1: units: expected a table"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] { DataFile::FromString("[units]\ntime = 1\n", "w.toml"); }).find("units.time: expected a string"),
+            std::string::npos);
+  EXPECT_NO_THROW(DataFile::FromString("[units]\ndimensionless = \"1\"\nangular_velocity = \"deg/s\"\n", "ok.toml"));
 }
 
 }  // namespace
