@@ -24,6 +24,20 @@ std::string Bound::Text(double unit_factor) const {
   return std::string("in ") + (lo_open ? "(" : "[") + l + ", " + h + (hi_open ? ")" : "]");
 }
 
+bool FieldChecker::CheckNumber(std::string_view key, double v, const Field& how, const std::string& element) {
+  if (!std::isfinite(v)) Fail(key, element + "expected a finite value, got " + FormatNumber(v));
+  if (!how.bound.Holds(v)) Fail(key, element + "expected a value " + how.bound.Text() + ", got " + FormatNumber(v));
+  return true;
+}
+
+std::string FieldChecker::PathOf(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+void FieldChecker::Fail(std::string_view key, std::string_view what) const {
+  throw Error(source_ + ": " + PathOf(key) + ": " + std::string(what));
+}
+
 bool FieldReader::Start(std::string_view key, const Field& how) {
   if (std::find(names_.begin(), names_.end(), key) == names_.end()) names_.emplace_back(key);
   if (error_) return false;

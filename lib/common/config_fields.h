@@ -18,6 +18,9 @@
 //   a->Tables("mount", &mounts, [&](auto* t, Mount* m) { ... });  // [[mount]] tables
 //   a->Check("stages", ok, "expected ...");                // a rule between fields
 //
+// Two archives walk the same visits: FieldReader reads a file, FieldChecker holds values already in
+// memory (a command-line override) to the same bounds and rules, so a struct's Validate is its Visit.
+//
 // How it reads: the fields of a table are read in the order of their visits; at the first error
 // the table's remaining fields keep their values (and rules between fields are not checked), the
 // visits go on so the key list is whole, and when the table is done its unknown keys are refused
@@ -39,6 +42,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -213,6 +217,60 @@ class FieldReader {
   bool root_{false};
   std::vector<std::string> names_;
   std::optional<Error> error_;
+};
+
+/// The archive that checks values already in memory by the same visits: a configuration built or
+/// changed in code (a command-line override) is held to the bounds and rules its file is. The first
+/// value that is not finite, outside its field's bound, or a rule that fails is an slb::Error
+/// "<source>: <field path>: <what was expected>". Nothing is read or written.
+class FieldChecker {
+ public:
+  explicit FieldChecker(std::string source, std::string path = "") : source_(std::move(source)), path_(std::move(path)) {}
+
+  bool Visit(std::string_view key, double* v, const Field& how = {}) { return CheckNumber(key, *v, how); }
+  template <class I>
+    requires std::is_integral_v<I>
+  bool Visit(std::string_view key, I* v, const Field& how = {}) {
+    if (std::is_same_v<I, bool> || how.bound.Holds(static_cast<double>(*v))) return true;
+    Fail(key, "expected an integer " + how.bound.Text() + ", got " + std::to_string(*v));
+  }
+  bool Visit(std::string_view key, std::span<double> v, const Field& how = {}) {
+    for (std::size_t i = 0; i < v.size(); ++i) CheckNumber(key, v[i], how, "element " + std::to_string(i) + ": ");
+    return true;
+  }
+  template <std::size_t N>
+  bool Visit(std::string_view key, std::array<double, N>* v, const Field& how = {}) {
+    return Visit(key, std::span<double>(*v), how);
+  }
+  template <int N>
+  bool Visit(std::string_view key, Eigen::Matrix<double, N, 1>* v, const Field& how = {}) {
+    return Visit(key, std::span<double>(v->data(), N), how);
+  }
+  bool Visit(std::string_view key, std::vector<double>* v, const Field& how = {}) {
+    return Visit(key, std::span<double>(*v), how);
+  }
+  template <VisitsFields T>
+  bool Visit(std::string_view key, T* v, const Field& how = {}) {
+    return Table(key, [v](auto* t) { v->Visit(t); }, how);
+  }
+  template <class Fn>
+  bool Table(std::string_view key, Fn&& visit, const Field& = {}) {
+    FieldChecker child(source_, PathOf(key));
+    visit(&child);
+    return true;
+  }
+  void Check(std::string_view key, bool ok, std::string_view what) {
+    if (!ok) Fail(key, what);
+  }
+  bool ok() const { return true; }  // the first failure throws
+
+ private:
+  bool CheckNumber(std::string_view key, double v, const Field& how, const std::string& element = "");
+  std::string PathOf(std::string_view key) const;
+  [[noreturn]] void Fail(std::string_view key, std::string_view what) const;
+
+  std::string source_;
+  std::string path_;
 };
 
 /// Reads `file`'s root table with visit(FieldReader*) and finishes it: throws the first error.

@@ -28,6 +28,10 @@ struct GroupNoise {
 
   /// Process noise spectral density q [m^2/s^3].
   double SpectralDensity() const { return velocity_walk_std_mps * velocity_walk_std_mps; }
+
+  /// The fields of a group's table of data/estimation.toml, declared once (common/config_fields.h).
+  template <class Archive>
+  void Visit(Archive* a);
 };
 
 /// Group names as used in data/estimation.toml, indexed by NoiseGroup.
@@ -60,8 +64,13 @@ struct EstimatorConfig {
   const GroupNoise& group(NoiseGroup g) const { return groups[static_cast<std::size_t>(g)]; }
   GroupNoise& group(NoiseGroup g) { return groups[static_cast<std::size_t>(g)]; }
 
-  /// Throws slb::Error naming `source` and the field when a value is out of range.
+  /// Throws slb::Error "<source>: <field path>: <what>" when a value is not finite or outside the
+  /// bounds of Visit (FieldChecker: the bounds a file is read with).
   void Validate(const std::string& source = "EstimatorConfig") const;
+
+  /// The fields of data/estimation.toml and their layout, declared once (common/config_fields.h).
+  template <class Archive>
+  void Visit(Archive* a);
 };
 
 /// Reads an estimator configuration (format: data/estimation.toml). Errors name file, line, field.

@@ -29,6 +29,10 @@ struct SolverSettings {
   double dual_tolerance_rel{1e-8};    // relative to max(|P x|, |q|, |A'y|)
   double dual_tolerance_abs{1e-9};    // cost-gradient units
   int max_iterations{400};            // active-set changes per solve
+
+  /// The fields of data/mpc.toml's [solver], declared once (common/config_fields.h).
+  template <class Archive>
+  void Visit(Archive* a);
 };
 
 /// Per-arm weights and limits of eqs. 3-4 (all SI).
@@ -53,10 +57,15 @@ struct MpcConfig {
   Vector4 u_max_rad_s2{Vector4::Constant(1.56)};
   SolverSettings solver;
 
-  /// The one check of a configuration, whoever built it (a file, a command-line override): the
-  /// horizon in 1 .. kMaxHorizon, positive stage time, ordered limits, positive weights.
-  /// slb::Error "<source>: <field>: <what was expected>".
+  /// The one check of a configuration, whoever built it (a command-line override, code): the
+  /// bounds and rules of Visit (horizon in 1 .. kMaxHorizon, positive stage time, ordered limits,
+  /// positive weights), by FieldChecker; a file is held to them as it is read.
+  /// slb::Error "<source>: <field path>: <what was expected>".
   void Validate(const std::string& source) const;
+
+  /// The fields of data/mpc.toml and their layout, declared once (common/config_fields.h).
+  template <class Archive>
+  void Visit(Archive* a);
 };
 
 /// Reads and validates an MPC configuration; bad values are slb::Error naming file, line, field.

@@ -46,8 +46,13 @@ struct PlannerConfig {
   /// min(1, k_null * k * stage_dt) of the null-space projection of (q_home - q). >= 0.
   double k_null_per_s{0.5};
 
-  /// Throws slb::Error naming `source` and the field when a value is out of range.
+  /// Throws slb::Error "<source>: <field path>: <what>" when a value is not finite or outside the
+  /// bounds of Visit (FieldChecker: the bounds a file is read with).
   void Validate(const std::string& source = "PlannerConfig") const;
+
+  /// The fields of data/planning.toml and their layout, declared once (common/config_fields.h).
+  template <class Archive>
+  void Visit(Archive* a);
 };
 
 /// Reads data/planning.toml-format files; errors name file, line and field.

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <map>
 
 #include "tests/support/test_files.h"
@@ -171,6 +173,51 @@ TEST(ConfigFields, WordsTextAndRulesBetweenFields) {
   // A rule is not checked after a field of its table failed: the first error is the one said.
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "stages = 10", "stages = 11\nwarm = 1")); }),
             "c.toml:2: warm: expected true or false, found an integer");
+}
+
+// The values in memory, held to the same visits (what a struct's Validate does).
+struct Limits {
+  double rate_hz{100};
+  int stages{20};
+  Eigen::Vector3d xyz{Eigen::Vector3d::Zero()};
+  Trait height;
+  template <class Archive>
+  void Visit(Archive* a) {
+    a->Table("timing", [&](auto* t) { t->Visit("rate", &rate_hz, {.unit = Dimension::kFrequency, .bound = Positive()}); });
+    a->Visit("stages", &stages, {.bound = Closed(1, 128)});
+    a->Visit("xyz", &xyz, {.unit = Dimension::kLength, .bound = Closed(-1.0, 1.0)});
+    a->Visit("height", &height);
+    a->Check("stages", stages % 2 == 0, "expected an even number of stages");
+  }
+};
+
+std::string CheckError(Limits l) {
+  return ErrorOf([&] {
+    FieldChecker check("--override");
+    l.Visit(&check);
+  });
+}
+
+TEST(ConfigFields, TheCheckerHoldsValuesInMemoryToTheSameBoundsInSi) {
+  EXPECT_EQ(CheckError(Limits{}), "");
+  Limits l;
+  l.rate_hz = -1;
+  EXPECT_EQ(CheckError(l), "--override: timing.rate: expected a value > 0, got -1");
+  l = Limits{};
+  l.rate_hz = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(CheckError(l), "--override: timing.rate: expected a finite value, got inf");
+  l = Limits{};
+  l.stages = 129;
+  EXPECT_EQ(CheckError(l), "--override: stages: expected an integer in 1 .. 128, got 129");
+  l = Limits{};
+  l.xyz.y() = 2.0;  // m: the bounds are SI in memory
+  EXPECT_EQ(CheckError(l), "--override: xyz: element 1: expected a value in -1 .. 1, got 2");
+  l = Limits{};
+  l.height.sd = std::nan("");
+  EXPECT_EQ(CheckError(l), "--override: height.sd: expected a finite value, got nan");
+  l = Limits{};
+  l.stages = 21;
+  EXPECT_EQ(CheckError(l), "--override: stages: expected an even number of stages");
 }
 
 }  // namespace
