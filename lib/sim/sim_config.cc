@@ -1,104 +1,97 @@
 #include "sim/sim_config.h"
 
+#include <array>
 #include <string>
 
+#include "common/config_fields.h"
 #include "common/data_file.h"
 
 namespace slb::sim {
 namespace {
 
-TraitDistribution Trait(const TableView& t, std::string_view key, Dimension d) {
-  const TableView v = t.Table(key);
-  v.RejectUnknownKeys({"mean", "sd", "min", "max"});
-  TraitDistribution r{v.Quantity("mean", d), v.Quantity("sd", d), v.Quantity("min", d), v.Quantity("max", d)};
-  if (r.sd < 0) v.Fail("sd", "expected a value >= 0");
-  if (!(r.min <= r.mean && r.mean <= r.max)) v.Fail("mean", "expected min <= mean <= max");
-  return r;
+// A trait's table { mean, sd, min, max } in dimension `d`: normal(mean, sd) clamped to [min, max].
+template <class Archive>
+void VisitTrait(Archive* a, TraitDistribution* t, Dimension d) {
+  a->Visit("mean", &t->mean, {.unit = d});
+  a->Visit("sd", &t->sd, {.unit = d, .bound = NonNegative()});
+  a->Visit("min", &t->min, {.unit = d});
+  a->Visit("max", &t->max, {.unit = d});
+  a->Check("mean", t->min <= t->mean && t->mean <= t->max, "expected min <= mean <= max");
 }
 
-double NonNegative(const TableView& t, std::string_view key, Dimension d) {
-  const double v = t.Quantity(key, d);
-  if (v < 0) t.Fail(key, "expected a value >= 0");
-  return v;
-}
+constexpr Field kFraction{.bound = Open(0.0, 1.0)};
+constexpr std::array<Word<bool>, 2> kBodyModels{{{"dynamic", false}, {"kinematic", true}}};
 
-double Fraction(const TableView& t, std::string_view key) {
-  const double v = t.Number(key);
-  if (!(v > 0 && v < 1)) t.Fail(key, "expected a fraction in (0, 1)");
-  return v;
+// The fields of data/sim/lab.toml and their layout, declared once (common/config_fields.h).
+template <class Archive>
+void Visit(Archive* a, LabConfig* c) {
+  a->Table("population", [&](auto* t) {
+    auto& p = c->population;
+    t->Visit("height_mean", &p.height_mean_m, {.unit = Dimension::kLength, .bound = Positive()});
+    t->Visit("height_sd", &p.height_sd_m, {.unit = Dimension::kLength, .bound = NonNegative()});
+    t->Visit("mass_mean", &p.mass_mean_kg, {.unit = Dimension::kMass, .bound = Positive()});
+    t->Visit("mass_sd", &p.mass_sd_kg, {.unit = Dimension::kMass, .bound = NonNegative()});
+    const auto trait = [&](const char* key, TraitDistribution* v, Dimension d) {
+      t->Table(key, [&](auto* u) { VisitTrait(u, v, d); });
+    };
+    trait("reach_fraction", &p.reach_fraction, Dimension::kDimensionless);
+    t->Check("reach_fraction", p.reach_fraction.min > 0 && p.reach_fraction.max <= 1, "expected fractions in (0, 1]");
+    trait("bend_bandwidth", &p.bend_bandwidth_hz, Dimension::kFrequency);
+    t->Check("bend_bandwidth", p.bend_bandwidth_hz.min > 0, "expected min > 0");
+    trait("balance_margin", &p.balance_margin, Dimension::kDimensionless);
+    t->Check("balance_margin", p.balance_margin.min >= 0 && p.balance_margin.max < 1, "expected fractions in [0, 1)");
+    trait("max_bend", &p.max_bend_rad, Dimension::kAngle);
+    trait("sway", &p.sway_rad, Dimension::kAngle);
+    trait("button_depression", &p.button_depression_rad, Dimension::kAngle);
+    t->Visit("trial_cv", &p.trial_cv, {.bound = Closed(0.0, 0.5)});
+  });
+  a->Table("body", [&](auto* t) {
+    auto& b = c->body;
+    t->Visit("model", &b.kinematic, kBodyModels, {.optional = true});
+    t->Visit("initial_bend", &b.initial_bend_rad, {.unit = Dimension::kAngle});
+    t->Visit("reach_fraction_of_height", &b.reach_fraction_of_height, kFraction);
+    t->Visit("foot_length_fraction", &b.foot_length_fraction, kFraction);
+    t->Visit("heel_fraction", &b.heel_fraction, kFraction);
+    t->Visit("foot_width_fraction", &b.foot_width_fraction, kFraction);
+    t->Visit("tandem_spacing_fraction", &b.tandem_spacing_fraction, kFraction);
+    t->Visit("hat_gyration_fraction", &b.hat_gyration_fraction, kFraction);
+    t->Visit("button_debounce", &b.button_debounce_s, {.unit = Dimension::kTime, .bound = NonNegative()});
+    t->Visit("foot_lift_debounce", &b.foot_lift_debounce_s, {.unit = Dimension::kTime, .bound = NonNegative()});
+  });
+  a->Table("treadmill", [&](auto* t) {
+    // m/s^2 (no [units] entry).
+    t->Visit("acceleration_limit", &c->treadmill.acceleration_limit_mps2, {.bound = Positive()});
+    t->Visit("speed_noise_sd", &c->treadmill.speed_noise_sd_mps, {.unit = Dimension::kVelocity, .bound = NonNegative()});
+  });
+  a->Table("mocap", [&](auto* t) {
+    auto& m = c->mocap;
+    t->Visit("rate", &m.rate_hz, {.unit = Dimension::kFrequency, .bound = Positive()});
+    t->Visit("noise_sd", &m.noise_sd_m, {.unit = Dimension::kLength, .bound = NonNegative()});
+    t->Visit("latency", &m.latency_s, {.unit = Dimension::kTime, .bound = NonNegative()});
+    t->Visit("occlusion_rate", &m.occlusion_rate_hz, {.unit = Dimension::kFrequency, .bound = NonNegative()});
+    t->Visit("occlusion_mean_duration", &m.occlusion_mean_duration_s, {.unit = Dimension::kTime, .bound = Positive()});
+  });
+  a->Table("force_plates", [&](auto* t) {
+    auto& f = c->plates;
+    t->Visit("rate", &f.rate_hz, {.unit = Dimension::kFrequency, .bound = Positive()});
+    t->Visit("force_noise_sd", &f.force_noise_sd_n, {.unit = Dimension::kForce, .bound = NonNegative()});
+    t->Visit("moment_noise_sd", &f.moment_noise_sd_nm, {.unit = Dimension::kTorque, .bound = NonNegative()});
+    t->Visit("belt_gap", &f.belt_gap_m, {.unit = Dimension::kLength, .bound = NonNegative()});
+  });
+  a->Table("arms", [&](auto* t) {
+    auto& r = c->arms;
+    t->Visit("servo_bandwidth", &r.servo_bandwidth_hz, {.unit = Dimension::kFrequency, .bound = Positive()});
+    t->Visit("feedback_delay", &r.feedback_delay_s, {.unit = Dimension::kTime, .bound = NonNegative()});
+    t->Visit("position_margin", &r.position_margin_rad, {.unit = Dimension::kAngle, .bound = NonNegative()});
+  });
 }
 
 }  // namespace
 
 LabConfig LoadLabConfig(const std::filesystem::path& file) {
   const DataFile f = DataFile::Load(file);
-  const TableView root = f.root();
-  root.RejectUnknownKeys({"units", "population", "body", "treadmill", "mocap", "force_plates", "arms"});
   LabConfig c;
-  const TableView pop = root.Table("population");
-  pop.RejectUnknownKeys({"height_mean", "height_sd", "mass_mean", "mass_sd", "reach_fraction", "bend_bandwidth",
-                         "balance_margin", "max_bend", "sway", "button_depression", "trial_cv"});
-  auto& p = c.population;
-  p.height_mean_m = pop.PositiveQuantity("height_mean", Dimension::kLength);
-  p.height_sd_m = NonNegative(pop, "height_sd", Dimension::kLength);
-  p.mass_mean_kg = pop.PositiveQuantity("mass_mean", Dimension::kMass);
-  p.mass_sd_kg = NonNegative(pop, "mass_sd", Dimension::kMass);
-  p.reach_fraction = Trait(pop, "reach_fraction", Dimension::kDimensionless);
-  p.bend_bandwidth_hz = Trait(pop, "bend_bandwidth", Dimension::kFrequency);
-  p.balance_margin = Trait(pop, "balance_margin", Dimension::kDimensionless);
-  if (p.balance_margin.min < 0 || p.balance_margin.max >= 1) pop.Fail("balance_margin", "expected fractions in [0, 1)");
-  p.max_bend_rad = Trait(pop, "max_bend", Dimension::kAngle);
-  p.sway_rad = Trait(pop, "sway", Dimension::kAngle);
-  p.button_depression_rad = Trait(pop, "button_depression", Dimension::kAngle);
-  p.trial_cv = pop.Number("trial_cv");
-  if (p.trial_cv < 0 || p.trial_cv > 0.5) pop.Fail("trial_cv", "expected 0 to 0.5");
-  if (p.reach_fraction.min <= 0 || p.reach_fraction.max > 1) pop.Fail("reach_fraction", "expected fractions in (0, 1]");
-  if (p.bend_bandwidth_hz.min <= 0) pop.Fail("bend_bandwidth", "expected min > 0");
-
-  const TableView body = root.Table("body");
-  body.RejectUnknownKeys({"model", "initial_bend", "reach_fraction_of_height", "foot_length_fraction", "heel_fraction",
-                          "foot_width_fraction", "tandem_spacing_fraction", "hat_gyration_fraction",
-                          "button_debounce", "foot_lift_debounce"});
-  auto& b = c.body;
-  const std::string model = body.StringOr("model", "dynamic");
-  if (model != "dynamic" && model != "kinematic") body.Fail("model", "expected \"dynamic\" or \"kinematic\"");
-  b.kinematic = model == "kinematic";
-  b.initial_bend_rad = body.Quantity("initial_bend", Dimension::kAngle);
-  b.reach_fraction_of_height = Fraction(body, "reach_fraction_of_height");
-  b.foot_length_fraction = Fraction(body, "foot_length_fraction");
-  b.heel_fraction = Fraction(body, "heel_fraction");
-  b.foot_width_fraction = Fraction(body, "foot_width_fraction");
-  b.tandem_spacing_fraction = Fraction(body, "tandem_spacing_fraction");
-  b.hat_gyration_fraction = Fraction(body, "hat_gyration_fraction");
-  b.button_debounce_s = NonNegative(body, "button_debounce", Dimension::kTime);
-  b.foot_lift_debounce_s = NonNegative(body, "foot_lift_debounce", Dimension::kTime);
-
-  const TableView tm = root.Table("treadmill");
-  tm.RejectUnknownKeys({"acceleration_limit", "speed_noise_sd"});
-  c.treadmill.acceleration_limit_mps2 = tm.Number("acceleration_limit");  // m/s^2 (no [units] entry)
-  if (!(c.treadmill.acceleration_limit_mps2 > 0)) tm.Fail("acceleration_limit", "expected a value > 0 (m/s^2)");
-  c.treadmill.speed_noise_sd_mps = NonNegative(tm, "speed_noise_sd", Dimension::kVelocity);
-
-  const TableView mc = root.Table("mocap");
-  mc.RejectUnknownKeys({"rate", "noise_sd", "latency", "occlusion_rate", "occlusion_mean_duration"});
-  c.mocap.rate_hz = mc.PositiveQuantity("rate", Dimension::kFrequency);
-  c.mocap.noise_sd_m = NonNegative(mc, "noise_sd", Dimension::kLength);
-  c.mocap.latency_s = NonNegative(mc, "latency", Dimension::kTime);
-  c.mocap.occlusion_rate_hz = NonNegative(mc, "occlusion_rate", Dimension::kFrequency);
-  c.mocap.occlusion_mean_duration_s = mc.PositiveQuantity("occlusion_mean_duration", Dimension::kTime);
-
-  const TableView fp = root.Table("force_plates");
-  fp.RejectUnknownKeys({"rate", "force_noise_sd", "moment_noise_sd", "belt_gap"});
-  c.plates.rate_hz = fp.PositiveQuantity("rate", Dimension::kFrequency);
-  c.plates.force_noise_sd_n = NonNegative(fp, "force_noise_sd", Dimension::kForce);
-  c.plates.moment_noise_sd_nm = NonNegative(fp, "moment_noise_sd", Dimension::kTorque);
-  c.plates.belt_gap_m = NonNegative(fp, "belt_gap", Dimension::kLength);
-
-  const TableView arms = root.Table("arms");
-  arms.RejectUnknownKeys({"servo_bandwidth", "feedback_delay", "position_margin"});
-  c.arms.servo_bandwidth_hz = arms.PositiveQuantity("servo_bandwidth", Dimension::kFrequency);
-  c.arms.feedback_delay_s = NonNegative(arms, "feedback_delay", Dimension::kTime);
-  c.arms.position_margin_rad = NonNegative(arms, "position_margin", Dimension::kAngle);
+  ReadFields(f, [&](FieldReader* a) { Visit(a, &c); });
   return c;
 }
 
