@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "common/config_fields.h"
 #include "common/data_file.h"
 #include "common/error.h"
 
@@ -33,66 +34,68 @@ double AnthropometricTable::LengthFraction(const std::string& name) const {
 }
 
 namespace {
-double Fraction(const TableView& t, std::string_view key) {
-  const double v = t.Number(key);
-  if (!(v > 0.0 && v <= 1.0)) t.Fail(key, "expected a fraction in (0, 1]");
-  return v;
+
+constexpr Field kFraction{.bound = OpenClosed(0.0, 1.0)};
+
+template <class Archive>
+void VisitFractions(Archive* a, SegmentFractions* s) {
+  a->Visit("mass_fraction", &s->mass_fraction, kFraction);
+  a->Visit("com_fraction", &s->com_fraction, kFraction);
 }
+
+// The fields of data/anthropometrics/*.toml and their layout, declared once
+// (common/config_fields.h), with the table's rules: the disjoint segments sum to 1, a composite is
+// the sum of its parts, the segments and lengths the model uses are there.
+template <class Archive>
+void Visit(Archive* a, AnthropometricTable* t) {
+  a->Visit("source", &t->source, {.optional = true});
+  a->Tables("segment", &t->segments, [](auto* s, SegmentFractions* seg) {
+    s->Visit("name", &seg->name);
+    VisitFractions(s, seg);
+    s->Visit("count", &seg->count, {.bound = Closed(1, 2), .optional = true});
+  });
+  a->Check("segment", std::abs(t->TotalMassFraction() - 1.0) <= 1e-9,
+           "mass fractions (times count) sum to " + std::to_string(t->TotalMassFraction()) + ", expected 1");
+  a->Table("composite", [&](auto* c) {
+    for (const std::string& name : c->Keys()) {
+      c->Table(name, [&](auto* u) {
+        SegmentFractions seg;
+        seg.name = name;
+        VisitFractions(u, &seg);
+        std::vector<std::string> parts;
+        u->Visit("parts", &parts);
+        double sum = 0.0;
+        for (const std::string& p : parts) {
+          bool found = false;
+          for (const auto& s : t->segments) {
+            if (s.name != p) continue;
+            found = true;
+            // A composite holds one of each paired limb only when it is itself a single limb.
+            sum += (name == "total_leg" ? 1 : s.count) * s.mass_fraction;
+          }
+          u->Check("parts", found, "'" + p + "' is not a segment of the table");
+        }
+        u->Check("mass_fraction", std::abs(sum - seg.mass_fraction) <= 1e-9,
+                 "is " + std::to_string(seg.mass_fraction) + " but its parts sum to " + std::to_string(sum));
+        t->composite[name] = seg;
+      });
+    }
+    for (const char* needed : {"total_leg", "hat"}) c->Check(needed, t->composite.count(needed) > 0, "missing field");
+  });
+  a->Table("length_fraction", [&](auto* l) {
+    for (const std::string& name : l->Keys()) l->Visit(name, &t->length_fraction[name], kFraction);
+    for (const char* needed : {"shoulder_height", "hip_height", "hip_width"}) {
+      l->Check(needed, t->length_fraction.count(needed) > 0, "missing field");
+    }
+  });
+}
+
 }  // namespace
 
 AnthropometricTable LoadAnthropometricTable(const std::filesystem::path& file) {
   const DataFile f = DataFile::Load(file);
-  const TableView root = f.root();
-  root.RejectUnknownKeys({"source", "units", "segment", "composite", "length_fraction"});
   AnthropometricTable t;
-  t.source = root.StringOr("source", "");
-  for (const TableView& s : root.TableArray("segment")) {
-    s.RejectUnknownKeys({"name", "mass_fraction", "com_fraction", "count"});
-    SegmentFractions seg;
-    seg.name = s.String("name");
-    seg.mass_fraction = Fraction(s, "mass_fraction");
-    seg.com_fraction = Fraction(s, "com_fraction");
-    seg.count = static_cast<int>(s.IntegerOr("count", 1));
-    if (seg.count < 1 || seg.count > 2) s.Fail("count", "expected 1 or 2");
-    t.segments.push_back(seg);
-  }
-  if (std::abs(t.TotalMassFraction() - 1.0) > 1e-9) {
-    root.Fail("segment", "mass fractions (times count) sum to " + std::to_string(t.TotalMassFraction()) +
-                             ", expected 1");
-  }
-  const TableView comp = root.Table("composite");
-  for (const std::string& name : comp.Keys()) {
-    const TableView c = comp.Table(name);
-    c.RejectUnknownKeys({"mass_fraction", "com_fraction", "parts"});
-    SegmentFractions seg;
-    seg.name = name;
-    seg.mass_fraction = Fraction(c, "mass_fraction");
-    seg.com_fraction = Fraction(c, "com_fraction");
-    double parts = 0.0;
-    for (const std::string& p : c.Strings("parts")) {
-      bool found = false;
-      for (const auto& s : t.segments) {
-        if (s.name != p) continue;
-        found = true;
-        // A composite holds one of each paired limb only when it is itself a single limb.
-        parts += (name == "total_leg" ? 1 : s.count) * s.mass_fraction;
-      }
-      if (!found) c.Fail("parts", "'" + p + "' is not a segment of the table");
-    }
-    if (std::abs(parts - seg.mass_fraction) > 1e-9) {
-      c.Fail("mass_fraction", "is " + std::to_string(seg.mass_fraction) + " but its parts sum to " +
-                                  std::to_string(parts));
-    }
-    t.composite[name] = seg;
-  }
-  const TableView len = root.Table("length_fraction");
-  for (const std::string& name : len.Keys()) t.length_fraction[name] = Fraction(len, name);
-  for (const char* needed : {"total_leg", "hat"}) {
-    if (!t.composite.count(needed)) comp.Fail(needed, "missing field");
-  }
-  for (const char* needed : {"shoulder_height", "hip_height", "hip_width"}) {
-    if (!t.length_fraction.count(needed)) len.Fail(needed, "missing field");
-  }
+  ReadFields(f, [&](FieldReader* a) { Visit(a, &t); });
   return t;
 }
 

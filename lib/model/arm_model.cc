@@ -1,5 +1,10 @@
 #include "model/arm_model.h"
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "common/config_fields.h"
 #include "common/data_file.h"
 #include "common/error.h"
 
@@ -31,68 +36,101 @@ constexpr double kMaxLinkMassKg = 50.0;
 constexpr double kMaxOffsetM = 2.0;                   // a joint origin, a link CoM
 constexpr double kMaxPositionLimitRad = 4 * M_PI;     // two turns either way
 
-Vec3 BoundedVector(const TableView& t, std::string_view key, Dimension d, double bound) {
-  const auto v = t.NumbersIn(key, d, -bound, bound, 3);
-  return Vec3(v[0], v[1], v[2]);
+constexpr Field kOffset{.unit = Dimension::kLength, .bound = Closed(-kMaxOffsetM, kMaxOffsetM)};
+constexpr Field kLinkMass{.unit = Dimension::kMass, .bound = Closed(1e-6, kMaxLinkMassKg)};
+constexpr Field kAngle{.unit = Dimension::kAngle};
+
+// One [[joint]] table: the joint and its child link.
+struct JointRow {
+  std::string child;
+  Pose origin{Pose::Identity()};
+  JointLimits limits;
+  double child_mass_kg{0.0};
+  Vec3 child_com{Vec3::Zero()};
+};
+
+template <class Archive>
+void VisitJoint(Archive* j, JointRow* r) {
+  std::string name;
+  j->Visit("name", &name, {.optional = true});  // for people: the joints are taken in order
+  j->Visit("child", &r->child);
+  Vec3 xyz = Vec3::Zero(), rpy = Vec3::Zero();
+  j->Visit("origin_xyz", &xyz, kOffset);
+  j->Visit("origin_rpy", &rpy, kAngle);
+  r->origin = MakePose(xyz, rpy);
+  JointLimits& lim = r->limits;
+  // Position limits: both or neither (continuous).
+  const Field position{.unit = Dimension::kAngle, .bound = Closed(-kMaxPositionLimitRad, kMaxPositionLimitRad),
+                       .optional = true};
+  double lower = lim.lower_rad, upper = lim.upper_rad;
+  const bool has_lower = j->Visit("lower", &lower, position);
+  const bool has_upper = j->Visit("upper", &upper, position);
+  j->Check(has_lower ? "upper" : "lower", has_lower == has_upper, "missing field (give both limits or neither)");
+  if (has_lower && has_upper) {
+    j->Check("upper", lower < upper, "expected upper > lower");
+    lim.lower_rad = lower;
+    lim.upper_rad = upper;
+  }
+  j->Visit("velocity_limit", &lim.velocity_radps,
+           {.unit = Dimension::kAngularVelocity, .bound = Closed(1e-6, kMaxJointSpeedRadps)});
+  j->Visit("acceleration_limit", &lim.acceleration_radps2,
+           {.unit = Dimension::kAngularAcceleration, .bound = Closed(1e-6, kMaxJointAccelRadps2)});
+  j->Visit("effort_limit", &lim.effort_nm, {.unit = Dimension::kTorque, .bound = Closed(1e-6, kMaxJointTorqueNm)});
+  j->Visit("child_mass", &r->child_mass_kg, kLinkMass);
+  j->Visit("child_com", &r->child_com, kOffset);
+  j->ReadElsewhere("child_inertia");  // lib/sim's LoadArmInertias
 }
+
+// The fields of data/robots/*.toml and their layout, declared once (common/config_fields.h).
+template <class Archive>
+void Visit(Archive* a, ArmModel* m) {
+  a->Visit("name", &m->name);
+  a->Table("base", [&](auto* t) {
+    t->Visit("mass", &m->base_mass_kg, kLinkMass);
+    t->Visit("com", &m->base_com, kOffset);
+    t->ReadElsewhere("inertia");  // lib/sim's LoadArmInertias
+  });
+  std::vector<JointRow> joints;
+  a->Tables("joint", &joints, [](auto* j, JointRow* r) { VisitJoint(j, r); });
+  a->Check("joint", joints.size() == static_cast<std::size_t>(kArmJoints),
+           "expected " + std::to_string(kArmJoints) + " [[joint]] tables, found " + std::to_string(joints.size()));
+  if (a->ok()) {
+    for (int i = 0; i < kArmJoints; ++i) {
+      m->joint_origin[i] = joints[i].origin;
+      m->limits[i] = joints[i].limits;
+      m->link_mass_kg[i] = joints[i].child_mass_kg;
+      m->link_com[i] = joints[i].child_com;
+    }
+  }
+  a->Table("end_effector", [&](auto* t) {
+    Vec3 xyz = Vec3::Zero(), rpy = Vec3::Zero();
+    t->Visit("origin_xyz", &xyz, {.unit = Dimension::kLength});
+    t->Visit("origin_rpy", &rpy, kAngle);
+    m->end_effector = MakePose(xyz, rpy);
+  });
+  a->Table("points", [&](auto* t) {
+    // Each point is the origin of a joint's child link, named by that link.
+    const auto point = [&](const char* key, int* link) {
+      std::string name;
+      if (!t->Visit(key, &name)) return;
+      const auto it = std::find_if(joints.begin(), joints.end(), [&](const JointRow& r) { return r.child == name; });
+      t->Check(key, it != joints.end(), "'" + name + "' is not the child link of any joint");
+      if (it != joints.end()) *link = static_cast<int>(it - joints.begin());
+    };
+    point("shoulder", &m->shoulder_link);
+    point("elbow", &m->elbow_link);
+    point("wrist", &m->wrist_link);
+    t->Check("elbow", m->shoulder_link <= m->elbow_link && m->elbow_link <= m->wrist_link,
+             "expected shoulder <= elbow <= wrist along the chain");
+  });
+}
+
 }  // namespace
 
 ArmModel LoadArmModel(const std::filesystem::path& file) {
   const DataFile f = DataFile::Load(file);
-  const TableView root = f.root();
-  // The inertias ("inertia", "child_inertia") are read by lib/sim's LoadArmInertias.
-  root.RejectUnknownKeys({"name", "units", "base", "joint", "end_effector", "points"});
   ArmModel m;
-  m.name = root.String("name");
-  const TableView base = root.Table("base");
-  base.RejectUnknownKeys({"mass", "com", "inertia"});
-  m.base_mass_kg = base.QuantityIn("mass", Dimension::kMass, 1e-6, kMaxLinkMassKg);
-  m.base_com = BoundedVector(base, "com", Dimension::kLength, kMaxOffsetM);
-  const auto joints = root.TableArray("joint");
-  if (joints.size() != kArmJoints) {
-    root.Fail("joint", "expected " + std::to_string(kArmJoints) + " [[joint]] tables, found " +
-                           std::to_string(joints.size()));
-  }
-  std::array<std::string, kArmJoints> child_names;
-  for (int i = 0; i < kArmJoints; ++i) {
-    const TableView& j = joints[i];
-    j.RejectUnknownKeys({"name", "child", "origin_xyz", "origin_rpy", "lower", "upper", "velocity_limit",
-                         "acceleration_limit", "effort_limit", "child_mass", "child_com", "child_inertia"});
-    child_names[i] = j.String("child");
-    m.joint_origin[i] = MakePose(BoundedVector(j, "origin_xyz", Dimension::kLength, kMaxOffsetM),
-                                 j.Vector3("origin_rpy", Dimension::kAngle));
-    JointLimits& lim = m.limits[i];
-    if (j.Has("lower") != j.Has("upper")) j.Fail(j.Has("lower") ? "upper" : "lower", "missing field (give both limits or neither)");
-    if (j.Has("lower")) {
-      lim.lower_rad = j.QuantityIn("lower", Dimension::kAngle, -kMaxPositionLimitRad, kMaxPositionLimitRad);
-      lim.upper_rad = j.QuantityIn("upper", Dimension::kAngle, -kMaxPositionLimitRad, kMaxPositionLimitRad);
-      if (!(lim.lower_rad < lim.upper_rad)) j.Fail("upper", "expected upper > lower");
-    }
-    lim.velocity_radps = j.QuantityIn("velocity_limit", Dimension::kAngularVelocity, 1e-6, kMaxJointSpeedRadps);
-    lim.acceleration_radps2 =
-        j.QuantityIn("acceleration_limit", Dimension::kAngularAcceleration, 1e-6, kMaxJointAccelRadps2);
-    lim.effort_nm = j.QuantityIn("effort_limit", Dimension::kTorque, 1e-6, kMaxJointTorqueNm);
-    m.link_mass_kg[i] = j.QuantityIn("child_mass", Dimension::kMass, 1e-6, kMaxLinkMassKg);
-    m.link_com[i] = BoundedVector(j, "child_com", Dimension::kLength, kMaxOffsetM);
-  }
-  const TableView ee = root.Table("end_effector");
-  ee.RejectUnknownKeys({"origin_xyz", "origin_rpy"});
-  m.end_effector = MakePose(ee.Vector3("origin_xyz", Dimension::kLength), ee.Vector3("origin_rpy", Dimension::kAngle));
-  const TableView points = root.Table("points");
-  points.RejectUnknownKeys({"shoulder", "elbow", "wrist"});
-  auto link_index = [&](std::string_view key) {
-    const std::string link = points.String(key);
-    for (int i = 0; i < kArmJoints; ++i) {
-      if (child_names[i] == link) return i;
-    }
-    points.Fail(key, "'" + link + "' is not the child link of any joint");
-  };
-  m.shoulder_link = link_index("shoulder");
-  m.elbow_link = link_index("elbow");
-  m.wrist_link = link_index("wrist");
-  if (m.shoulder_link > m.elbow_link || m.elbow_link > m.wrist_link) {
-    points.Fail("elbow", "expected shoulder <= elbow <= wrist along the chain");
-  }
+  ReadFields(f, [&](FieldReader* a) { Visit(a, &m); });
   return m;
 }
 

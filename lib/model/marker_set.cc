@@ -2,6 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <array>
+
+#include "common/config_fields.h"
 #include "common/data_file.h"
 #include "common/error.h"
 
@@ -15,62 +18,68 @@ int MarkerSet::Index(const std::string& n) const {
 }
 
 namespace {
-MarkerRole ParseRole(const TableView& t) {
-  const std::string r = t.String("role");
-  if (r == "hip_left") return MarkerRole::kHipLeft;
-  if (r == "hip_right") return MarkerRole::kHipRight;
-  if (r == "backpack") return MarkerRole::kBackpack;
-  if (r == "heel_left") return MarkerRole::kHeelLeft;
-  if (r == "toe_left") return MarkerRole::kToeLeft;
-  if (r == "heel_right") return MarkerRole::kHeelRight;
-  if (r == "toe_right") return MarkerRole::kToeRight;
-  if (r == "finger") return MarkerRole::kFinger;
-  if (r == "other") return MarkerRole::kOther;
-  t.Fail("role", "unknown role '" + r +
-                     "' (expected hip_left, hip_right, backpack, heel_left, toe_left, heel_right, toe_right, "
-                     "finger or other)");
+
+constexpr std::array<Word<MarkerRole>, 9> kRoles{{{"hip_left", MarkerRole::kHipLeft},
+                                                 {"hip_right", MarkerRole::kHipRight},
+                                                 {"backpack", MarkerRole::kBackpack},
+                                                 {"heel_left", MarkerRole::kHeelLeft},
+                                                 {"toe_left", MarkerRole::kToeLeft},
+                                                 {"heel_right", MarkerRole::kHeelRight},
+                                                 {"toe_right", MarkerRole::kToeRight},
+                                                 {"finger", MarkerRole::kFinger},
+                                                 {"other", MarkerRole::kOther}}};
+
+// The slot of a role that one marker at most may have, or nullptr (backpack, other).
+int* RoleSlot(MarkerSet* s, MarkerRole role) {
+  switch (role) {
+    case MarkerRole::kHipLeft: return &s->hip_left;
+    case MarkerRole::kHipRight: return &s->hip_right;
+    case MarkerRole::kHeelLeft: return &s->heel_left;
+    case MarkerRole::kToeLeft: return &s->toe_left;
+    case MarkerRole::kHeelRight: return &s->heel_right;
+    case MarkerRole::kToeRight: return &s->toe_right;
+    case MarkerRole::kFinger: return &s->finger;
+    case MarkerRole::kBackpack:
+    case MarkerRole::kOther: return nullptr;
+  }
+  return nullptr;
 }
+
+// The fields of data/markersets/*.toml, declared once (common/config_fields.h), with the set's
+// rules: unique names, one marker per body landmark, backpack markers with their position.
+template <class Archive>
+void Visit(Archive* a, MarkerSet* s) {
+  a->Visit("name", &s->name);
+  std::vector<MarkerSpec> specs;
+  a->Tables("marker", &specs, [&](auto* m, MarkerSpec* spec) {
+    m->Visit("name", &spec->name);
+    m->Visit("role", &spec->role, kRoles);
+    // A marker on the backpack sits within a metre of its frame's origin.
+    const bool placed = m->Visit("in_backpack", &spec->in_backpack,
+                                 {.unit = Dimension::kLength, .bound = Closed(-1.0, 1.0), .optional = true});
+    if (!m->ok()) return;
+    m->Check("name", s->Index(spec->name) < 0, "duplicate marker name '" + spec->name + "'");
+    const int idx = s->size();
+    if (int* slot = RoleSlot(s, spec->role)) {
+      m->Check("role", *slot < 0, "a second marker with role '" + std::string(kRoles[static_cast<int>(spec->role)].first) + "'");
+      *slot = idx;
+    }
+    if (spec->role == MarkerRole::kBackpack) {
+      m->Check("in_backpack", placed, "missing field (a backpack marker's position in the backpack frame)");
+      s->backpack.push_back(idx);
+    }
+    s->markers.push_back(*spec);
+  });
+  a->Check("marker", static_cast<int>(specs.size()) <= kMaxMarkers, "more than " + std::to_string(kMaxMarkers) + " markers");
+}
+
 }  // namespace
 
 MarkerSet LoadMarkerSet(const std::filesystem::path& file) {
   const DataFile f = DataFile::Load(file);
   const TableView root = f.root();
-  root.RejectUnknownKeys({"name", "units", "marker"});
   MarkerSet s;
-  s.name = root.String("name");
-  const auto list = root.TableArray("marker");
-  if (static_cast<int>(list.size()) > kMaxMarkers) root.Fail("marker", "more than 64 markers");
-  for (const TableView& m : list) {
-    m.RejectUnknownKeys({"name", "role", "in_backpack"});
-    MarkerSpec spec;
-    spec.name = m.String("name");
-    if (s.Index(spec.name) >= 0) m.Fail("name", "duplicate marker name '" + spec.name + "'");
-    spec.role = ParseRole(m);
-    const int idx = s.size();
-    auto unique = [&](int* slot) {
-      if (*slot >= 0) m.Fail("role", "a second marker with role '" + m.String("role") + "'");
-      *slot = idx;
-    };
-    switch (spec.role) {
-      case MarkerRole::kHipLeft: unique(&s.hip_left); break;
-      case MarkerRole::kHipRight: unique(&s.hip_right); break;
-      case MarkerRole::kBackpack:
-        {
-          // A marker on the backpack sits within a metre of its frame's origin.
-          const auto p = m.NumbersIn("in_backpack", Dimension::kLength, -1.0, 1.0, 3);
-          spec.in_backpack = Vec3(p[0], p[1], p[2]);
-        }
-        s.backpack.push_back(idx);
-        break;
-      case MarkerRole::kHeelLeft: unique(&s.heel_left); break;
-      case MarkerRole::kToeLeft: unique(&s.toe_left); break;
-      case MarkerRole::kHeelRight: unique(&s.heel_right); break;
-      case MarkerRole::kToeRight: unique(&s.toe_right); break;
-      case MarkerRole::kFinger: unique(&s.finger); break;
-      case MarkerRole::kOther: break;
-    }
-    s.markers.push_back(spec);
-  }
+  ReadFields(f, [&](FieldReader* a) { Visit(a, &s); });
   if (s.hip_left < 0 || s.hip_right < 0) root.Fail("marker", "needs one hip_left and one hip_right marker");
   if (s.backpack.size() < 3) root.Fail("marker", "needs at least 3 backpack markers");
   // Non-collinear cluster: the spread matrix must have rank >= 2.
