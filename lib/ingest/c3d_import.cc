@@ -10,6 +10,7 @@
 
 #include "analysis/io/c3d/c3d_reader.h"
 #include "analysis/io/c3d/force_plates.h"
+#include "common/config_fields.h"
 #include "common/data_file.h"
 #include "common/error.h"
 #include "lab/record.h"
@@ -24,20 +25,18 @@ namespace c3d = analysis::c3d;
 constexpr long kRowsPerCommit = 20000;  // batched transactions, as the LCM importer
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// "+x", "-y", "z" -> the signed unit vector of that file axis.
-Eigen::Vector3d Axis(const TableView& t, const char* key) {
-  const std::string s = t.String(key);
-  std::string a = s;
+// "+x", "-y", "z" -> the signed unit vector of that file axis; false for another text.
+bool Axis(const std::string& text, Eigen::Vector3d* v) {
+  std::string a = text;
   double sign = 1.0;
   if (!a.empty() && (a[0] == '+' || a[0] == '-')) {
     sign = a[0] == '-' ? -1.0 : 1.0;
     a = a.substr(1);
   }
-  if (a != "x" && a != "y" && a != "z")
-    t.Fail(key, "'" + s + "': expected a file axis +x, -x, +y, -y, +z or -z");
-  Eigen::Vector3d v = Eigen::Vector3d::Zero();
-  v(a[0] - 'x') = sign;
-  return v;
+  if (a != "x" && a != "y" && a != "z") return false;
+  v->setZero();
+  (*v)(a[0] - 'x') = sign;
+  return true;
 }
 
 // One file, read and checked, with everything the rows need.
@@ -162,34 +161,50 @@ class TrialWriter {
 
 }  // namespace
 
+namespace {
+
+// The fields of a C3D map file (data/markersets/c3d_map_*.toml), declared once
+// (common/config_fields.h); the marker set it names is read between the fields, for the markers'
+// rule.
+template <class Archive>
+void Visit(Archive* a, C3dMap* map) {
+  a->Visit("marker_set", &map->marker_set, {.optional = true});
+  a->Table("frame", [&](auto* t) {
+    // Each world axis is a signed file axis; together a rotation.
+    Eigen::Matrix3d r = Eigen::Matrix3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const char* key[3] = {"x", "y", "z"};
+      std::string text;
+      if (!t->Visit(key[k], &text)) continue;
+      Eigen::Vector3d axis;
+      t->Check(key[k], Axis(text, &axis), "'" + text + "': expected a file axis +x, -x, +y, -y, +z or -z");
+      if (t->ok()) r.row(k) = axis.transpose();
+    }
+    t->Check("z", std::abs(r.determinant() - 1.0) <= 1e-9,
+             "the three axes must be distinct and right-handed (a rotation); got a determinant of " +
+                 std::to_string(r.determinant()));
+    if (t->ok()) map->world_from_file = r;
+  }, {.optional = true});
+  if (!a->ok()) return;
+  const model::MarkerSet set = model::LoadMarkerSet(DataDir() / map->marker_set);
+  a->Table("markers", [&](auto* t) {
+    for (const std::string& key : t->Keys()) {
+      std::vector<std::string> labels;
+      t->Visit(key, &labels);
+      t->Check(key, set.Index(key) >= 0, "'" + key + "' is not a marker of " + map->marker_set);
+      t->Check(key, !labels.empty(), "expected at least one file label");
+      if (t->ok()) map->markers.emplace_back(key, std::move(labels));
+    }
+  }, {.optional = true});
+}
+
+}  // namespace
+
 C3dMap LoadC3dMap(const std::filesystem::path& path) {
   const DataFile file = DataFile::Load(path);
-  const TableView root = file.root();
-  root.RejectUnknownKeys({"marker_set", "frame", "markers"});
   C3dMap map;
   map.source = path.string();
-  map.marker_set = root.StringOr("marker_set", map.marker_set);
-  const model::MarkerSet set = model::LoadMarkerSet(DataDir() / map.marker_set);
-  if (const auto frame = root.OptionalTable("frame")) {
-    frame->RejectUnknownKeys({"x", "y", "z"});
-    Eigen::Matrix3d r;
-    r.row(0) = Axis(*frame, "x").transpose();
-    r.row(1) = Axis(*frame, "y").transpose();
-    r.row(2) = Axis(*frame, "z").transpose();
-    if (std::abs(r.determinant() - 1.0) > 1e-9)
-      frame->Fail("z",
-                  "the three axes must be distinct and right-handed (a rotation); got a determinant of " +
-                      std::to_string(r.determinant()));
-    map.world_from_file = r;
-  }
-  if (const auto markers = root.OptionalTable("markers")) {
-    for (const std::string& key : markers->Keys()) {
-      if (set.Index(key) < 0) markers->Fail(key, "'" + key + "' is not a marker of " + map.marker_set);
-      std::vector<std::string> labels = markers->Strings(key);
-      if (labels.empty()) markers->Fail(key, "expected at least one file label");
-      map.markers.emplace_back(key, std::move(labels));
-    }
-  }
+  ReadFields(file, [&](FieldReader* a) { Visit(a, &map); });
   return map;
 }
 

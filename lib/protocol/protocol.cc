@@ -1,12 +1,14 @@
 #include "protocol/protocol.h"
 
 #include <algorithm>
+#include <array>
 #include <fstream>
 #include <limits>
 #include <random>
 #include <set>
 #include <sstream>
 
+#include "common/config_fields.h"
 #include "common/data_file.h"
 #include "common/error.h"
 #include "common/numbers.h"
@@ -16,162 +18,160 @@ namespace slb::protocol {
 
 namespace {
 
-// Printable text (common/text.h); a name also has no spaces and at most 32 bytes, so it fits the
-// status table and the prompt.
-void RequireText(const TableView& table, std::string_view key, const std::string& text) {
-  if (const auto reason = UnprintableReason(text)) table.Fail(key, "'" + Escaped(text) + "' " + *reason + " (expected printable text)");
+// A name of the protocol's (a task's, a condition's): printable, no spaces and at most 32 bytes, so
+// it fits the status table and the prompt.
+template <class Archive>
+bool VisitName(Archive* t, std::string_view key, std::string* name) {
+  if (!t->Visit(key, name, {.printable = true})) return false;
+  t->Check(key, !name->empty() && name->size() <= 32 && name->find(' ') == std::string::npos,
+           "'" + *name + "': expected a name of 1 to 32 characters without spaces");
+  return t->ok();
 }
 
-void RequireName(const TableView& table, std::string_view key, const std::string& name) {
-  RequireText(table, key, name);
-  if (name.empty() || name.size() > 32 || name.find(' ') != std::string::npos) {
-    table.Fail(key, "'" + name + "': expected a name of 1 to 32 characters without spaces");
+// A quantity in (lo, hi] (lo_open) or [lo, hi], SI; `unit` names hi's unit in the message.
+template <class Archive>
+void VisitBounded(Archive* t, std::string_view key, double* v, Dimension d, double lo, double hi, bool lo_open,
+                  const char* unit) {
+  if (!t->Visit(key, v, {.unit = d})) return;
+  t->Check(key, (lo_open ? *v > lo : *v >= lo) && *v <= hi,
+           std::string("expected a value ") + (lo_open ? "> " : ">= ") + FormatNumber(lo) + " and at most " +
+               FormatNumber(hi) + " " + unit);
+}
+
+// One [[tasks]] table: the toolkit's task by its name or its bow.
+template <class Archive>
+void VisitTask(Archive* t, TaskSpec* task, const std::vector<TaskSpec>& before) {
+  VisitName(t, "name", &task->name);
+  std::string bow;
+  const bool by_bow = t->Visit("bow", &bow, {.optional = true});
+  t->Visit("stance", &task->stance, {.optional = true, .printable = true});
+  t->Visit("description", &task->description, {.optional = true, .printable = true});
+  if (!t->ok()) return;
+  std::optional<model::Task> kind = model::ParseTask(task->name);
+  if (by_bow) {
+    const std::optional<model::Task> bowed = model::ParseBow(bow);
+    t->Check("bow", bowed.has_value(), "unknown bow '" + bow + "' (expected frontal or lateral)");
+    if (!t->ok()) return;
+    t->Check("bow", !kind || *kind == *bowed, "task '" + task->name + "' is the toolkit's name of another bow");
+    kind = bowed;
   }
+  t->Check("name", kind.has_value(),
+           "unknown task '" + task->name + "' (expected one of " + model::TaskWords() +
+               ", or give its bow: bow = \"frontal\" or \"lateral\")");
+  if (!t->ok()) return;
+  task->task = *kind;
+  for (const TaskSpec& other : before) {
+    t->Check(by_bow ? "bow" : "name", other.task != task->task, "duplicate task '" + task->name + "' (each bow once)");
+    t->Check("name", other.name != task->name, "duplicate task '" + task->name + "'");
+  }
+}
+
+// A condition the protocol names `label`, meaning `kind`: each condition once, by name and by meaning.
+template <class Archive>
+void AddCondition(Archive* t, std::string_view key, const std::string& label, model::Condition kind, Protocol* p) {
+  for (std::size_t k = 0; k < p->conditions.size(); ++k) {
+    t->Check(key, p->condition_names[k] != label, "duplicate condition '" + label + "'");
+    t->Check(key, p->conditions[k] != kind,
+             "condition '" + label + "' means the same as '" + p->condition_names[k] + "' (" +
+                 std::string(model::ConditionName(kind)) + "): each condition once");
+  }
+  if (!t->ok()) return;
+  p->conditions.push_back(kind);
+  p->condition_names.push_back(label);
+}
+
+// One [[conditions]] table: a condition named by the protocol, with its semantics.
+struct ConditionTable {
+  std::string label;
+  bool backpack{false};
+  bool controller{false};
+};
+
+constexpr std::array<Word<TrialOrder>, 3> kOrders{
+    {{"fixed", TrialOrder::kFixed}, {"random", TrialOrder::kRandom}, {"latin_square", TrialOrder::kLatinSquare}}};
+
+// The fields of protocols/*.toml and their layout, declared once (common/config_fields.h), with
+// the protocol's rules.
+template <class Archive>
+void Visit(Archive* a, Protocol* p) {
+  a->Visit("name", &p->name, {.printable = true});
+  a->Check("name", !p->name.empty() && p->name.find_first_of(" \t\n") == std::string::npos,
+           "expected a non-empty name without spaces");
+  a->Visit("description", &p->description, {.optional = true, .printable = true});
+
+  a->Tables("tasks", &p->tasks, [&](auto* t, TaskSpec* task) { VisitTask(t, task, p->tasks); });
+  a->Check("tasks", !p->tasks.empty(), "expected at least one [[tasks]] entry");
+
+  // conditions = ["HOnly", ...] (the toolkit's names), or [[conditions]] tables that name a
+  // condition and give its semantics: name = "Baseline", backpack = false, controller = false.
+  if (a->HoldsTables("conditions")) {
+    std::vector<ConditionTable> tables;
+    a->Tables("conditions", &tables, [&](auto* c, ConditionTable* row) {
+      VisitName(c, "name", &row->label);
+      c->Visit("backpack", &row->backpack);
+      c->Visit("controller", &row->controller);
+      if (!c->ok()) return;
+      const std::optional<model::Condition> kind = model::ConditionFor(row->backpack, row->controller);
+      c->Check("controller", kind.has_value(),
+               "the controller drives the arms on the backpack: controller = true needs backpack = true");
+      if (!c->ok()) return;
+      const std::optional<model::Condition> builtin = model::ParseCondition(row->label);
+      c->Check("name", !builtin || *builtin == *kind,
+               "'" + row->label + "' is the toolkit's name of another condition (" +
+                   std::string(builtin ? model::EquipmentText(*builtin) : "") + ")");
+      AddCondition(c, "name", row->label, *kind, p);
+    });
+  } else {
+    std::vector<std::string> words;
+    a->Visit("conditions", &words, {.printable = true});
+    for (const std::string& c : words) {
+      const std::optional<model::Condition> kind = model::ParseCondition(c);
+      a->Check("conditions", kind.has_value(),
+               "unknown condition '" + c + "' (expected one of " + model::ConditionWords() +
+                   ", or [[conditions]] tables with name, backpack and controller)");
+      if (!a->ok()) break;
+      AddCondition(a, "conditions", c, *kind, p);
+    }
+  }
+  a->Check("conditions", !p->conditions.empty(), "expected at least one condition");
+
+  a->Visit("trials_per_condition", &p->trials_per_condition, {.bound = Closed(1, 1000)});
+  a->Table("treadmill", [&](auto* t) {
+    VisitBounded(t, "speed", &p->treadmill_speed_mps, Dimension::kVelocity, 0.0, kMaxBeltSpeedMps, true, "m/s");
+    std::string direction = "backward";
+    t->Visit("direction", &direction, {.optional = true});
+    t->Check("direction", direction == "backward", "expected \"backward\" (the bow tasks move the belt backward)");
+  });
+  VisitBounded(a, "max_duration", &p->max_duration_s, Dimension::kTime, 0.0, kMaxTrialDurationS, true, "s");
+  a->Table("stop_rules", [&](auto* t) {
+    t->Visit("button_release", &p->stop_on_button_release);
+    t->Visit("foot_lift", &p->stop_on_foot_lift);
+  });
+  VisitBounded(a, "rest", &p->rest_s, Dimension::kTime, 0.0, kMaxRestS, false, "s");
+  VisitBounded(a, "countdown", &p->countdown_s, Dimension::kTime, 0.0, kMaxCountdownS, false, "s");
+
+  a->Table("order", [&](auto* t) {
+    std::string mode;
+    if (t->Visit("mode", &mode)) {
+      const auto it = std::find_if(kOrders.begin(), kOrders.end(), [&](const auto& w) { return w.first == mode; });
+      t->Check("mode", it != kOrders.end(), "unknown order '" + mode + "' (expected fixed, random or latin_square)");
+      if (it != kOrders.end()) p->order = it->second;
+    }
+    const bool seeded = t->Visit("seed", &p->order_seed, {.optional = true});
+    t->Check("seed", !seeded || p->order == TrialOrder::kRandom, "a seed is used only with mode = \"random\"");
+    t->Check("mode", seeded || p->order != TrialOrder::kRandom,
+             "a random order needs a seed (seed = 1, ...): the orders must be reproducible");
+  }, {.optional = true});
 }
 
 }  // namespace
 
-// A quantity in (lo, hi] (lo_open) or [lo, hi], in SI; `unit` names hi's unit in the message.
-double BoundedQuantity(const TableView& table, std::string_view key, Dimension d, double lo, double hi, bool lo_open,
-                       const char* unit) {
-  const double v = table.Quantity(key, d);
-  if ((lo_open ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
-    table.Fail(key, std::string("expected a value ") + (lo_open ? "> " : ">= ") + FormatNumber(lo) + " and at most " +
-                        FormatNumber(hi) + " " + unit);
-  }
-  return v;
-}
-
 Protocol ParseProtocol(std::string_view text, const std::string& name) {
   const DataFile file = DataFile::FromString(text, name);
-  const TableView root = file.root();
-  root.RejectUnknownKeys({"name", "description", "units", "tasks", "conditions", "trials_per_condition",
-                          "treadmill", "max_duration", "stop_rules", "rest", "countdown", "order"});
   Protocol p;
   p.source_name = name;
   p.source_text = std::string(text);
-  p.name = root.String("name");
-  if (p.name.empty() || p.name.find_first_of(" \t\n") != std::string::npos) {
-    root.Fail("name", "expected a non-empty name without spaces");
-  }
-  RequireText(root, "name", p.name);
-  p.description = root.StringOr("description", "");
-  RequireText(root, "description", p.description);
-
-  for (const TableView& t : root.TableArray("tasks")) {
-    t.RejectUnknownKeys({"name", "bow", "stance", "description"});
-    const std::string task_name = t.String("name");
-    RequireName(t, "name", task_name);
-    std::optional<model::Task> kind = model::ParseTask(task_name);
-    if (t.Has("bow")) {
-      const std::string bow = t.String("bow");
-      const std::optional<model::Task> by_bow = model::ParseBow(bow);
-      if (!by_bow) t.Fail("bow", "unknown bow '" + bow + "' (expected frontal or lateral)");
-      if (kind && *kind != *by_bow) t.Fail("bow", "task '" + task_name + "' is the toolkit's name of another bow");
-      kind = by_bow;
-    }
-    if (!kind) {
-      t.Fail("name", "unknown task '" + task_name + "' (expected one of " + model::TaskWords() +
-                         ", or give its bow: bow = \"frontal\" or \"lateral\")");
-    }
-    TaskSpec task{*kind, t.StringOr("stance", ""), t.StringOr("description", ""), task_name};
-    RequireText(t, "stance", task.stance);
-    RequireText(t, "description", task.description);
-    for (const auto& other : p.tasks) {
-      if (other.task == task.task) t.Fail(t.Has("bow") ? "bow" : "name", "duplicate task '" + task_name + "' (each bow once)");
-      if (other.name == task.name) t.Fail("name", "duplicate task '" + task_name + "'");
-    }
-    p.tasks.push_back(std::move(task));
-  }
-  if (p.tasks.empty()) root.Fail("tasks", "expected at least one [[tasks]] entry");
-
-  // conditions = ["HOnly", ...] (the toolkit's names), or [[conditions]] tables that name a
-  // condition and give its semantics: name = "Baseline", backpack = false, controller = false.
-  std::vector<TableView> condition_tables;
-  bool as_tables = true;
-  try {
-    condition_tables = root.TableArray("conditions");
-  } catch (const Error&) {
-    as_tables = false;
-  }
-  auto add_condition = [&](const TableView& where, std::string_view key, const std::string& label, model::Condition kind) {
-    for (std::size_t k = 0; k < p.conditions.size(); ++k) {
-      if (p.condition_names[k] == label) where.Fail(key, "duplicate condition '" + label + "'");
-      if (p.conditions[k] == kind) {
-        where.Fail(key, "condition '" + label + "' means the same as '" + p.condition_names[k] + "' (" +
-                            std::string(model::ConditionName(kind)) + "): each condition once");
-      }
-    }
-    p.conditions.push_back(kind);
-    p.condition_names.push_back(label);
-  };
-  if (as_tables) {
-    for (const TableView& c : condition_tables) {
-      c.RejectUnknownKeys({"name", "backpack", "controller"});
-      const std::string label = c.String("name");
-      RequireName(c, "name", label);
-      const std::optional<model::Condition> kind = model::ConditionFor(c.Bool("backpack"), c.Bool("controller"));
-      if (!kind) c.Fail("controller", "the controller drives the arms on the backpack: controller = true needs backpack = true");
-      const std::optional<model::Condition> builtin = model::ParseCondition(label);
-      if (builtin && *builtin != *kind) {
-        c.Fail("name", "'" + label + "' is the toolkit's name of another condition (" +
-                           std::string(model::EquipmentText(*builtin)) + ")");
-      }
-      add_condition(c, "name", label, *kind);
-    }
-  } else {
-    for (const auto& c : root.Strings("conditions")) {
-      RequireText(root, "conditions", c);
-      const std::optional<model::Condition> kind = model::ParseCondition(c);
-      if (!kind) {
-        root.Fail("conditions", "unknown condition '" + c + "' (expected one of " + model::ConditionWords() +
-                                    ", or [[conditions]] tables with name, backpack and controller)");
-      }
-      add_condition(root, "conditions", c, *kind);
-    }
-  }
-  if (p.conditions.empty()) root.Fail("conditions", "expected at least one condition");
-
-  const std::int64_t n = root.Integer("trials_per_condition");
-  if (n <= 0 || n > 1000) root.Fail("trials_per_condition", "expected an integer in 1 .. 1000");
-  p.trials_per_condition = static_cast<int>(n);
-
-  const TableView treadmill = root.Table("treadmill");
-  treadmill.RejectUnknownKeys({"speed", "direction"});
-  const std::string direction = treadmill.StringOr("direction", "backward");
-  if (direction != "backward") treadmill.Fail("direction", "expected \"backward\" (the bow tasks move the belt backward)");
-  p.treadmill_speed_mps = BoundedQuantity(treadmill, "speed", Dimension::kVelocity, 0.0, kMaxBeltSpeedMps, true, "m/s");
-  p.max_duration_s = BoundedQuantity(root, "max_duration", Dimension::kTime, 0.0, kMaxTrialDurationS, true, "s");
-
-  const TableView stop = root.Table("stop_rules");
-  stop.RejectUnknownKeys({"button_release", "foot_lift"});
-  p.stop_on_button_release = stop.Bool("button_release");
-  p.stop_on_foot_lift = stop.Bool("foot_lift");
-
-  p.rest_s = BoundedQuantity(root, "rest", Dimension::kTime, 0.0, kMaxRestS, false, "s");
-  p.countdown_s = BoundedQuantity(root, "countdown", Dimension::kTime, 0.0, kMaxCountdownS, false, "s");
-
-  if (const std::optional<TableView> order = root.OptionalTable("order")) {
-    order->RejectUnknownKeys({"mode", "seed"});
-    const std::string mode = order->String("mode");
-    if (mode == "fixed") {
-      p.order = TrialOrder::kFixed;
-    } else if (mode == "random") {
-      p.order = TrialOrder::kRandom;
-    } else if (mode == "latin_square") {
-      p.order = TrialOrder::kLatinSquare;
-    } else {
-      order->Fail("mode", "unknown order '" + mode + "' (expected fixed, random or latin_square)");
-    }
-    if (order->Has("seed")) {
-      if (p.order != TrialOrder::kRandom) order->Fail("seed", "a seed is used only with mode = \"random\"");
-      const std::int64_t seed = order->Integer("seed");
-      if (seed < 0) order->Fail("seed", "expected an integer >= 0");
-      p.order_seed = static_cast<std::uint64_t>(seed);
-    } else if (p.order == TrialOrder::kRandom) {
-      order->Fail("mode", "a random order needs a seed (seed = 1, ...): the orders must be reproducible");
-    }
-  }
+  ReadFields(file, [&](FieldReader* a) { Visit(a, &p); });
   return p;
 }
 
