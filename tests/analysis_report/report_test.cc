@@ -1,11 +1,15 @@
 // The report of a synthetic study: every output file exists and is what it claims (PNG magic,
-// SVG root element, self-contained HTML), stats.json equals the statistics of the recomputed
-// metrics, analyses are stored and reused as documented, the CSV export round-trips.
+// SVG root element, self-contained HTML), stats.json equals a stored golden file whose means are
+// the synthetic study's closed forms and whose statistics are those of the means by hand formulas
+// and enumeration, analyses are stored and reused as documented, the CSV export round-trips.
 #include "tests/support/test_files.h"
 #include "analysis/report/report.h"
 
-#include <fstream>
+#include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <regex>
 #include <sstream>
 
@@ -22,6 +26,49 @@ namespace slb::analysis {
 namespace {
 
 using testutil::ReadBytes;
+
+// stats.json of slb::testing::WriteSmallStudy's study, written once by the report and kept: the
+// report must keep writing it. After a deliberate change of the analysis, regenerate it with
+//   SLB_REGENERATE_GOLDEN=1 build/tests/analysis_report/analysis_report_test
+//       --gtest_filter=ReportTest.WritesEveryFileSelfContainedAndStoresTheFirstAnalysis
+// (one command line)
+// and say in the commit why its numbers moved; TheGoldenFileIsTheSyntheticStudysClosedForms must
+// still pass (it checks the file against closed forms, not against this code).
+const std::string kGolden = SLB_REPORT_GOLDEN;
+
+nlohmann::json Golden() { return nlohmann::json::parse(ReadBytes(kGolden)); }
+
+// `got` equals `want` member for member; numbers to 1e-12 relative (another libm may round the last
+// bits of a logarithm differently), everything else exactly.
+void ExpectSameJson(const nlohmann::json& got, const nlohmann::json& want, const std::string& path) {
+  if (got.is_number() && want.is_number()) {
+    const double a = got.get<double>(), b = want.get<double>();
+    EXPECT_LE(std::abs(a - b), 1e-12 * std::abs(b) + 1e-300) << path << ": " << a << " vs " << b;
+    return;
+  }
+  ASSERT_EQ(got.type_name(), std::string(want.type_name())) << path;
+  if (want.is_object()) {
+    ASSERT_EQ(got.size(), want.size()) << path << ": " << got.dump().substr(0, 200);
+    for (const auto& [key, value] : want.items()) {
+      ASSERT_TRUE(got.contains(key)) << path << ": no " << key;
+      ExpectSameJson(got.at(key), value, path + "." + key);
+    }
+  } else if (want.is_array()) {
+    ASSERT_EQ(got.size(), want.size()) << path;
+    for (std::size_t i = 0; i < want.size(); ++i) ExpectSameJson(got[i], want[i], path + "[" + std::to_string(i) + "]");
+  } else {
+    EXPECT_EQ(got, want) << path;
+  }
+}
+
+// The per-participant means of a metric as columns in the study's condition order.
+std::vector<std::vector<double>> Columns(const nlohmann::json& means) {
+  std::vector<std::vector<double>> columns(3);
+  for (const auto& [pid, by_condition] : means.items()) {
+    for (int c = 0; c < 3; ++c) columns[c].push_back(by_condition.at(std::string(model::ConditionName(model::kConditions[c]))).get<double>());
+  }
+  return columns;
+}
 
 class ReportTest : public ::testing::Test {
  protected:
@@ -101,45 +148,174 @@ TEST_F(ReportTest, WritesEveryFileSelfContainedAndStoresTheFirstAnalysis) {
   EXPECT_NE(md.find("prediction ellipse"), std::string::npos);
   EXPECT_NE(md.find("**Figure 3.**"), std::string::npos);
 
-  // stats.json = the statistics of the recomputed study.
+  // stats.json is the stored golden file (its values are anchored by TheGoldenFileIs...ClosedForms
+  // below), and the page gives the Friedman result of its means.
   const nlohmann::json j = nlohmann::json::parse(ReadBytes(request.out_dir / "stats.json"));
-  store::OpenOptions ro;
-  ro.read_only = true;
-  store::Database db(Db(), ro);
-  const StudyMetrics study = ComputeStudy(&db, MetricsParams{});
-  EXPECT_EQ(j, nlohmann::json::parse(StatsJson(study, 1).dump()));
+  if (std::getenv("SLB_REGENERATE_GOLDEN") != nullptr) {
+    std::ofstream(kGolden, std::ios::binary) << ReadBytes(request.out_dir / "stats.json");
+    GTEST_SKIP() << "wrote " << kGolden;
+  }
+  ExpectSameJson(j, Golden(), "stats.json");
   for (const char* task : {"frontal_bow", "lateral_bow"}) {
     for (const char* metric : {"com_sup", "cop_sup"}) {
-      const nlohmann::json& m = j["tasks"][task][metric];
-      for (const char* key : {"means", "friedman", "posthoc", "shapiro"}) ASSERT_TRUE(m.contains(key)) << key;
-      const auto& means = study.means.at(*model::ParseTask(task)).at(metric);
-      std::vector<std::vector<double>> columns(3);
-      for (const auto& [pid, by_condition] : means) {
-        for (int c = 0; c < 3; ++c) {
-          const model::Condition cond = study.conditions[c];
-          EXPECT_DOUBLE_EQ(m["means"][pid][std::string(model::ConditionName(cond))].get<double>(), by_condition.at(cond));
-          columns[c].push_back(by_condition.at(cond));
-        }
-      }
-      const FriedmanResult f = Friedman(columns);
-      EXPECT_DOUBLE_EQ(m["friedman"]["chi2"].get<double>(), f.chi2);
-      EXPECT_DOUBLE_EQ(m["friedman"]["kendall_w"].get<double>(), f.kendall_w);
-      const WilcoxonResult w = WilcoxonSignedRank(columns[0], columns[2]);
-      EXPECT_EQ(m["posthoc"][1]["a"], "HOnly");
-      EXPECT_EQ(m["posthoc"][1]["b"], "Comp");
-      EXPECT_DOUBLE_EQ(m["posthoc"][1]["p"].get<double>(), w.p);
-      EXPECT_DOUBLE_EQ(m["posthoc"][1]["d_z"].get<double>(), CohenDPaired(columns[0], columns[2]).d_z);
-      EXPECT_DOUBLE_EQ(m["shapiro"]["Comp"]["w"].get<double>(), ShapiroWilk(columns[2]).w);
-      const Descriptives d = Describe(columns[1]);
-      EXPECT_DOUBLE_EQ(m["descriptives"]["NoComp"]["mean"].get<double>(), d.mean);
-      EXPECT_DOUBLE_EQ(m["descriptives"]["NoComp"]["sd"].get<double>(), d.sd);
-      EXPECT_DOUBLE_EQ(m["descriptives"]["NoComp"]["q3"].get<double>(), d.q3);
-      // The sentence in the page is the one of the recomputed Friedman result.
+      const FriedmanResult f = Friedman(Columns(j["tasks"][task][metric]["means"]));
       EXPECT_NE(html.find(FriedmanSentence(f)), std::string::npos) << FriedmanSentence(f);
     }
   }
-  EXPECT_FALSE(j["conventions"]["wilcoxon"].get<std::string>().empty());
-  EXPECT_FALSE(j["conventions"]["ellipse"].get<std::string>().empty());
+}
+
+// ---- The golden file's anchors ---------------------------------------------------------------
+//
+// Written here from the definitions, not with the analysis's code: rank sums and the chi-square
+// law with 2 degrees of freedom (P(X > x) = exp(-x / 2)) for Friedman, the exact law of W+ by
+// enumerating the 2^n signs for Wilcoxon (R's wilcox.test, exact below 50 pairs without ties or
+// zeros), Holm's step-down, the sample moments. Shapiro-Wilk has no closed form; it is checked
+// against R in tests/analysis_stats (ShapiroWilkTest.MatchesR).
+
+double Mean(const std::vector<double>& x) {
+  double s = 0.0;
+  for (double v : x) s += v;
+  return s / static_cast<double>(x.size());
+}
+double Sd(const std::vector<double>& x) {
+  const double m = Mean(x);
+  double s = 0.0;
+  for (double v : x) s += (v - m) * (v - m);
+  return std::sqrt(s / static_cast<double>(x.size() - 1));
+}
+// Type-7 quantile of the sorted copy.
+double Quantile(std::vector<double> x, double q) {
+  std::sort(x.begin(), x.end());
+  const double h = q * static_cast<double>(x.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(h));
+  const std::size_t k = std::min(i + 1, x.size() - 1);
+  return x[i] + (h - static_cast<double>(i)) * (x[k] - x[i]);
+}
+
+// Friedman's chi2 with the tie correction (average ranks within each row), its p for 3 columns
+// and Kendall's W.
+void ExpectFriedman(const std::vector<std::vector<double>>& columns, const nlohmann::json& f, const std::string& what) {
+  const std::size_t k = columns.size(), n = columns[0].size();
+  ASSERT_EQ(k, 3u);
+  std::vector<double> rank_sums(k, 0.0);
+  double ties = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = 0; j < k; ++j) {
+      double below = 0.0, equal = 0.0;
+      for (std::size_t l = 0; l < k; ++l) {
+        below += columns[l][i] < columns[j][i] ? 1.0 : 0.0;
+        equal += columns[l][i] == columns[j][i] ? 1.0 : 0.0;
+      }
+      rank_sums[j] += below + (equal + 1.0) / 2.0;
+      ties += (equal * equal - 1.0) / equal;  // sum over the row's tie groups of (t^3 - t), per member
+    }
+  }
+  double sum_sq = 0.0;
+  for (double r : rank_sums) sum_sq += r * r;
+  const double nk = static_cast<double>(n), kk = static_cast<double>(k);
+  const double chi2 = (12.0 * sum_sq - 3.0 * nk * nk * kk * (kk + 1.0) * (kk + 1.0)) /
+                      (nk * kk * (kk + 1.0) - ties / (kk - 1.0));
+  EXPECT_NEAR(f["chi2"].get<double>(), chi2, 1e-12) << what;
+  EXPECT_NEAR(f["p"].get<double>(), std::exp(-chi2 / 2.0), 1e-12) << what;
+  EXPECT_NEAR(f["kendall_w"].get<double>(), chi2 / (nk * (kk - 1.0)), 1e-12) << what;
+  EXPECT_EQ(f["df"].get<int>(), 2) << what;
+  for (std::size_t j = 0; j < k; ++j) EXPECT_DOUBLE_EQ(f["rank_sums"][j].get<double>(), rank_sums[j]) << what;
+}
+
+// W+ of a - b and its exact two-sided p (R: 2 min(P(W+ <= v), P(W+ >= v)), at most 1).
+std::pair<double, double> ExactWilcoxon(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> d;
+  for (std::size_t i = 0; i < a.size(); ++i) d.push_back(a[i] - b[i]);
+  std::vector<double> magnitude;
+  for (double x : d) magnitude.push_back(std::abs(x));
+  const std::size_t n = d.size();
+  double v = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double rank = 1.0;
+    for (std::size_t l = 0; l < n; ++l) rank += magnitude[l] < magnitude[i] ? 1.0 : 0.0;
+    if (d[i] > 0) v += rank;
+  }
+  // W+ over every sign pattern of the ranks 1..n.
+  double at_most = 0.0, at_least = 0.0;
+  const std::size_t patterns = std::size_t{1} << n;
+  for (std::size_t m = 0; m < patterns; ++m) {
+    double w = 0.0;
+    for (std::size_t r = 0; r < n; ++r) w += (m >> r & 1u) ? static_cast<double>(r + 1) : 0.0;
+    at_most += w <= v ? 1.0 : 0.0;
+    at_least += w >= v ? 1.0 : 0.0;
+  }
+  return {v, std::min(1.0, 2.0 * std::min(at_most, at_least) / static_cast<double>(patterns))};
+}
+
+TEST(ReportGoldenTest, TheGoldenFileIsTheSyntheticStudysClosedForms) {
+  const nlohmann::json g = Golden();
+  const StudyModels models = LoadStudyModels(MetricsParams{});
+  ASSERT_EQ(g["participants"].size(), 4u);
+  for (int t = 0; t < 2; ++t) {
+    const std::string task(model::TaskName(model::kTasks[t]));
+    for (int p = 0; p < 4; ++p) {
+      const slb::testing::SmallStudyParticipant who = slb::testing::SmallParticipant(p);
+      for (int c = 0; c < 3; ++c) {
+        const std::string condition(model::ConditionName(model::kConditions[c]));
+        // The means of the two repetitions: CoM-SUP of the tilted trunk (without the backpack the
+        // textbook closed form, with it the model evaluated at the pose, no markers, no filter);
+        // CoP-SUP = the plates' CoP offset (the SUP is the origin).
+        double com = 0.0, cop = 0.0;
+        for (int rep = 1; rep <= 2; ++rep) {
+          const slb::testing::SyntheticTrial trial = slb::testing::SmallStudyTrial(p, t, c, rep, 120, models);
+          com += 0.5 * (c == 0 ? slb::testing::ClosedFormComSup(who.height_m, who.mass_kg, trial.tilt_rad)
+                               : slb::testing::ModelComSup(models.anthropometrics, models.backpack, who.height_m,
+                                                           who.mass_kg, trial));
+          cop += 0.5 * std::hypot(trial.plates[0].cop_offset.x(), trial.plates[0].cop_offset.y());
+        }
+        const std::string at = task + " " + who.id + " " + condition;
+        EXPECT_NEAR(g["tasks"][task]["com_sup"]["means"][who.id][condition].get<double>(), com, 1e-9) << at;
+        EXPECT_NEAR(g["tasks"][task]["cop_sup"]["means"][who.id][condition].get<double>(), cop, 1e-9) << at;
+      }
+    }
+    for (const char* metric : {"com_sup", "cop_sup"}) {
+      const nlohmann::json& m = g["tasks"][task][metric];
+      const std::string what = task + " " + metric;
+      const auto columns = Columns(m["means"]);
+      EXPECT_EQ(m["n"].get<int>(), 4) << what;
+      ExpectFriedman(columns, m["friedman"], what);
+      // Post-hoc pairs (HOnly-NoComp, HOnly-Comp, NoComp-Comp) and Holm over the three.
+      const std::pair<int, int> pairs[3] = {{0, 1}, {0, 2}, {1, 2}};
+      std::vector<double> p(3);
+      for (int r = 0; r < 3; ++r) {
+        const auto& a = columns[pairs[r].first];
+        const auto& b = columns[pairs[r].second];
+        const auto [v, exact_p] = ExactWilcoxon(a, b);
+        const nlohmann::json& row = m["posthoc"][r];
+        EXPECT_EQ(row["a"], std::string(model::ConditionName(model::kConditions[pairs[r].first]))) << what;
+        EXPECT_EQ(row["b"], std::string(model::ConditionName(model::kConditions[pairs[r].second]))) << what;
+        EXPECT_EQ(row["v"].get<double>(), v) << what << " " << r;
+        EXPECT_NEAR(row["p"].get<double>(), exact_p, 1e-15) << what << " " << r;
+        p[r] = exact_p;
+        std::vector<double> d;
+        for (std::size_t i = 0; i < a.size(); ++i) d.push_back(a[i] - b[i]);
+        EXPECT_NEAR(row["d_z"].get<double>(), Mean(d) / Sd(d), 1e-9) << what << " " << r;
+        EXPECT_NEAR(row["d_av"].get<double>(), (Mean(a) - Mean(b)) / std::sqrt((Sd(a) * Sd(a) + Sd(b) * Sd(b)) / 2.0),
+                    1e-9)
+            << what << " " << r;
+      }
+      std::vector<int> order = {0, 1, 2};
+      std::sort(order.begin(), order.end(), [&](int x, int y) { return p[x] < p[y]; });
+      double running = 0.0;
+      for (int i = 0; i < 3; ++i) {
+        running = std::max(running, std::min(1.0, (3.0 - i) * p[order[i]]));
+        EXPECT_NEAR(m["posthoc"][order[i]]["p_holm"].get<double>(), running, 1e-15) << what;
+      }
+      for (int c = 0; c < 3; ++c) {
+        const nlohmann::json& d = m["descriptives"][std::string(model::ConditionName(model::kConditions[c]))];
+        EXPECT_NEAR(d["mean"].get<double>(), Mean(columns[c]), 1e-15) << what;
+        EXPECT_NEAR(d["sd"].get<double>(), Sd(columns[c]), 1e-12) << what;
+        EXPECT_NEAR(d["median"].get<double>(), Quantile(columns[c], 0.5), 1e-15) << what;
+        EXPECT_NEAR(d["q1"].get<double>(), Quantile(columns[c], 0.25), 1e-15) << what;
+        EXPECT_NEAR(d["q3"].get<double>(), Quantile(columns[c], 0.75), 1e-15) << what;
+      }
+    }
+  }
 }
 
 TEST_F(ReportTest, ReanalyzeAddsAnAnalysisAndKeepsTheEarlierOnes) {
