@@ -182,15 +182,16 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
                  {"Version", software_version},
                  {"Description", "slb export bids from the study database " + db->path()}}}}});
   {
-    WriteFile(out_dir / "README",
-              "Balance-augmentation study exported by slbalance (slb export bids) from " + db->path() +
-                  ".\n\n"
-                  "Per trial (run) up to five tracking systems: mocap (marker positions, m), forceplates (force "
-                  "on the plate and moment about its origin, N and N.m), arms (Gen3 joint angles, deg), "
-                  "treadmill (belt speed, m/s) and button (held = 1). World frame: x forward, y left, z up "
-                  "(ALS), origin on the belt surface. The acq entity is the experimental condition (honly, "
-                  "nocomp, comp); scans.tsv lists trial ids, repetitions, attempts, status and stop reasons. "
-                  "Missing samples are n/a.\n");
+    WriteFile(
+        out_dir / "README",
+        "Balance-augmentation study exported by slbalance (slb export bids) from " + db->path() +
+            ".\n\n"
+            "Per trial (run) up to five tracking systems: mocap (marker positions, m), forceplates (force "
+            "on the plate and moment about its origin, N and N.m), arms (Gen3 joint angles, deg), "
+            "treadmill (belt speed, m/s) and button (held = 1). World frame: x forward, y left, z up "
+            "(ALS), origin on the belt surface. The acq entity is the experimental condition (honly, "
+            "nocomp, comp); scans.tsv lists trial ids, repetitions, attempts, status and stop reasons. "
+            "Missing samples are n/a.\n");
     ++summary.files;
   }
   std::vector<std::vector<std::string>> participant_rows;

@@ -333,11 +333,12 @@ void DelimitedWriter::AddRow(const std::vector<std::string>& cells) {
 namespace {
 
 // Appends one cell by the rule of `format` (csv.h); `row` (0 = the header) and `name` for messages.
-void AppendCell(Delimited format, const std::string& cell, size_t row, const std::string& name, std::string* out) {
+void AppendCell(Delimited format, const std::string& cell, size_t row, const std::string& name,
+                std::string* out) {
   if (format == Delimited::kTsv) {
     if (cell.find_first_of("\t\r\n") != std::string::npos) {
-      throw Error("TSV " + (row == 0 ? std::string("header") : "row " + std::to_string(row)) + ", column '" + name +
-                  "': '" + Escaped(cell) + "' holds a tab or a line break, which TSV cannot hold");
+      throw Error("TSV " + (row == 0 ? std::string("header") : "row " + std::to_string(row)) + ", column '" +
+                  name + "': '" + Escaped(cell) + "' holds a tab or a line break, which TSV cannot hold");
     }
     *out += cell;
     return;

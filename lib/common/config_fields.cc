@@ -26,7 +26,8 @@ std::string Bound::Text(double unit_factor) const {
 
 bool FieldChecker::CheckNumber(std::string_view key, double v, const Field& how, const std::string& element) {
   if (!std::isfinite(v)) Fail(key, element + "expected a finite value, got " + FormatNumber(v));
-  if (!how.bound.Holds(v)) Fail(key, element + "expected a value " + how.bound.Text() + ", got " + FormatNumber(v));
+  if (!how.bound.Holds(v))
+    Fail(key, element + "expected a value " + how.bound.Text() + ", got " + FormatNumber(v));
   return true;
 }
 
@@ -62,9 +63,10 @@ bool FieldReader::CheckBound(std::string_view key, double si, const Field& how, 
   const double k = table_.file().UnitFactor(how.unit);
   const bool finite_end = std::isfinite(how.bound.lo) || std::isfinite(how.bound.hi);
   const bool scaled = how.unit != Dimension::kDimensionless && finite_end && k != 1.0;
-  return Refuse(key, element + "expected a value " + how.bound.Text(k) +
-                         (scaled ? " (in the file's " + std::string(DimensionName(how.unit)) + " unit)" : "") +
-                         ", got " + FormatNumber(si / k));
+  return Refuse(key,
+                element + "expected a value " + how.bound.Text(k) +
+                    (scaled ? " (in the file's " + std::string(DimensionName(how.unit)) + " unit)" : "") +
+                    ", got " + FormatNumber(si / k));
 }
 
 bool FieldReader::Visit(std::string_view key, double* v, const Field& how) {

@@ -65,12 +65,12 @@ struct Bound {
   std::string Text(double unit_factor = 1.0) const;
 };
 inline constexpr double kNoBound = std::numeric_limits<double>::infinity();
-constexpr Bound Positive() { return {0.0, kNoBound, true, false}; }      // > 0
-constexpr Bound NonNegative() { return {0.0, kNoBound, false, false}; }  // >= 0
-constexpr Bound Closed(double lo, double hi) { return {lo, hi, false, false}; }       // [lo, hi]
-constexpr Bound OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }    // (lo, hi]
-constexpr Bound Open(double lo, double hi) { return {lo, hi, true, true}; }           // (lo, hi)
-constexpr Bound ClosedOpen(double lo, double hi) { return {lo, hi, false, true}; }    // [lo, hi)
+constexpr Bound Positive() { return {0.0, kNoBound, true, false}; }                 // > 0
+constexpr Bound NonNegative() { return {0.0, kNoBound, false, false}; }             // >= 0
+constexpr Bound Closed(double lo, double hi) { return {lo, hi, false, false}; }     // [lo, hi]
+constexpr Bound OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }  // (lo, hi]
+constexpr Bound Open(double lo, double hi) { return {lo, hi, true, true}; }         // (lo, hi)
+constexpr Bound ClosedOpen(double lo, double hi) { return {lo, hi, false, true}; }  // [lo, hi)
 
 /// How a field is read.
 struct Field {
@@ -91,7 +91,9 @@ using Word = std::pair<std::string_view, E>;
 /// A struct that declares its own fields: T::Visit(FieldReader*).
 class FieldReader;
 template <class T>
-concept VisitsFields = requires(T t, FieldReader* a) { t.Visit(a); };
+concept VisitsFields = requires(T t, FieldReader* a) {
+  t.Visit(a);
+};
 
 /// The archive that reads a table by its visits (see the file comment). Each Visit returns whether
 /// the key was there and read.
@@ -141,12 +143,14 @@ class FieldReader {
   /// A sub-table read by T::Visit.
   template <VisitsFields T>
   bool Visit(std::string_view key, T* v, const Field& how = {}) {
-    return Table(key, [v](FieldReader* t) { v->Visit(t); }, how);
+    return Table(
+        key, [v](FieldReader* t) { v->Visit(t); }, how);
   }
   /// An array of tables ([[key]]), each read by T::Visit, appended to `v`.
   template <VisitsFields T>
   bool Visit(std::string_view key, std::vector<T>* v, const Field& how = {}) {
-    return Tables(key, v, [](FieldReader* t, T* e) { e->Visit(t); }, how);
+    return Tables(
+        key, v, [](FieldReader* t, T* e) { e->Visit(t); }, how);
   }
 
   /// A sub-table of the file's layout, read by visit(FieldReader*).
@@ -225,17 +229,19 @@ class FieldReader {
 /// "<source>: <field path>: <what was expected>". Nothing is read or written.
 class FieldChecker {
  public:
-  explicit FieldChecker(std::string source, std::string path = "") : source_(std::move(source)), path_(std::move(path)) {}
+  explicit FieldChecker(std::string source, std::string path = "")
+      : source_(std::move(source)), path_(std::move(path)) {}
 
   bool Visit(std::string_view key, double* v, const Field& how = {}) { return CheckNumber(key, *v, how); }
   template <class I>
-    requires std::is_integral_v<I>
+  requires std::is_integral_v<I>
   bool Visit(std::string_view key, I* v, const Field& how = {}) {
     if (std::is_same_v<I, bool> || how.bound.Holds(static_cast<double>(*v))) return true;
     Fail(key, "expected an integer " + how.bound.Text() + ", got " + std::to_string(*v));
   }
   bool Visit(std::string_view key, std::span<double> v, const Field& how = {}) {
-    for (std::size_t i = 0; i < v.size(); ++i) CheckNumber(key, v[i], how, "element " + std::to_string(i) + ": ");
+    for (std::size_t i = 0; i < v.size(); ++i)
+      CheckNumber(key, v[i], how, "element " + std::to_string(i) + ": ");
     return true;
   }
   template <std::size_t N>
@@ -251,7 +257,8 @@ class FieldChecker {
   }
   template <VisitsFields T>
   bool Visit(std::string_view key, T* v, const Field& how = {}) {
-    return Table(key, [v](auto* t) { v->Visit(t); }, how);
+    return Table(
+        key, [v](auto* t) { v->Visit(t); }, how);
   }
   template <class Fn>
   bool Table(std::string_view key, Fn&& visit, const Field& = {}) {

@@ -280,7 +280,8 @@ void DataFile::CheckUnits() const {
     if (!d) units.Fail(key, "unknown field (expected one of " + DimensionNames() + ")");
     const std::string unit = units.String(key);
     if (!ToSiFactor(*d, unit)) {
-      units.Fail(key, "'" + unit + "' is not a unit of " + key + " (expected one of " + AcceptedUnits(*d) + ")");
+      units.Fail(key,
+                 "'" + unit + "' is not a unit of " + key + " (expected one of " + AcceptedUnits(*d) + ")");
     }
   }
 }

@@ -15,10 +15,17 @@ struct UnitEntry {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 constexpr std::array kDimensions = {
-    Dimension::kDimensionless, Dimension::kLength,          Dimension::kMass,
-    Dimension::kTime,          Dimension::kAngle,           Dimension::kVelocity,
-    Dimension::kAngularVelocity, Dimension::kAngularAcceleration, Dimension::kForce,
-    Dimension::kTorque,        Dimension::kFrequency,
+    Dimension::kDimensionless,
+    Dimension::kLength,
+    Dimension::kMass,
+    Dimension::kTime,
+    Dimension::kAngle,
+    Dimension::kVelocity,
+    Dimension::kAngularVelocity,
+    Dimension::kAngularAcceleration,
+    Dimension::kForce,
+    Dimension::kTorque,
+    Dimension::kFrequency,
 };
 
 constexpr std::array kUnits = {

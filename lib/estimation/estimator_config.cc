@@ -14,7 +14,8 @@ template <class Archive>
 void GroupNoise::Visit(Archive* a) {
   a->Visit("velocity_walk_std", &velocity_walk_std_mps, {.unit = Dimension::kVelocity, .bound = Positive()});
   a->Visit("measurement_std", &measurement_std_m, {.unit = Dimension::kLength, .bound = Positive()});
-  a->Visit("initial_velocity_std", &initial_velocity_std_mps, {.unit = Dimension::kVelocity, .bound = Positive()});
+  a->Visit("initial_velocity_std", &initial_velocity_std_mps,
+           {.unit = Dimension::kVelocity, .bound = Positive()});
 }
 
 template <class Archive>
@@ -30,7 +31,8 @@ void EstimatorConfig::Visit(Archive* a) {
              {.unit = Dimension::kTime, .bound = NonNegative()});
   });
   // [gate] is optional: without it the innovation gate is off (0).
-  a->Table("gate", [&](auto* t) { t->Visit("innovation_sigma", &innovation_gate_sigma, {.bound = NonNegative()}); },
+  a->Table("gate",
+           [&](auto* t) { t->Visit("innovation_sigma", &innovation_gate_sigma, {.bound = NonNegative()}); },
            {.optional = true});
 }
 

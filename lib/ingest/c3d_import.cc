@@ -169,33 +169,38 @@ namespace {
 template <class Archive>
 void Visit(Archive* a, C3dMap* map) {
   a->Visit("marker_set", &map->marker_set, {.optional = true});
-  a->Table("frame", [&](auto* t) {
-    // Each world axis is a signed file axis; together a rotation.
-    Eigen::Matrix3d r = Eigen::Matrix3d::Zero();
-    for (int k = 0; k < 3; ++k) {
-      const char* key[3] = {"x", "y", "z"};
-      std::string text;
-      if (!t->Visit(key[k], &text)) continue;
-      Eigen::Vector3d axis;
-      t->Check(key[k], Axis(text, &axis), "'" + text + "': expected a file axis +x, -x, +y, -y, +z or -z");
-      if (t->ok()) r.row(k) = axis.transpose();
-    }
-    t->Check("z", std::abs(r.determinant() - 1.0) <= 1e-9,
-             "the three axes must be distinct and right-handed (a rotation); got a determinant of " +
-                 std::to_string(r.determinant()));
-    if (t->ok()) map->world_from_file = r;
-  }, {.optional = true});
+  a->Table("frame",
+           [&](auto* t) {
+             // Each world axis is a signed file axis; together a rotation.
+             Eigen::Matrix3d r = Eigen::Matrix3d::Zero();
+             for (int k = 0; k < 3; ++k) {
+               const char* key[3] = {"x", "y", "z"};
+               std::string text;
+               if (!t->Visit(key[k], &text)) continue;
+               Eigen::Vector3d axis;
+               t->Check(key[k], Axis(text, &axis),
+                        "'" + text + "': expected a file axis +x, -x, +y, -y, +z or -z");
+               if (t->ok()) r.row(k) = axis.transpose();
+             }
+             t->Check("z", std::abs(r.determinant() - 1.0) <= 1e-9,
+                      "the three axes must be distinct and right-handed (a rotation); got a determinant of " +
+                          std::to_string(r.determinant()));
+             if (t->ok()) map->world_from_file = r;
+           },
+           {.optional = true});
   if (!a->ok()) return;
   const model::MarkerSet set = model::LoadMarkerSet(DataDir() / map->marker_set);
-  a->Table("markers", [&](auto* t) {
-    for (const std::string& key : t->Keys()) {
-      std::vector<std::string> labels;
-      t->Visit(key, &labels);
-      t->Check(key, set.Index(key) >= 0, "'" + key + "' is not a marker of " + map->marker_set);
-      t->Check(key, !labels.empty(), "expected at least one file label");
-      if (t->ok()) map->markers.emplace_back(key, std::move(labels));
-    }
-  }, {.optional = true});
+  a->Table("markers",
+           [&](auto* t) {
+             for (const std::string& key : t->Keys()) {
+               std::vector<std::string> labels;
+               t->Visit(key, &labels);
+               t->Check(key, set.Index(key) >= 0, "'" + key + "' is not a marker of " + map->marker_set);
+               t->Check(key, !labels.empty(), "expected at least one file label");
+               if (t->ok()) map->markers.emplace_back(key, std::move(labels));
+             }
+           },
+           {.optional = true});
 }
 
 }  // namespace

@@ -80,7 +80,8 @@ void Visit(Archive* a, AnthropometricTable* t) {
         t->composite[name] = seg;
       });
     }
-    for (const char* needed : {"total_leg", "hat"}) c->Check(needed, t->composite.count(needed) > 0, "missing field");
+    for (const char* needed : {"total_leg", "hat"})
+      c->Check(needed, t->composite.count(needed) > 0, "missing field");
   });
   a->Table("length_fraction", [&](auto* l) {
     for (const std::string& name : l->Keys()) l->Visit(name, &t->length_fraction[name], kFraction);

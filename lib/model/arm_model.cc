@@ -60,12 +60,14 @@ void VisitJoint(Archive* j, JointRow* r) {
   r->origin = MakePose(xyz, rpy);
   JointLimits& lim = r->limits;
   // Position limits: both or neither (continuous).
-  const Field position{.unit = Dimension::kAngle, .bound = Closed(-kMaxPositionLimitRad, kMaxPositionLimitRad),
+  const Field position{.unit = Dimension::kAngle,
+                       .bound = Closed(-kMaxPositionLimitRad, kMaxPositionLimitRad),
                        .optional = true};
   double lower = lim.lower_rad, upper = lim.upper_rad;
   const bool has_lower = j->Visit("lower", &lower, position);
   const bool has_upper = j->Visit("upper", &upper, position);
-  j->Check(has_lower ? "upper" : "lower", has_lower == has_upper, "missing field (give both limits or neither)");
+  j->Check(has_lower ? "upper" : "lower", has_lower == has_upper,
+           "missing field (give both limits or neither)");
   if (has_lower && has_upper) {
     j->Check("upper", lower < upper, "expected upper > lower");
     lim.lower_rad = lower;
@@ -75,7 +77,8 @@ void VisitJoint(Archive* j, JointRow* r) {
            {.unit = Dimension::kAngularVelocity, .bound = Closed(1e-6, kMaxJointSpeedRadps)});
   j->Visit("acceleration_limit", &lim.acceleration_radps2,
            {.unit = Dimension::kAngularAcceleration, .bound = Closed(1e-6, kMaxJointAccelRadps2)});
-  j->Visit("effort_limit", &lim.effort_nm, {.unit = Dimension::kTorque, .bound = Closed(1e-6, kMaxJointTorqueNm)});
+  j->Visit("effort_limit", &lim.effort_nm,
+           {.unit = Dimension::kTorque, .bound = Closed(1e-6, kMaxJointTorqueNm)});
   j->Visit("child_mass", &r->child_mass_kg, kLinkMass);
   j->Visit("child_com", &r->child_com, kOffset);
   j->ReadElsewhere("child_inertia");  // lib/sim's LoadArmInertias
@@ -92,8 +95,9 @@ void Visit(Archive* a, ArmModel* m) {
   });
   std::vector<JointRow> joints;
   a->Tables("joint", &joints, [](auto* j, JointRow* r) { VisitJoint(j, r); });
-  a->Check("joint", joints.size() == static_cast<std::size_t>(kArmJoints),
-           "expected " + std::to_string(kArmJoints) + " [[joint]] tables, found " + std::to_string(joints.size()));
+  a->Check(
+      "joint", joints.size() == static_cast<std::size_t>(kArmJoints),
+      "expected " + std::to_string(kArmJoints) + " [[joint]] tables, found " + std::to_string(joints.size()));
   if (a->ok()) {
     for (int i = 0; i < kArmJoints; ++i) {
       m->joint_origin[i] = joints[i].origin;
@@ -113,7 +117,8 @@ void Visit(Archive* a, ArmModel* m) {
     const auto point = [&](const char* key, int* link) {
       std::string name;
       if (!t->Visit(key, &name)) return;
-      const auto it = std::find_if(joints.begin(), joints.end(), [&](const JointRow& r) { return r.child == name; });
+      const auto it =
+          std::find_if(joints.begin(), joints.end(), [&](const JointRow& r) { return r.child == name; });
       t->Check(key, it != joints.end(), "'" + name + "' is not the child link of any joint");
       if (it != joints.end()) *link = static_cast<int>(it - joints.begin());
     };

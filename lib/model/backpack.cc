@@ -70,10 +70,12 @@ void Visit(Archive* a, BackpackModel* b, Part* frame, std::vector<Part>* convert
     t->Visit("frame_mass", &frame->mass_kg, kPartMass);
     t->Visit("frame_com", &frame->com, kOffset);
   });
-  a->Tables("converter", converters, [](auto* c, Part* p) {
-    c->Visit("mass", &p->mass_kg, kPartMass);
-    c->Visit("com", &p->com, kOffset);
-  }, {.optional = true});
+  a->Tables("converter", converters,
+            [](auto* c, Part* p) {
+              c->Visit("mass", &p->mass_kg, kPartMass);
+              c->Visit("com", &p->com, kOffset);
+            },
+            {.optional = true});
   a->Tables("mount", &b->arms, [](auto* t, ArmModel* arm) { VisitMount(t, arm); });
   a->Check("mount", !b->arms.empty() && static_cast<int>(b->arms.size()) <= kMaxArms,
            "expected 1 to " + std::to_string(kMaxArms) + " [[mount]] tables");
@@ -88,8 +90,8 @@ BackpackModel LoadBackpack(const std::filesystem::path& file, int num_arms) {
   std::vector<Part> converters;
   ReadFields(f, [&](FieldReader* a) { Visit(a, &b, &frame, &converters); });
   if (num_arms > static_cast<int>(b.arms.size())) {
-    throw Error(file.string() + ": " + std::to_string(num_arms) + " arms asked for but the file mounts only " +
-                std::to_string(b.arms.size()));
+    throw Error(file.string() + ": " + std::to_string(num_arms) +
+                " arms asked for but the file mounts only " + std::to_string(b.arms.size()));
   }
   if (num_arms >= 0) b.arms.resize(static_cast<std::size_t>(num_arms));
   double mass = frame.mass_kg;

@@ -20,27 +20,35 @@ int MarkerSet::Index(const std::string& n) const {
 namespace {
 
 constexpr std::array<Word<MarkerRole>, 9> kRoles{{{"hip_left", MarkerRole::kHipLeft},
-                                                 {"hip_right", MarkerRole::kHipRight},
-                                                 {"backpack", MarkerRole::kBackpack},
-                                                 {"heel_left", MarkerRole::kHeelLeft},
-                                                 {"toe_left", MarkerRole::kToeLeft},
-                                                 {"heel_right", MarkerRole::kHeelRight},
-                                                 {"toe_right", MarkerRole::kToeRight},
-                                                 {"finger", MarkerRole::kFinger},
-                                                 {"other", MarkerRole::kOther}}};
+                                                  {"hip_right", MarkerRole::kHipRight},
+                                                  {"backpack", MarkerRole::kBackpack},
+                                                  {"heel_left", MarkerRole::kHeelLeft},
+                                                  {"toe_left", MarkerRole::kToeLeft},
+                                                  {"heel_right", MarkerRole::kHeelRight},
+                                                  {"toe_right", MarkerRole::kToeRight},
+                                                  {"finger", MarkerRole::kFinger},
+                                                  {"other", MarkerRole::kOther}}};
 
 // The slot of a role that one marker at most may have, or nullptr (backpack, other).
 int* RoleSlot(MarkerSet* s, MarkerRole role) {
   switch (role) {
-    case MarkerRole::kHipLeft: return &s->hip_left;
-    case MarkerRole::kHipRight: return &s->hip_right;
-    case MarkerRole::kHeelLeft: return &s->heel_left;
-    case MarkerRole::kToeLeft: return &s->toe_left;
-    case MarkerRole::kHeelRight: return &s->heel_right;
-    case MarkerRole::kToeRight: return &s->toe_right;
-    case MarkerRole::kFinger: return &s->finger;
+    case MarkerRole::kHipLeft:
+      return &s->hip_left;
+    case MarkerRole::kHipRight:
+      return &s->hip_right;
+    case MarkerRole::kHeelLeft:
+      return &s->heel_left;
+    case MarkerRole::kToeLeft:
+      return &s->toe_left;
+    case MarkerRole::kHeelRight:
+      return &s->heel_right;
+    case MarkerRole::kToeRight:
+      return &s->toe_right;
+    case MarkerRole::kFinger:
+      return &s->finger;
     case MarkerRole::kBackpack:
-    case MarkerRole::kOther: return nullptr;
+    case MarkerRole::kOther:
+      return nullptr;
   }
   return nullptr;
 }
@@ -61,7 +69,8 @@ void Visit(Archive* a, MarkerSet* s) {
     m->Check("name", s->Index(spec->name) < 0, "duplicate marker name '" + spec->name + "'");
     const int idx = s->size();
     if (int* slot = RoleSlot(s, spec->role)) {
-      m->Check("role", *slot < 0, "a second marker with role '" + std::string(kRoles[static_cast<int>(spec->role)].first) + "'");
+      m->Check("role", *slot < 0,
+               "a second marker with role '" + std::string(kRoles[static_cast<int>(spec->role)].first) + "'");
       *slot = idx;
     }
     if (spec->role == MarkerRole::kBackpack) {
@@ -70,7 +79,8 @@ void Visit(Archive* a, MarkerSet* s) {
     }
     s->markers.push_back(*spec);
   });
-  a->Check("marker", static_cast<int>(specs.size()) <= kMaxMarkers, "more than " + std::to_string(kMaxMarkers) + " markers");
+  a->Check("marker", static_cast<int>(specs.size()) <= kMaxMarkers,
+           "more than " + std::to_string(kMaxMarkers) + " markers");
 }
 
 }  // namespace

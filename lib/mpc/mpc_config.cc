@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "common/config_fields.h"
@@ -29,7 +29,8 @@ void MpcConfig::Visit(Archive* a) {
   a->Table("weights", [&](auto* t) {
     // Q_r0 in y order [pe, ve, pw, vw], three axes each.
     const char* blocks[4] = {"elbow_position", "elbow_velocity", "wrist_position", "wrist_velocity"};
-    for (int b = 0; b < 4; ++b) t->Visit(blocks[b], std::span<double>(q0_diag.data() + 3 * b, 3), {.bound = NonNegative()});
+    for (int b = 0; b < 4; ++b)
+      t->Visit(blocks[b], std::span<double>(q0_diag.data() + 3 * b, 3), {.bound = NonNegative()});
     t->Visit("acceleration", &r0_diag, {.bound = Positive()});
     t->Visit("jerk", &w_diag, {.bound = NonNegative()});
   });
@@ -45,7 +46,8 @@ void MpcConfig::Visit(Archive* a) {
                "expected position_max > position_min for every joint (J" + std::to_string(j + 1) + ")");
     }
     t->Visit("velocity_max", &qd_max_rad_s, {.unit = Dimension::kAngularVelocity, .bound = Positive()});
-    t->Visit("acceleration_max", &u_max_rad_s2, {.unit = Dimension::kAngularAcceleration, .bound = Positive()});
+    t->Visit("acceleration_max", &u_max_rad_s2,
+             {.unit = Dimension::kAngularAcceleration, .bound = Positive()});
   });
   a->Visit("solver", &solver);
 }

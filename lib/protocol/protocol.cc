@@ -30,8 +30,8 @@ bool VisitName(Archive* t, std::string_view key, std::string* name) {
 
 // A quantity in (lo, hi] (lo_open) or [lo, hi], SI; `unit` names hi's unit in the message.
 template <class Archive>
-void VisitBounded(Archive* t, std::string_view key, double* v, Dimension d, double lo, double hi, bool lo_open,
-                  const char* unit) {
+void VisitBounded(Archive* t, std::string_view key, double* v, Dimension d, double lo, double hi,
+                  bool lo_open, const char* unit) {
   if (!t->Visit(key, v, {.unit = d})) return;
   t->Check(key, (lo_open ? *v > lo : *v >= lo) && *v <= hi,
            std::string("expected a value ") + (lo_open ? "> " : ">= ") + FormatNumber(lo) + " and at most " +
@@ -52,7 +52,8 @@ void VisitTask(Archive* t, TaskSpec* task, const std::vector<TaskSpec>& before) 
     const std::optional<model::Task> bowed = model::ParseBow(bow);
     t->Check("bow", bowed.has_value(), "unknown bow '" + bow + "' (expected frontal or lateral)");
     if (!t->ok()) return;
-    t->Check("bow", !kind || *kind == *bowed, "task '" + task->name + "' is the toolkit's name of another bow");
+    t->Check("bow", !kind || *kind == *bowed,
+             "task '" + task->name + "' is the toolkit's name of another bow");
     kind = bowed;
   }
   t->Check("name", kind.has_value(),
@@ -61,14 +62,16 @@ void VisitTask(Archive* t, TaskSpec* task, const std::vector<TaskSpec>& before) 
   if (!t->ok()) return;
   task->task = *kind;
   for (const TaskSpec& other : before) {
-    t->Check(by_bow ? "bow" : "name", other.task != task->task, "duplicate task '" + task->name + "' (each bow once)");
+    t->Check(by_bow ? "bow" : "name", other.task != task->task,
+             "duplicate task '" + task->name + "' (each bow once)");
     t->Check("name", other.name != task->name, "duplicate task '" + task->name + "'");
   }
 }
 
 // A condition the protocol names `label`, meaning `kind`: each condition once, by name and by meaning.
 template <class Archive>
-void AddCondition(Archive* t, std::string_view key, const std::string& label, model::Condition kind, Protocol* p) {
+void AddCondition(Archive* t, std::string_view key, const std::string& label, model::Condition kind,
+                  Protocol* p) {
   for (std::size_t k = 0; k < p->conditions.size(); ++k) {
     t->Check(key, p->condition_names[k] != label, "duplicate condition '" + label + "'");
     t->Check(key, p->conditions[k] != kind,
@@ -87,8 +90,9 @@ struct ConditionTable {
   bool controller{false};
 };
 
-constexpr std::array<Word<TrialOrder>, 3> kOrders{
-    {{"fixed", TrialOrder::kFixed}, {"random", TrialOrder::kRandom}, {"latin_square", TrialOrder::kLatinSquare}}};
+constexpr std::array<Word<TrialOrder>, 3> kOrders{{{"fixed", TrialOrder::kFixed},
+                                                   {"random", TrialOrder::kRandom},
+                                                   {"latin_square", TrialOrder::kLatinSquare}}};
 
 // The fields of protocols/*.toml and their layout, declared once (common/config_fields.h), with
 // the protocol's rules.
@@ -137,10 +141,12 @@ void Visit(Archive* a, Protocol* p) {
 
   a->Visit("trials_per_condition", &p->trials_per_condition, {.bound = Closed(1, 1000)});
   a->Table("treadmill", [&](auto* t) {
-    VisitBounded(t, "speed", &p->treadmill_speed_mps, Dimension::kVelocity, 0.0, kMaxBeltSpeedMps, true, "m/s");
+    VisitBounded(t, "speed", &p->treadmill_speed_mps, Dimension::kVelocity, 0.0, kMaxBeltSpeedMps, true,
+                 "m/s");
     std::string direction = "backward";
     t->Visit("direction", &direction, {.optional = true});
-    t->Check("direction", direction == "backward", "expected \"backward\" (the bow tasks move the belt backward)");
+    t->Check("direction", direction == "backward",
+             "expected \"backward\" (the bow tasks move the belt backward)");
   });
   VisitBounded(a, "max_duration", &p->max_duration_s, Dimension::kTime, 0.0, kMaxTrialDurationS, true, "s");
   a->Table("stop_rules", [&](auto* t) {
@@ -150,18 +156,23 @@ void Visit(Archive* a, Protocol* p) {
   VisitBounded(a, "rest", &p->rest_s, Dimension::kTime, 0.0, kMaxRestS, false, "s");
   VisitBounded(a, "countdown", &p->countdown_s, Dimension::kTime, 0.0, kMaxCountdownS, false, "s");
 
-  a->Table("order", [&](auto* t) {
-    std::string mode;
-    if (t->Visit("mode", &mode)) {
-      const auto it = std::find_if(kOrders.begin(), kOrders.end(), [&](const auto& w) { return w.first == mode; });
-      t->Check("mode", it != kOrders.end(), "unknown order '" + mode + "' (expected fixed, random or latin_square)");
-      if (it != kOrders.end()) p->order = it->second;
-    }
-    const bool seeded = t->Visit("seed", &p->order_seed, {.optional = true});
-    t->Check("seed", !seeded || p->order == TrialOrder::kRandom, "a seed is used only with mode = \"random\"");
-    t->Check("mode", seeded || p->order != TrialOrder::kRandom,
-             "a random order needs a seed (seed = 1, ...): the orders must be reproducible");
-  }, {.optional = true});
+  a->Table("order",
+           [&](auto* t) {
+             std::string mode;
+             if (t->Visit("mode", &mode)) {
+               const auto it = std::find_if(kOrders.begin(), kOrders.end(),
+                                            [&](const auto& w) { return w.first == mode; });
+               t->Check("mode", it != kOrders.end(),
+                        "unknown order '" + mode + "' (expected fixed, random or latin_square)");
+               if (it != kOrders.end()) p->order = it->second;
+             }
+             const bool seeded = t->Visit("seed", &p->order_seed, {.optional = true});
+             t->Check("seed", !seeded || p->order == TrialOrder::kRandom,
+                      "a seed is used only with mode = \"random\"");
+             t->Check("mode", seeded || p->order != TrialOrder::kRandom,
+                      "a random order needs a seed (seed = 1, ...): the orders must be reproducible");
+           },
+           {.optional = true});
 }
 
 }  // namespace

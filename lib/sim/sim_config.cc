@@ -35,11 +35,13 @@ void Visit(Archive* a, LabConfig* c) {
       t->Table(key, [&](auto* u) { VisitTrait(u, v, d); });
     };
     trait("reach_fraction", &p.reach_fraction, Dimension::kDimensionless);
-    t->Check("reach_fraction", p.reach_fraction.min > 0 && p.reach_fraction.max <= 1, "expected fractions in (0, 1]");
+    t->Check("reach_fraction", p.reach_fraction.min > 0 && p.reach_fraction.max <= 1,
+             "expected fractions in (0, 1]");
     trait("bend_bandwidth", &p.bend_bandwidth_hz, Dimension::kFrequency);
     t->Check("bend_bandwidth", p.bend_bandwidth_hz.min > 0, "expected min > 0");
     trait("balance_margin", &p.balance_margin, Dimension::kDimensionless);
-    t->Check("balance_margin", p.balance_margin.min >= 0 && p.balance_margin.max < 1, "expected fractions in [0, 1)");
+    t->Check("balance_margin", p.balance_margin.min >= 0 && p.balance_margin.max < 1,
+             "expected fractions in [0, 1)");
     trait("max_bend", &p.max_bend_rad, Dimension::kAngle);
     trait("sway", &p.sway_rad, Dimension::kAngle);
     trait("button_depression", &p.button_depression_rad, Dimension::kAngle);
@@ -56,12 +58,14 @@ void Visit(Archive* a, LabConfig* c) {
     t->Visit("tandem_spacing_fraction", &b.tandem_spacing_fraction, kFraction);
     t->Visit("hat_gyration_fraction", &b.hat_gyration_fraction, kFraction);
     t->Visit("button_debounce", &b.button_debounce_s, {.unit = Dimension::kTime, .bound = NonNegative()});
-    t->Visit("foot_lift_debounce", &b.foot_lift_debounce_s, {.unit = Dimension::kTime, .bound = NonNegative()});
+    t->Visit("foot_lift_debounce", &b.foot_lift_debounce_s,
+             {.unit = Dimension::kTime, .bound = NonNegative()});
   });
   a->Table("treadmill", [&](auto* t) {
     // m/s^2 (no [units] entry).
     t->Visit("acceleration_limit", &c->treadmill.acceleration_limit_mps2, {.bound = Positive()});
-    t->Visit("speed_noise_sd", &c->treadmill.speed_noise_sd_mps, {.unit = Dimension::kVelocity, .bound = NonNegative()});
+    t->Visit("speed_noise_sd", &c->treadmill.speed_noise_sd_mps,
+             {.unit = Dimension::kVelocity, .bound = NonNegative()});
   });
   a->Table("mocap", [&](auto* t) {
     auto& m = c->mocap;
@@ -69,7 +73,8 @@ void Visit(Archive* a, LabConfig* c) {
     t->Visit("noise_sd", &m.noise_sd_m, {.unit = Dimension::kLength, .bound = NonNegative()});
     t->Visit("latency", &m.latency_s, {.unit = Dimension::kTime, .bound = NonNegative()});
     t->Visit("occlusion_rate", &m.occlusion_rate_hz, {.unit = Dimension::kFrequency, .bound = NonNegative()});
-    t->Visit("occlusion_mean_duration", &m.occlusion_mean_duration_s, {.unit = Dimension::kTime, .bound = Positive()});
+    t->Visit("occlusion_mean_duration", &m.occlusion_mean_duration_s,
+             {.unit = Dimension::kTime, .bound = Positive()});
   });
   a->Table("force_plates", [&](auto* t) {
     auto& f = c->plates;

@@ -155,7 +155,9 @@ std::optional<Participant> Database::GetParticipant(const std::string& id) {
   return ReadParticipant(s);
 }
 
-std::vector<Participant> Database::ListParticipants() { return AllRows(Prepared(kListParticipants), ReadParticipant); }
+std::vector<Participant> Database::ListParticipants() {
+  return AllRows(Prepared(kListParticipants), ReadParticipant);
+}
 
 int64_t Database::CreateSession(const SessionInfo& info) {
   RequireWritable("create session");
@@ -354,8 +356,9 @@ int64_t Database::MarkerId(const std::string& name) {
 }
 
 std::vector<Marker> Database::ListMarkers() {
-  return AllRows(Prepared("SELECT id, name FROM markers ORDER BY id"),
-                 [](const Statement& s) { return Marker{s.ColumnInt64(0), s.ColumnText(1)}; });
+  return AllRows(Prepared("SELECT id, name FROM markers ORDER BY id"), [](const Statement& s) {
+    return Marker{s.ColumnInt64(0), s.ColumnText(1)};
+  });
 }
 
 void Database::AddMarkers(const std::vector<Marker>& markers) {
@@ -475,7 +478,8 @@ std::vector<AnalysisResult> Database::ReadAnalysisResults(int64_t analysis_id) {
     r.participant_id = row.ColumnOptionalText(2);
     const std::string where = path() + ": analysis_results of analysis " + std::to_string(r.analysis_id);
     if (const auto task = row.ColumnOptionalText(3)) r.task = ReadTask(*task, where + " task");
-    if (const auto condition = row.ColumnOptionalText(4)) r.condition = ReadCondition(*condition, where + " condition");
+    if (const auto condition = row.ColumnOptionalText(4))
+      r.condition = ReadCondition(*condition, where + " condition");
     r.metric = row.ColumnText(5);
     r.value = row.ColumnOptionalDouble(6);
     return r;

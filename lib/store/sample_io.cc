@@ -191,7 +191,8 @@ const char* InsertSql() {
     for (std::size_t k = 0; k < n.names.size(); ++k) {
       if (n.names[k] == ',') values += ", ?";
     }
-    return "INSERT INTO " + std::string(Table<Row>::kName) + "(trial_id, " + n.names + ") VALUES (?, " + values + ")";
+    return "INSERT INTO " + std::string(Table<Row>::kName) + "(trial_id, " + n.names + ") VALUES (?, " +
+           values + ")";
   }();
   return sql.c_str();
 }
@@ -304,13 +305,20 @@ constexpr const char* kMocapFramesSelect =
 
 const char* StreamTable(Stream stream) {
   switch (stream) {
-    case Stream::kMocap: return Table<MocapSample>::kName;
-    case Stream::kForcePlate: return Table<ForcePlateSample>::kName;
-    case Stream::kTreadmill: return Table<TreadmillSample>::kName;
-    case Stream::kButton: return Table<ButtonSample>::kName;
-    case Stream::kArmStatus: return Table<ArmStatusSample>::kName;
-    case Stream::kArmCommand: return Table<ArmCommandSample>::kName;
-    case Stream::kController: return Table<ControllerSample>::kName;
+    case Stream::kMocap:
+      return Table<MocapSample>::kName;
+    case Stream::kForcePlate:
+      return Table<ForcePlateSample>::kName;
+    case Stream::kTreadmill:
+      return Table<TreadmillSample>::kName;
+    case Stream::kButton:
+      return Table<ButtonSample>::kName;
+    case Stream::kArmStatus:
+      return Table<ArmStatusSample>::kName;
+    case Stream::kArmCommand:
+      return Table<ArmCommandSample>::kName;
+    case Stream::kController:
+      return Table<ControllerSample>::kName;
   }
   SLB_DEMAND(false, "unknown stream");
   return "";
@@ -380,14 +388,18 @@ InsertCounts InsertSamples(Database* db, const std::vector<AnySample>& samples) 
   return counts;
 }
 
-std::vector<MocapSample> ReadMocap(Database* db, int64_t trial_id) { return ReadTrial<MocapSample>(db, trial_id); }
+std::vector<MocapSample> ReadMocap(Database* db, int64_t trial_id) {
+  return ReadTrial<MocapSample>(db, trial_id);
+}
 std::vector<ForcePlateSample> ReadForcePlate(Database* db, int64_t trial_id) {
   return ReadTrial<ForcePlateSample>(db, trial_id);
 }
 std::vector<TreadmillSample> ReadTreadmill(Database* db, int64_t trial_id) {
   return ReadTrial<TreadmillSample>(db, trial_id);
 }
-std::vector<ButtonSample> ReadButton(Database* db, int64_t trial_id) { return ReadTrial<ButtonSample>(db, trial_id); }
+std::vector<ButtonSample> ReadButton(Database* db, int64_t trial_id) {
+  return ReadTrial<ButtonSample>(db, trial_id);
+}
 std::vector<ArmStatusSample> ReadArmStatus(Database* db, int64_t trial_id) {
   return ReadTrial<ArmStatusSample>(db, trial_id);
 }

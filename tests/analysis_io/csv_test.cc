@@ -165,13 +165,15 @@ TEST(CsvTest, TheWriterQuotesCsvByRfc4180AndRefusesWhatTsvCannotHold) {
   csv.AddRow({"P02", "a \"q\", b"});
   csv.AddRow({"P03", " padded"});
   csv.AddRow({"P04", "two\nlines"});
-  EXPECT_EQ(csv.ToString(), "id,note\nP01,plain\nP02,\"a \"\"q\"\", b\"\nP03,\" padded\"\nP04,\"two\nlines\"\n");
+  EXPECT_EQ(csv.ToString(),
+            "id,note\nP01,plain\nP02,\"a \"\"q\"\", b\"\nP03,\" padded\"\nP04,\"two\nlines\"\n");
   // TSV has no quoting: commas and quotes are text, a tab or a line break cannot be written.
   DelimitedWriter tsv({"id", "note"}, Delimited::kTsv);
   tsv.AddRow({"P01", "a, \"b\""});
   EXPECT_EQ(tsv.ToString(), "id\tnote\nP01\ta, \"b\"\n");
   tsv.AddRow({"P02", "x\ty"});
-  EXPECT_EQ(ErrorOf([&] { tsv.ToString(); }), "TSV row 2, column 'note': 'x\\x09y' holds a tab or a line break, which TSV cannot hold");
+  EXPECT_EQ(ErrorOf([&] { tsv.ToString(); }),
+            "TSV row 2, column 'note': 'x\\x09y' holds a tab or a line break, which TSV cannot hold");
   // A headerless table (BIDS _motion.tsv), built a column at a time.
   DelimitedWriter motion({"x", "t"}, Delimited::kTsv, /*header_row=*/false);
   motion.AddNumeric({0.5, -1e-7});

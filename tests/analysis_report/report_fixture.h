@@ -45,7 +45,8 @@ inline SmallStudyParticipant SmallParticipant(int p) {
 /// repetition rep (from 1): the trunk tilted by 0.1 + 0.03 p + 0.05 c + 0.01 rep + 0.02 t rad, the
 /// backpack and arms (at home) worn in NoComp and Comp, both plates' CoP offset by
 /// (0.01 c + 0.004 p, 0.002 rep - 0.003 t) m, a varying horizontal force on plate 0.
-inline SyntheticTrial SmallStudyTrial(int p, int t, int c, int rep, int frames, const analysis::StudyModels& models) {
+inline SyntheticTrial SmallStudyTrial(int p, int t, int c, int rep, int frames,
+                                      const analysis::StudyModels& models) {
   SyntheticTrial trial;
   trial.task = model::kTasks[t];
   trial.condition = model::kConditions[c];
@@ -60,7 +61,8 @@ inline SyntheticTrial SmallStudyTrial(int p, int t, int c, int rep, int frames, 
   trial.grf_of_frame = [phase](int f) {
     return model::Vec2(10.0 * std::sin(0.11 * f + phase), 4.0 * std::cos(0.07 * f + 2.0 * phase));
   };
-  for (auto& plate : trial.plates) plate.cop_offset = model::Vec2(0.01 * c + 0.004 * p, 0.002 * rep - 0.003 * t);
+  for (auto& plate : trial.plates)
+    plate.cop_offset = model::Vec2(0.01 * c + 0.004 * p, 0.002 * rep - 0.003 * t);
   return trial;
 }
 

@@ -55,7 +55,8 @@ void ExpectSameJson(const nlohmann::json& got, const nlohmann::json& want, const
     }
   } else if (want.is_array()) {
     ASSERT_EQ(got.size(), want.size()) << path;
-    for (std::size_t i = 0; i < want.size(); ++i) ExpectSameJson(got[i], want[i], path + "[" + std::to_string(i) + "]");
+    for (std::size_t i = 0; i < want.size(); ++i)
+      ExpectSameJson(got[i], want[i], path + "[" + std::to_string(i) + "]");
   } else {
     EXPECT_EQ(got, want) << path;
   }
@@ -65,7 +66,9 @@ void ExpectSameJson(const nlohmann::json& got, const nlohmann::json& want, const
 std::vector<std::vector<double>> Columns(const nlohmann::json& means) {
   std::vector<std::vector<double>> columns(3);
   for (const auto& [pid, by_condition] : means.items()) {
-    for (int c = 0; c < 3; ++c) columns[c].push_back(by_condition.at(std::string(model::ConditionName(model::kConditions[c]))).get<double>());
+    for (int c = 0; c < 3; ++c)
+      columns[c].push_back(
+          by_condition.at(std::string(model::ConditionName(model::kConditions[c]))).get<double>());
   }
   return columns;
 }
@@ -194,7 +197,8 @@ double Quantile(std::vector<double> x, double q) {
 
 // Friedman's chi2 with the tie correction (average ranks within each row), its p for 3 columns
 // and Kendall's W.
-void ExpectFriedman(const std::vector<std::vector<double>>& columns, const nlohmann::json& f, const std::string& what) {
+void ExpectFriedman(const std::vector<std::vector<double>>& columns, const nlohmann::json& f,
+                    const std::string& what) {
   const std::size_t k = columns.size(), n = columns[0].size();
   ASSERT_EQ(k, 3u);
   std::vector<double> rank_sums(k, 0.0);
@@ -264,8 +268,8 @@ TEST(ReportGoldenTest, TheGoldenFileIsTheSyntheticStudysClosedForms) {
         for (int rep = 1; rep <= 2; ++rep) {
           const slb::testing::SyntheticTrial trial = slb::testing::SmallStudyTrial(p, t, c, rep, 120, models);
           com += 0.5 * (c == 0 ? slb::testing::ClosedFormComSup(who.height_m, who.mass_kg, trial.tilt_rad)
-                               : slb::testing::ModelComSup(models.anthropometrics, models.backpack, who.height_m,
-                                                           who.mass_kg, trial));
+                               : slb::testing::ModelComSup(models.anthropometrics, models.backpack,
+                                                           who.height_m, who.mass_kg, trial));
           cop += 0.5 * std::hypot(trial.plates[0].cop_offset.x(), trial.plates[0].cop_offset.y());
         }
         const std::string at = task + " " + who.id + " " + condition;
@@ -295,8 +299,8 @@ TEST(ReportGoldenTest, TheGoldenFileIsTheSyntheticStudysClosedForms) {
         std::vector<double> d;
         for (std::size_t i = 0; i < a.size(); ++i) d.push_back(a[i] - b[i]);
         EXPECT_NEAR(row["d_z"].get<double>(), Mean(d) / Sd(d), 1e-9) << what << " " << r;
-        EXPECT_NEAR(row["d_av"].get<double>(), (Mean(a) - Mean(b)) / std::sqrt((Sd(a) * Sd(a) + Sd(b) * Sd(b)) / 2.0),
-                    1e-9)
+        EXPECT_NEAR(row["d_av"].get<double>(),
+                    (Mean(a) - Mean(b)) / std::sqrt((Sd(a) * Sd(a) + Sd(b) * Sd(b)) / 2.0), 1e-9)
             << what << " " << r;
       }
       std::vector<int> order = {0, 1, 2};

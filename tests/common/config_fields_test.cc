@@ -55,10 +55,13 @@ struct Config {
     a->Visit("xyz", &xyz, {.unit = Dimension::kLength, .bound = Closed(-1.0, 1.0), .optional = true});
     a->Visit("height", &height);
     a->Visit("part", &parts, {.optional = true});
-    a->Table("fraction", [&](auto* t) {
-      for (const std::string& key : t->Keys()) t->Visit(key, &fractions[key], {.bound = OpenClosed(0.0, 1.0)});
-      t->Check("trunk", fractions.count("trunk") > 0, "missing field");
-    }, {.optional = true});
+    a->Table("fraction",
+             [&](auto* t) {
+               for (const std::string& key : t->Keys())
+                 t->Visit(key, &fractions[key], {.bound = OpenClosed(0.0, 1.0)});
+               t->Check("trunk", fractions.count("trunk") > 0, "missing field");
+             },
+             {.optional = true});
     a->Check("stages", stages % 2 == 0, "expected an even number of stages");
   }
 };
@@ -110,9 +113,9 @@ TEST(ConfigFields, ReadsEveryFieldInSiAndKeepsTheDefaultsOfOptionalOnesLeftOut) 
   EXPECT_DOUBLE_EQ(c.rate_hz, 200.0);
   EXPECT_DOUBLE_EQ(c.delay_s, 0.01);  // left out: the default
   EXPECT_EQ(c.stages, 10);
-  EXPECT_TRUE(c.warm);                // left out
+  EXPECT_TRUE(c.warm);  // left out
   EXPECT_EQ(c.mode, Mode::kSlow);
-  EXPECT_EQ(c.name, "default");       // left out
+  EXPECT_EQ(c.name, "default");  // left out
   EXPECT_DOUBLE_EQ(c.xyz.x(), 0.1);
   EXPECT_DOUBLE_EQ(c.xyz.z(), -0.2);
   EXPECT_DOUBLE_EQ(c.height.mean, 1.74);
@@ -126,9 +129,10 @@ TEST(ConfigFields, AnUnknownKeyIsRefusedWithTheVisitedKeysEvenWhenItsFieldIsMiss
   // "rat" for "rate": the unknown key, not the missing rate, is what the message says.
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "rate = 200", "rat = 200")); }),
             "c.toml:11: timing.rat: unknown field (expected one of rate, delay)");
-  EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "stages = 10", "stages = 10\nstage = 3")); }),
-            "c.toml:2: stage: unknown field (expected one of timing, stages, warm, mode, name, xyz, height, part, "
-            "fraction, units)");
+  EXPECT_EQ(
+      ErrorOf([] { Read(Replace(kGood, "stages = 10", "stages = 10\nstage = 3")); }),
+      "c.toml:2: stage: unknown field (expected one of timing, stages, warm, mode, name, xyz, height, part, "
+      "fraction, units)");
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "mean = 2\n", "mean = 2\nmedian = 3\n")); }),
             "c.toml:23: part[1].median: unknown field (expected one of mean, sd)");
   // An unknown key wins over an error in another field of its table.
@@ -139,7 +143,8 @@ TEST(ConfigFields, AnUnknownKeyIsRefusedWithTheVisitedKeysEvenWhenItsFieldIsMiss
 TEST(ConfigFields, MissingAndMistypedFieldsNameTheirPath) {
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "[height]\nmean = 174\n", "[height]\n")); }),
             "c.toml:13: height.mean: missing field");
-  EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "[height]\nmean = 174\nsd = 9\n", "")); }), "c.toml:1: height: missing field");
+  EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "[height]\nmean = 174\nsd = 9\n", "")); }),
+            "c.toml:1: height: missing field");
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "stages = 10", "stages = 10.5")); }),
             "c.toml:1: stages: expected an integer, found a number");
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "stages = 10", "stages = 10\nwarm = \"yes\"")); }),
@@ -153,14 +158,16 @@ TEST(ConfigFields, BoundsAreCheckedAndStatedInTheFilesUnit) {
             "c.toml:12: timing.delay: expected a value in 0 .. 500 (in the file's time unit), got 600");
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "stages = 10", "stages = 200")); }),
             "c.toml:1: stages: expected an integer in 1 .. 128, got 200");
-  EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "xyz = [10, 0, -20]", "xyz = [10, 0, -200]")); }),
-            "c.toml:3: xyz: element 2: expected a value in -100 .. 100 (in the file's length unit), got -200");
+  EXPECT_EQ(
+      ErrorOf([] { Read(Replace(kGood, "xyz = [10, 0, -20]", "xyz = [10, 0, -200]")); }),
+      "c.toml:3: xyz: element 2: expected a value in -100 .. 100 (in the file's length unit), got -200");
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "xyz = [10, 0, -20]", "xyz = [10, 0]")); }),
             "c.toml:3: xyz: expected 3 numbers, found 2");
   EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "leg = 0.25", "leg = 1.5")); }),
             "c.toml:27: fraction.leg: expected a value in (0, 1], got 1.5");
   // A table whose keys are data takes any key, and its rules name the key they need.
-  EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "trunk = 0.5", "arm = 0.5")); }), "c.toml:25: fraction.trunk: missing field");
+  EXPECT_EQ(ErrorOf([] { Read(Replace(kGood, "trunk = 0.5", "arm = 0.5")); }),
+            "c.toml:25: fraction.trunk: missing field");
 }
 
 TEST(ConfigFields, WordsTextAndRulesBetweenFields) {
@@ -183,7 +190,9 @@ struct Limits {
   Trait height;
   template <class Archive>
   void Visit(Archive* a) {
-    a->Table("timing", [&](auto* t) { t->Visit("rate", &rate_hz, {.unit = Dimension::kFrequency, .bound = Positive()}); });
+    a->Table("timing", [&](auto* t) {
+      t->Visit("rate", &rate_hz, {.unit = Dimension::kFrequency, .bound = Positive()});
+    });
     a->Visit("stages", &stages, {.bound = Closed(1, 128)});
     a->Visit("xyz", &xyz, {.unit = Dimension::kLength, .bound = Closed(-1.0, 1.0)});
     a->Visit("height", &height);

@@ -65,34 +65,53 @@ TEST(DataFile, SyntaxErrorsAndMissingFiles) {
 
 TEST(DataFile, TextWithNumbersReplacesOnlyTheNamedNumbers) {
   const DataFile f = DataFile::FromString(kText, "cfg.toml");
-  const DataFile changed = DataFile::FromString(f.TextWithNumbers({{"arm.reach", 0.25}, {"arm.count", 7.5}}), "new.toml");
+  const DataFile changed =
+      DataFile::FromString(f.TextWithNumbers({{"arm.reach", 0.25}, {"arm.count", 7.5}}), "new.toml");
   const TableView arm = changed.root().Table("arm");
   EXPECT_DOUBLE_EQ(arm.Quantity("reach", Dimension::kLength), 0.25e-3);  // in the file's unit, mm
   EXPECT_DOUBLE_EQ(arm.Number("count"), 7.5);
   EXPECT_DOUBLE_EQ(arm.Quantity("tilt", Dimension::kAngle), 1.5707963267948966);
   EXPECT_EQ(arm.String("name"), "left");
   EXPECT_EQ(changed.root().TableArray("mount").size(), 2u);
-  EXPECT_EQ(ErrorOf([&] { f.TextWithNumbers({{"arm.name", 1.0}}); }), "cfg.toml:9: arm.name: expected a number to replace, found a string");
-  EXPECT_EQ(ErrorOf([&] { f.TextWithNumbers({{"arm.nope", 1.0}}); }), "cfg.toml:1: arm.nope: missing field (expected a number to replace)");
-  EXPECT_EQ(ErrorOf([&] { f.TextWithNumbers({{"no.such.table", 1.0}}); }), "cfg.toml:1: no.such.table: missing field (expected a number to replace)");
+  EXPECT_EQ(ErrorOf([&] {
+              f.TextWithNumbers({{"arm.name", 1.0}});
+            }),
+            "cfg.toml:9: arm.name: expected a number to replace, found a string");
+  EXPECT_EQ(ErrorOf([&] {
+              f.TextWithNumbers({{"arm.nope", 1.0}});
+            }),
+            "cfg.toml:1: arm.nope: missing field (expected a number to replace)");
+  EXPECT_EQ(ErrorOf([&] {
+              f.TextWithNumbers({{"no.such.table", 1.0}});
+            }),
+            "cfg.toml:1: no.such.table: missing field (expected a number to replace)");
 }
 
 TEST(DataFile, WrongDimensionUnit) {
   // Refused when the file is read, whether a field uses the dimension or not.
-  const std::string msg = ErrorOf([] { DataFile::FromString("[units]\nlength = \"kg\"\n[a]\nx = 1\n", "u.toml"); });
+  const std::string msg =
+      ErrorOf([] { DataFile::FromString("[units]\nlength = \"kg\"\n[a]\nx = 1\n", "u.toml"); });
   EXPECT_EQ(msg.find("u.toml:2: units.length: 'kg' is not a unit of length"), 0u) << msg;
 }
 
 TEST(DataFile, UnitsTablesRefuseKeysThatAreNotDimensions) {
   // Issue 22: a misspelt or unknown dimension was accepted in every data file, and noticed only if
   // a field asked for the dimension it meant.
-  const std::string msg = ErrorOf([] { DataFile::FromString("[units]\nlength = \"mm\"\nlenght = \"m\"\n", "u.toml"); });
-  EXPECT_EQ(msg.find("u.toml:3: units.lenght: unknown field (expected one of dimensionless, length, mass,"), 0u) << msg;
-  EXPECT_NE(ErrorOf([] { DataFile::FromString("units = 3\n", "v.toml"); }).find("v.toml:1: units: expected a table"),
+  const std::string msg =
+      ErrorOf([] { DataFile::FromString("[units]\nlength = \"mm\"\nlenght = \"m\"\n", "u.toml"); });
+  EXPECT_EQ(msg.find("u.toml:3: units.lenght: unknown field (expected one of dimensionless, length, mass,"),
+            0u)
+      << msg;
+  EXPECT_NE(ErrorOf([] {
+              DataFile::FromString("units = 3\n", "v.toml");
+            }).find("v.toml:1: units: expected a table"),
             std::string::npos);
-  EXPECT_NE(ErrorOf([] { DataFile::FromString("[units]\ntime = 1\n", "w.toml"); }).find("units.time: expected a string"),
+  EXPECT_NE(ErrorOf([] {
+              DataFile::FromString("[units]\ntime = 1\n", "w.toml");
+            }).find("units.time: expected a string"),
             std::string::npos);
-  EXPECT_NO_THROW(DataFile::FromString("[units]\ndimensionless = \"1\"\nangular_velocity = \"deg/s\"\n", "ok.toml"));
+  EXPECT_NO_THROW(
+      DataFile::FromString("[units]\ndimensionless = \"1\"\nangular_velocity = \"deg/s\"\n", "ok.toml"));
 }
 
 }  // namespace

@@ -29,7 +29,8 @@ TEST(FileWriteTest, TheFileHoldsExactlyWhatWasWrittenAndIsTruncatedFirst) {
   std::string expected;
   FileWriter out(path);
   for (int k = 0; k < 40; ++k) {
-    const std::string piece(static_cast<std::size_t>(1 + 997 * k * k % 150000), static_cast<char>('a' + k % 26));
+    const std::string piece(static_cast<std::size_t>(1 + 997 * k * k % 150000),
+                            static_cast<char>('a' + k % 26));
     out.Write(piece);
     expected += piece;
   }
@@ -45,7 +46,8 @@ TEST(FileWriteTest, AFullDiskIsAnErrorAtTheCloseNamingTheFile) {
   const std::string e = ErrorOf([&] { out.Close(); });
   EXPECT_NE(e.find("/dev/full: write failed"), std::string::npos) << e;
   EXPECT_NE(e.find(std::strerror(ENOSPC)), std::string::npos) << e;
-  EXPECT_NE(ErrorOf([] { WriteFile("/dev/full", std::string(1 << 20, 'x')); }).find("/dev/full"), std::string::npos);
+  EXPECT_NE(ErrorOf([] { WriteFile("/dev/full", std::string(1 << 20, 'x')); }).find("/dev/full"),
+            std::string::npos);
 }
 
 TEST(FileWriteTest, AFileThatCannotBeCreatedIsAnErrorNamingIt) {

@@ -97,7 +97,8 @@ void Axes(ColumnValues* row, const std::string& prefix, const std::array<double,
 }
 
 ColumnValues Columns(const MocapSample& m) {
-  ColumnValues r{{"utime", m.utime}, {"frame", m.frame}, {"marker_id", m.marker_id}, {"occluded", m.occluded}};
+  ColumnValues r{
+      {"utime", m.utime}, {"frame", m.frame}, {"marker_id", m.marker_id}, {"occluded", m.occluded}};
   Axes(&r, "", m.position_m);  // NaN when occluded: stored NULL
   return r;
 }
@@ -127,9 +128,14 @@ ColumnValues Columns(const ArmCommandSample& a) {
   return r;
 }
 ColumnValues Columns(const ControllerSample& c) {
-  ColumnValues r{{"utime", c.utime},       {"mode", c.mode},           {"flags", c.flags},
-                 {"k_f", c.k_f},           {"solve_us", c.solve_us},   {"iterations", c.iterations},
-                 {"kkt_residual", c.kkt_residual}, {"overruns", c.overruns}};
+  ColumnValues r{{"utime", c.utime},
+                 {"mode", c.mode},
+                 {"flags", c.flags},
+                 {"k_f", c.k_f},
+                 {"solve_us", c.solve_us},
+                 {"iterations", c.iterations},
+                 {"kkt_residual", c.kkt_residual},
+                 {"overruns", c.overruns}};
   Axes(&r, "com_", c.com_m);
   Axes(&r, "sup_", c.sup_m);
   Axes(&r, "hcom_", c.hcom_m);
