@@ -318,16 +318,10 @@ void DelimitedWriter::AddNumeric(const std::vector<double>& values) {
 }
 
 void DelimitedWriter::AddText(std::vector<std::string> values) {
+  SLB_DEMAND(rows_ == 0, "columns added to a table built by rows");
   SLB_DEMAND(columns_.size() < names_.size(), "more columns added than names given");
   SLB_DEMAND(columns_.empty() || values.size() == columns_[0].size(), "table columns of unequal length");
   columns_.push_back(std::move(values));
-}
-
-void DelimitedWriter::AddRow(const std::vector<std::string>& cells) {
-  SLB_DEMAND(cells.size() == names_.size(), "a table row's width differs from its names");
-  if (columns_.empty()) columns_.resize(names_.size());
-  SLB_DEMAND(columns_.size() == names_.size(), "rows added to a table built by columns");
-  for (size_t c = 0; c < cells.size(); ++c) columns_[c].push_back(cells[c]);
 }
 
 namespace {
@@ -355,26 +349,36 @@ void AppendCell(Delimited format, const std::string& cell, size_t row, const std
   *out += '"';
 }
 
+// One row of cells, `row` (0 = the header) for messages.
+template <class CellOf>
+void AppendRow(Delimited format, const std::vector<std::string>& names, size_t row, CellOf cell_of,
+               std::string* out) {
+  const char separator = format == Delimited::kTsv ? '\t' : ',';
+  for (size_t c = 0; c < names.size(); ++c) {
+    if (c) *out += separator;
+    AppendCell(format, cell_of(c), row, names[c], out);
+  }
+  *out += '\n';
+}
+
 }  // namespace
 
+void DelimitedWriter::AddRow(const std::vector<std::string>& cells) {
+  SLB_DEMAND(cells.size() == names_.size(), "a table row's width differs from its names");
+  SLB_DEMAND(columns_.empty(), "rows added to a table built by columns");
+  std::string row;  // whole or not at all: a refused cell leaves the table as it was
+  AppendRow(format_, names_, rows_ + 1, [&](size_t c) -> const std::string& { return cells[c]; }, &row);
+  rows_text_ += row;
+  ++rows_;
+}
+
 std::string DelimitedWriter::ToString() const {
-  SLB_DEMAND(columns_.size() == names_.size(), "table writer: not every column was added");
-  const char separator = format_ == Delimited::kTsv ? '\t' : ',';
+  SLB_DEMAND(columns_.empty() || columns_.size() == names_.size(), "table writer: not every column was added");
   std::string out;
-  if (header_row_) {
-    for (size_t c = 0; c < names_.size(); ++c) {
-      if (c) out += separator;
-      AppendCell(format_, names_[c], 0, names_[c], &out);
-    }
-    out += '\n';
-  }
-  const size_t rows = columns_.empty() ? 0 : columns_[0].size();
-  for (size_t r = 0; r < rows; ++r) {
-    for (size_t c = 0; c < columns_.size(); ++c) {
-      if (c) out += separator;
-      AppendCell(format_, columns_[c][r], r + 1, names_[c], &out);
-    }
-    out += '\n';
+  if (header_row_) AppendRow(format_, names_, 0, [&](size_t c) -> const std::string& { return names_[c]; }, &out);
+  if (columns_.empty()) return out + rows_text_;
+  for (size_t r = 0; r < columns_[0].size(); ++r) {
+    AppendRow(format_, names_, r + 1, [&](size_t c) -> const std::string& { return columns_[c][r]; }, &out);
   }
   return out;
 }

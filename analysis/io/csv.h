@@ -101,7 +101,7 @@ class DelimitedWriter {
   /// Adds the next column; numbers as FormatNumber writes them.
   void AddNumeric(const std::vector<double>& values);
   void AddText(std::vector<std::string> values);
-  /// Adds a row of one cell per name.
+  /// Adds a row of one cell per name (written at once: a TSV cell that cannot be written throws here).
   void AddRow(const std::vector<std::string>& cells);
   /// The table's text; throws slb::Error for a TSV cell that cannot be written.
   std::string ToString() const;
@@ -112,7 +112,9 @@ class DelimitedWriter {
   std::vector<std::string> names_;
   Delimited format_;
   bool header_row_;
-  std::vector<std::vector<std::string>> columns_;
+  std::vector<std::vector<std::string>> columns_;  // a table built by columns
+  std::string rows_text_;                          // the rows of a table built by rows
+  std::size_t rows_{0};
 };
 
 }  // namespace slb::analysis

@@ -43,9 +43,7 @@ bool FieldReader::Start(std::string_view key, const Field& how) {
   if (std::find(names_.begin(), names_.end(), key) == names_.end()) names_.emplace_back(key);
   if (error_) return false;
   if (table_.Has(key)) return true;
-  if (!how.optional) {
-    Guard([&] { table_.Number(key); });  // the reader's "missing field" message, at the table's line
-  }
+  if (!how.optional) Refuse(key, "missing field");  // at the table's line
   return false;
 }
 

@@ -171,9 +171,9 @@ TEST(CsvTest, TheWriterQuotesCsvByRfc4180AndRefusesWhatTsvCannotHold) {
   DelimitedWriter tsv({"id", "note"}, Delimited::kTsv);
   tsv.AddRow({"P01", "a, \"b\""});
   EXPECT_EQ(tsv.ToString(), "id\tnote\nP01\ta, \"b\"\n");
-  tsv.AddRow({"P02", "x\ty"});
-  EXPECT_EQ(ErrorOf([&] { tsv.ToString(); }),
+  EXPECT_EQ(ErrorOf([&] { tsv.AddRow({"P02", "x\ty"}); }),
             "TSV row 2, column 'note': 'x\\x09y' holds a tab or a line break, which TSV cannot hold");
+  EXPECT_EQ(tsv.ToString(), "id\tnote\nP01\ta, \"b\"\n");  // the refused row is not in the table
   // A headerless table (BIDS _motion.tsv), built a column at a time.
   DelimitedWriter motion({"x", "t"}, Delimited::kTsv, /*header_row=*/false);
   motion.AddNumeric({0.5, -1e-7});
