@@ -260,11 +260,29 @@ DataFile& DataFile::operator=(DataFile&&) noexcept = default;
 DataFile::~DataFile() = default;
 
 DataFile DataFile::FromString(std::string_view text, std::string name) {
+  std::unique_ptr<toml::table> t;
   try {
-    auto t = std::make_unique<toml::table>(toml::parse(text, std::string_view(name)));
-    return DataFile(std::move(t), std::move(name));
+    t = std::make_unique<toml::table>(toml::parse(text, std::string_view(name)));
   } catch (const toml::parse_error& e) {
     ThrowAt(name, static_cast<int>(e.source().begin.line), "syntax", e.description());
+  }
+  DataFile f(std::move(t), std::move(name));
+  f.CheckUnits();
+  return f;
+}
+
+void DataFile::CheckUnits() const {
+  const TableView r = root();
+  if (!r.Has("units")) return;
+  const TableView units = r.Table("units");
+  for (const std::string& key : units.Keys()) {
+    const std::optional<Dimension> d = DimensionNamed(key);
+    if (!d) units.Fail(key, "unknown field (expected one of " + DimensionNames() + ")");
+    const std::string unit = units.String(key);
+    if (!ToSiFactor(*d, unit)) {
+      units.Fail(key,
+                 "'" + unit + "' is not a unit of " + key + " (expected one of " + AcceptedUnits(*d) + ")");
+    }
   }
 }
 
@@ -283,6 +301,27 @@ DataFile DataFile::Load(const std::filesystem::path& file) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return FromString(ss.str(), file.string());
+}
+
+std::string DataFile::TextWithNumbers(const std::vector<std::pair<std::string, double>>& numbers) const {
+  toml::table copy = *table_;  // (a copy keeps no source lines: the checks look at the original)
+  for (const auto& [path, value] : numbers) {
+    const auto dot = path.rfind('.');
+    const std::string parent_path = dot == std::string::npos ? std::string() : path.substr(0, dot);
+    const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
+    const toml::table* parent = parent_path.empty() ? table_.get() : table_->at_path(parent_path).as_table();
+    const toml::node* n = parent == nullptr ? nullptr : parent->get(key);
+    if (n == nullptr) ThrowAt(name_, 1, path, "missing field (expected a number to replace)");
+    if (!n->is_floating_point() && !n->is_integer()) {
+      ThrowAt(name_, static_cast<int>(n->source().begin.line), path,
+              "expected a number to replace, found " + TypeName(*n));
+    }
+    toml::table* target = parent_path.empty() ? &copy : copy.at_path(parent_path).as_table();
+    target->insert_or_assign(key, value);
+  }
+  std::ostringstream os;
+  os << copy << "\n";
+  return os.str();
 }
 
 TableView DataFile::root() const { return TableView(this, table_.get(), ""); }

@@ -1,9 +1,11 @@
 // Reading TOML data and configuration files with errors that name the file, the line and the field.
 //
 // Quantities are plain numbers; the file declares the unit of each dimension once in a [units]
-// table (e.g. `length = "mm"`), and values are converted to SI at load time. A unit of the wrong
-// dimension, a missing field, a non-numeric value or a non-finite number is an slb::Error whose
-// message reads "<file>:<line>: <field path>: <what was expected>".
+// table (e.g. `length = "mm"`), and values are converted to SI at load time. A [units] key that is
+// not a dimension or a unit of the wrong dimension (refused when the file is loaded, used or not),
+// a missing field, a non-numeric value or a non-finite number is an slb::Error whose message reads
+// "<file>:<line>: <field path>: <what was expected>". The fields of a format are declared once
+// with common/config_fields.h.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "common/units.h"
@@ -112,12 +115,19 @@ class DataFile {
 
   TableView root() const;
   const std::string& name() const { return name_; }
+  /// This file as TOML text with the number at each dotted key path ("neural.delay") replaced by
+  /// its value (written as a float, in the file's own unit): the data files of a parameter sweep's
+  /// overlay. A path that does not name a number is an slb::Error
+  /// "<file>:<line>: <path>: expected a number to replace, found ..." (or "missing field").
+  std::string TextWithNumbers(const std::vector<std::pair<std::string, double>>& numbers) const;
   /// SI factor of the unit this file declares for `d` in its [units] table; fails naming
   /// `units.<dimension>` when it is missing or of the wrong dimension. Dimensionless is always 1.
   double UnitFactor(Dimension d) const;
 
  private:
   DataFile(std::unique_ptr<toml::table> table, std::string name);
+  // Refuses a [units] key that is not a dimension, or a unit that is not one of its dimension's.
+  void CheckUnits() const;
   std::unique_ptr<toml::table> table_;
   std::string name_;
 };

@@ -14,13 +14,12 @@
 #include <set>
 #include <sstream>
 
-#include <toml++/toml.h>
-
 #include "analysis/metrics/study.h"
 #include "analysis/metrics/study_stats.h"
 #include "common/clock.h"
 #include "common/data_file.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/numbers.h"
 #include "common/text.h"
 #include "protocol/protocol.h"
@@ -121,26 +120,22 @@ void WriteOverlay(const std::filesystem::path& data_dir, const std::vector<Sweep
     fs::create_symlink(fs::absolute(e.path()), dir / "sim" / name);
   }
   for (const std::string& file : {std::string("sim/human.toml"), std::string("sim/lab.toml")}) {
-    toml::table t;
-    try {
-      t = toml::parse_file((data_dir / file).string());
-    } catch (const toml::parse_error& e) {
-      throw Error((data_dir / file).string() + ": " + std::string(e.description()));
-    }
+    std::vector<std::pair<std::string, double>> numbers;
+    std::string names;
     for (std::size_t i = 0; i < vary.size(); ++i) {
       const auto [f, key] = FileAndKey(vary[i].name);
       if (f != file) continue;
-      toml::node* n = t.at_path(key).node();
-      const auto dot = key.rfind('.');
-      toml::table* parent = dot == std::string::npos ? &t : t.at_path(key.substr(0, dot)).as_table();
-      if (n == nullptr || parent == nullptr || !(n->is_floating_point() || n->is_integer())) {
-        throw Error("--vary " + vary[i].name + ": " + (data_dir / file).string() + " has no number at '" + key + "'");
-      }
-      parent->insert_or_assign(key.substr(dot == std::string::npos ? 0 : dot + 1), values[i]);
+      numbers.emplace_back(key, values[i]);
+      names += (names.empty() ? "" : ", ") + vary[i].name;
     }
-    std::ofstream out(dir / file);
-    out << t << "\n";
-    if (!out) throw Error((dir / file).string() + ": cannot write");
+    const DataFile source = DataFile::Load(data_dir / file);
+    std::string text;
+    try {
+      text = source.TextWithNumbers(numbers);
+    } catch (const Error& e) {
+      throw Error("--vary " + names + ": " + e.what());
+    }
+    WriteFile(dir / file, text);
   }
 }
 
@@ -289,37 +284,8 @@ SweepResult MergeSweeps(const std::vector<SweepResult>& parts, const std::vector
 }
 
 void WriteSweepFile(const SweepResult& sweep, const std::filesystem::path& file) {
-  const std::string text = sweep.ToJson().dump(1) + "\n";
-  const std::filesystem::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
-  const auto fail = [&](const std::string& step) {
-    const std::string why = std::strerror(errno);
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw Error(file.string() + ": cannot write (" + step + ": " + why + ")");
-  };
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) fail("open " + tmp.string());
-  for (std::size_t done = 0; done < text.size();) {
-    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      ::close(fd);
-      fail("write " + tmp.string());
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0) {
-    ::close(fd);
-    fail("fsync " + tmp.string());
-  }
-  if (::close(fd) != 0) fail("close " + tmp.string());
-  if (std::rename(tmp.c_str(), file.c_str()) != 0) fail("rename " + tmp.string());
-  // The rename reaches the disk with its directory.
-  const std::filesystem::path dir = file.has_parent_path() ? file.parent_path() : std::filesystem::path(".");
-  if (const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC); dir_fd >= 0) {
-    ::fsync(dir_fd);
-    ::close(dir_fd);
-  }
+  // Replaced whole or not at all: a shard killed while writing leaves the previous file (--resume).
+  WriteFileAtomically(file, JsonFileText(sweep.ToJson()));
 }
 
 SweepResult ReadSweepFile(const std::filesystem::path& file) {

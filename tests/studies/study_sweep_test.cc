@@ -185,7 +185,7 @@ TEST(StudySweep, MergedShardsEqualTheUnshardedRun) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
   }
   EXPECT_NE(testutil::ErrorOf([&] { WriteSweepFile(parts[1], dir / "no_such_dir" / "s.json"); }).find(
-                (dir / "no_such_dir" / "s.json").string() + ": cannot write (open "),
+                (dir / "no_such_dir" / "s.json").string() + ".tmp."),  // the temporary beside it: cannot create the file
             std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "no_such_dir"));
   // What a write killed half-way leaves when it is not atomic: refused, naming the file.
