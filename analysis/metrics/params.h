@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analysis/filter/butterworth.h"
+#include "model/model_files.h"
 
 namespace slb::analysis {
 
@@ -24,9 +25,9 @@ struct MetricsParams {
   // Which conditions wear the backpack and arms is not a parameter: it is the study vocabulary
   // (model::WearsBackpack: HOnly no, NoComp and Comp yes). Analyses stored before this rule was
   // one have "conditions_without_backpack": ["HOnly"] in their params_json, which FromJson accepts.
-  std::string marker_set{"markersets/muve.toml"};          // relative to slb::DataDir()
-  std::string backpack{"backpack.toml"};                   // relative to slb::DataDir()
-  std::string anthropometrics{"anthropometrics/winter.toml"};
+  std::string marker_set{model::kMarkerSetFile};  // relative to slb::DataDir()
+  std::string backpack{model::kBackpackFile};     // relative to slb::DataDir()
+  std::string anthropometrics{model::kAnthropometricsFile};
 
   /// Throws slb::Error naming the field for a value out of range (order 1..10, cutoff > 0, ...).
   void Validate() const;

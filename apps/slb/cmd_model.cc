@@ -8,6 +8,7 @@
 #include "common/error.h"
 #include "common/numbers.h"
 #include "common/options.h"
+#include "model/model_files.h"
 #include "model/standing.h"
 
 namespace slb::cli {
@@ -31,9 +32,9 @@ int RunModel(const std::vector<std::string>& args) {
   if (posture != "home" && posture != "zero") throw Error("--posture: expected home or zero, got '" + posture + "'");
   const auto dir = DataDir();
   std::optional<model::BackpackModel> backpack;
-  if (arms > 0) backpack = model::LoadBackpack(dir / "backpack.toml", arms);
-  const model::SystemModel sys =
-      model::PaperModel(model::LoadAnthropometricTable(dir / "anthropometrics/winter.toml"), height, mass, backpack);
+  if (arms > 0) backpack = model::LoadBackpack(dir / model::kBackpackFile, arms);
+  const model::SystemModel sys = model::PaperModel(
+      model::LoadAnthropometricTable(dir / model::kAnthropometricsFile), height, mass, backpack);
 
   std::array<model::FullJoints, model::kMaxArms> q = model::HomeJoints(sys);
   if (posture == "zero") {

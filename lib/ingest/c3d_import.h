@@ -41,6 +41,7 @@
 #include <utility>
 #include <vector>
 
+#include "model/model_files.h"
 #include "model/study.h"
 #include "store/database.h"
 
@@ -56,7 +57,7 @@ namespace slb::ingest {
 ///   RHIP = ["PV1", "PV2"]
 struct C3dMap {
   std::string source;  // the file, for messages
-  std::string marker_set{"markersets/muve.toml"};
+  std::string marker_set{model::kMarkerSetFile};
   Eigen::Matrix3d world_from_file{Eigen::Matrix3d::Identity()};           // a proper rotation (det +1)
   std::vector<std::pair<std::string, std::vector<std::string>>> markers;  // in file order
 };

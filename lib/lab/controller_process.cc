@@ -25,6 +25,7 @@
 #include "gen3/kortex_lab.h"
 #include "lab/controller_step.h"
 #include "model/anthropometrics.h"
+#include "model/model_files.h"
 #include "model/study.h"
 #include "model/system_model.h"
 #include "slb_lcm/controller_status_t.hpp"
@@ -365,9 +366,10 @@ class ControllerProcess {
 
   ControllerProcessOptions o_;
   std::filesystem::path dir_;
-  model::AnthropometricTable table_;
-  model::MarkerSet markers_;
-  model::BackpackModel backpack_;
+  model::ModelFiles files_;
+  const model::AnthropometricTable& table_{files_.anthropometrics};
+  const model::MarkerSet& markers_{files_.markers};
+  const model::BackpackModel& backpack_{files_.backpack};
   model::SystemModel sys_;
   control::ControllerConfig cfg_;
   ControllerStep controller_;
@@ -406,9 +408,7 @@ class ControllerProcess {
 ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
     : o_(o),
       dir_(o.data_dir.empty() ? DataDir() : o.data_dir),
-      table_(model::LoadAnthropometricTable(dir_ / "anthropometrics/winter.toml")),
-      markers_(model::LoadMarkerSet(dir_ / "markersets/muve.toml")),
-      backpack_(model::LoadBackpack(dir_ / "backpack.toml")),
+      files_(model::ModelFiles::Load(dir_)),
       sys_(model::PaperModel(table_, o.height_m, o.mass_kg, backpack_)),
       cfg_(control::ControllerConfig::Load(dir_)),
       capacity_(static_cast<std::size_t>((o.duration_s > 0 ? o.duration_s : 600.0) * 1000) + 16),

@@ -20,9 +20,10 @@
 #include "common/numbers.h"
 #include "common/realtime.h"
 #include "control/status_codes.h"
-#include "lab/stop_rules.h"
 #include "lab/live_com_sup.h"
+#include "lab/stop_rules.h"
 #include "lab/wire_record.h"
+#include "model/model_files.h"
 #include "slb_lcm/button_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
@@ -459,9 +460,10 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bu
   if (!ttl_warning.empty()) std::fprintf(stderr, "slb session run: %s\n", ttl_warning.c_str());
   stamp_.session = comm::NewNonce();
   const std::filesystem::path dir = options_.data_dir.empty() ? DataDir() : options_.data_dir;
-  markers_ = model::LoadMarkerSet(dir / "markersets/muve.toml");
-  backpack_ = model::LoadBackpack(dir / "backpack.toml");
-  anthropometrics_ = model::LoadAnthropometricTable(dir / "anthropometrics/winter.toml");
+  model::ModelFiles files = model::ModelFiles::Load(dir);
+  markers_ = std::move(files.markers);
+  backpack_ = std::move(files.backpack);
+  anthropometrics_ = std::move(files.anthropometrics);
   receiver_ = std::make_unique<Receiver>(markers_, backpack_);
   Receiver* r = receiver_.get();
   subs_ = std::make_unique<comm::Subscriptions>(bus_, "slb session run");

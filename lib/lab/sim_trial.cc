@@ -16,6 +16,7 @@
 #include "lab/record.h"
 #include "lab/stop_rules.h"
 #include "lab/virtual_trial.h"
+#include "model/model_files.h"
 
 namespace slb::lab {
 
@@ -30,7 +31,8 @@ SimTrialExecutor::SimTrialExecutor(const SimTrialOptions& options)
       throw Error("arms: expected 1 to 4");
     }
     const auto dir = options.data_dir.empty() ? DataDir() : options.data_dir;
-    const auto file = options.backpack_file.empty() ? std::filesystem::path("backpack.toml") : options.backpack_file;
+    const auto file =
+        options.backpack_file.empty() ? std::filesystem::path(model::kBackpackFile) : options.backpack_file;
     resources_.backpack = model::LoadBackpack(dir / file, options.num_arms);
   }
 }

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "model/model_files.h"
 #include "sim/human/dynamic_body.h"
 #include "sim/sim_config.h"
 
@@ -17,9 +18,10 @@ std::optional<BodyKind> ParseBodyKind(std::string_view s) {
 }
 
 LabResources LabResources::Load(const std::filesystem::path& data_dir) {
-  return LabResources{model::LoadAnthropometricTable(data_dir / "anthropometrics/winter.toml"),
-                      model::LoadBackpack(data_dir / "backpack.toml"),
-                      model::LoadMarkerSet(data_dir / "markersets/muve.toml"),
+  model::ModelFiles m = model::ModelFiles::Load(data_dir);
+  return LabResources{std::move(m.anthropometrics),
+                      std::move(m.backpack),
+                      std::move(m.markers),
                       LoadLabConfig(data_dir / "sim/lab.toml"),
                       human::LoadHumanConfig(data_dir / "sim/human.toml"),
                       LoadArmInertias(data_dir / "robots/gen3.toml")};

@@ -36,8 +36,8 @@ struct LabResources {
   human::HumanConfig human;   // the dynamic participant's parameters
   ArmInertias arm_inertias;   // of every mounted arm (one robot model: robots/gen3.toml)
 
-  /// Reads the default files under `data_dir` (anthropometrics/winter.toml, backpack.toml,
-  /// markersets/muve.toml, sim/lab.toml, sim/human.toml, robots/gen3.toml).
+  /// Reads the default files under `data_dir` (model::ModelFiles, sim/lab.toml, sim/human.toml,
+  /// robots/gen3.toml).
   static LabResources Load(const std::filesystem::path& data_dir);
 };
 

@@ -15,6 +15,7 @@
 #include "common/percentile.h"
 #include "common/realtime.h"
 #include "lab/sim_trial.h"
+#include "model/model_files.h"
 #include "studies/kortex_bench.h"
 
 namespace slb::studies {
@@ -52,7 +53,9 @@ ControllerBenchResult RunControllerBench(const ControllerBenchRequest& r) {
   const int horizon = r.horizon, arms = r.arms, rt_priority = r.rt_priority;
   const long steps = r.steps;
   const bool realtime = r.realtime;
-  const std::string backpack = !r.backpack.empty() ? r.backpack : (arms > 2 ? "backpack_4arms.toml" : "backpack.toml");
+  const std::string backpack = !r.backpack.empty()
+                                   ? r.backpack
+                                   : std::string(arms > 2 ? model::kBackpack4ArmsFile : model::kBackpackFile);
   lab::SimTrialOptions o;
   o.seed = r.seed;
   o.horizon = horizon;
