@@ -51,8 +51,8 @@ struct MpcConfig {
   // the floor).
   double k0{4.0};               // K_0 of eq. 4
   double tracking_floor{0.05};  // lower clamp of (1 - K_F/K_0), > 0
-  Vector4 q_min_rad{-6.2832, -2.41, -6.2832, -2.66};
-  Vector4 q_max_rad{6.2832, 2.41, 6.2832, 2.66};
+  Vector4 q_min_rad{-6.2832, -2.205, -6.2832, -2.535};  // data/mpc.toml [limits]: the arm's less the driver's margin
+  Vector4 q_max_rad{6.2832, 2.205, 6.2832, 2.535};
   Vector4 qd_max_rad_s{Vector4::Constant(1.3963)};
   Vector4 u_max_rad_s2{Vector4::Constant(1.56)};
   SolverSettings solver;

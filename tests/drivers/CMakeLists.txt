@@ -1,1 +1,1 @@
-slb_add_test(NAME drivers_test SOURCES driver_test.cc DEPS slb_drivers LABELS unit)
+slb_add_test(NAME drivers_test SOURCES driver_test.cc DEPS slb_drivers slb_mpc LABELS unit)

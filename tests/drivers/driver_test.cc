@@ -7,6 +7,7 @@
 
 #include "drivers/command_limiter.h"
 #include "model/braking.h"
+#include "mpc/mpc_config.h"
 
 namespace slb::drivers {
 namespace {
@@ -160,6 +161,25 @@ TEST(BrakeRamp, ClosedForm) {
   EXPECT_EQ(r.At(0.5).qd, 0.0);
   EXPECT_DOUBLE_EQ(model::BrakeRamp(0, 0.001, 2.0).MeanAcceleration(1e-3), -1.0);
   EXPECT_DOUBLE_EQ(model::BrakeRamp(0, 1.0, 2.0).MeanAcceleration(1e-3), -2.0);
+}
+
+// The MPC's limits (data/mpc.toml) and the arm's (data/robots/gen3.toml) are two files: every
+// posture, velocity and acceleration the MPC may plan is one the driver lets through unchanged
+// (positions inside the limits less the limiter's margin), so a plan is never clamped behind the
+// controller's back.
+TEST(CommandLimiter, TheMpcPlansInsideWhatTheDriverLetsThrough) {
+  const model::ArmModel arm = Gen3();
+  const mpc::MpcConfig mpc = mpc::LoadMpcConfig(std::filesystem::path(SLB_TEST_DATA_DIR) / "mpc.toml");
+  const LimiterConfig limiter;
+  for (int j = 0; j < model::kActiveJoints; ++j) {
+    const model::JointLimits& l = arm.limits[static_cast<std::size_t>(j)];
+    if (!l.continuous()) {
+      EXPECT_GE(mpc.q_min_rad(j), l.lower_rad + limiter.margin_rad - 1e-12) << "J" << j + 1;
+      EXPECT_LE(mpc.q_max_rad(j), l.upper_rad - limiter.margin_rad + 1e-12) << "J" << j + 1;
+    }
+    EXPECT_LE(mpc.qd_max_rad_s(j), l.velocity_radps) << "J" << j + 1;
+    EXPECT_LE(mpc.u_max_rad_s2(j), l.acceleration_radps2) << "J" << j + 1;
+  }
 }
 
 }  // namespace

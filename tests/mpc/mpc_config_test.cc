@@ -39,8 +39,8 @@ TEST(MpcConfig, LoadsShippedFileInSi) {
   EXPECT_EQ(c.horizon, 20);
   EXPECT_DOUBLE_EQ(c.stage_dt_s, 0.020);  // 20 ms
   EXPECT_DOUBLE_EQ(c.k0, 4.0);            // paper eq. 4
-  EXPECT_DOUBLE_EQ(c.q_max_rad(1), 2.41);  // Gen3 J2 (FACTS section 1)
-  EXPECT_DOUBLE_EQ(c.q_max_rad(3), 2.66);  // Gen3 J4
+  EXPECT_DOUBLE_EQ(c.q_max_rad(1), 2.205);  // Gen3 J2: 2.24 (robots/gen3.toml) - 0.035 (the driver's margin)
+  EXPECT_DOUBLE_EQ(c.q_max_rad(3), 2.535);  // Gen3 J4: 2.57 - 0.035
   EXPECT_DOUBLE_EQ(c.qd_max_rad_s(0), 1.3963);
   EXPECT_DOUBLE_EQ(c.u_max_rad_s2(2), 1.56);
   EXPECT_DOUBLE_EQ(c.q0_diag(6), 1000.0);  // wrist position x
@@ -51,7 +51,7 @@ TEST(MpcConfig, UnitsAreConverted) {
   std::string t = ReadDefault();
   t = std::regex_replace(t, std::regex("angle = \"rad\""), "angle = \"deg\"");
   const MpcConfig c = ParseMpcConfig(t, "mpc.toml");
-  EXPECT_NEAR(c.q_max_rad(1), 2.41 * 3.14159265358979 / 180.0, 1e-12);
+  EXPECT_NEAR(c.q_max_rad(1), 2.205 * 3.14159265358979 / 180.0, 1e-12);
 }
 
 TEST(MpcConfig, BadValuesNameTheField) {
