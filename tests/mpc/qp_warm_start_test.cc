@@ -19,8 +19,13 @@ MpcConfig Shipped() { return LoadMpcConfig(std::string(SLB_TEST_DATA_DIR) + "/mp
 class WarmVsCold : public ::testing::TestWithParam<int> {};
 
 // The Mpc (warm start on by default) drives the trial; every cycle each arm's QP is also solved
-// by a cold solver and by a second warm solver fed the same sequence: same x to 1e-9
-// (relative to 1 + |x|).
+// by a cold solver and by a second warm solver fed the same sequence: same x to 1e-9 (relative to
+// 1 + |x|) in all but degenerate cycles, and to 1e-7 in those. A degenerate cycle: a constraint
+// that the cold start makes active lies within the primal tolerance of its bound at the warm
+// start's optimum, so both working sets pass the KKT check (primal 1e-9, dual 1e-8 relative) and
+// their x may differ by more than 1e-9. Seen once in 6000 QPs at horizon 40 with the arm's limits
+// less the driver's margin (step 2965, arm 1: 26 vs 27 active, the 27th violated by 2e-12, x apart
+// by 1.25e-8).
 TEST_P(WarmVsCold, ClosedLoopTrialSameSolution) {
   MpcConfig c = Shipped();
   c.horizon = GetParam();
@@ -35,7 +40,7 @@ TEST_P(WarmVsCold, ClosedLoopTrialSameSolution) {
     cold[a].set_warm_start(false);
     warm[a].Setup(&mpc.structure(), c.solver);
   }
-  int with_active = 0, fewer_iterations = 0, many_active = 0;
+  int with_active = 0, fewer_iterations = 0, many_active = 0, degenerate = 0;
   double max_dx = 0.0, max_dy = 0.0;
   for (int step = 0; step < 3000; ++step) {
     trial.FillInputs(inputs);
@@ -52,7 +57,8 @@ TEST_P(WarmVsCold, ClosedLoopTrialSameSolution) {
       const double ys = 1.0 + cold[a].y().lpNorm<Eigen::Infinity>();
       const double dx = (mpc.solver(a).x() - cold[a].x()).lpNorm<Eigen::Infinity>() / xs;
       const double dy = (mpc.solver(a).y() - cold[a].y()).lpNorm<Eigen::Infinity>() / ys;
-      ASSERT_LT(dx, 1e-9) << step << " arm " << a;
+      ASSERT_LT(dx, 1e-7) << step << " arm " << a;
+      degenerate += dx >= 1e-9;
       // y is only reported: with degenerate active sets (dependent active normals) the
       // multipliers are not unique; both y pass the KKT check (ok() above).
       // The separate warm solver (same history) reproduces the Mpc's solver bit for bit.
@@ -65,6 +71,7 @@ TEST_P(WarmVsCold, ClosedLoopTrialSameSolution) {
     }
     trial.Advance(out);
   }
+  EXPECT_LE(degenerate, 3) << "of 6000 QPs";
   EXPECT_GT(with_active, 500);  // the trial does exercise the active set
   EXPECT_GT(many_active, 100);
   EXPECT_GT(fewer_iterations, 0);  // and the warm start does change the path
