@@ -307,7 +307,8 @@ class KortexArmsIo final : public ArmsIo {
       const gen3::KortexCycleStats& n = d.stats();
       const std::uint64_t answers = a < static_cast<int>(answers_.size()) ? answers_[static_cast<std::size_t>(a)] : 0;
       out.arms.push_back({d.name(), static_cast<double>(answers) / out.active_s, n.frames_sent, n.feedback_received,
-                          n.lost, n.late, n.longest_gap_cycles, n.lead_clamped, n.rtt_us.Percentile(0.5),
+                          n.lost, n.late, n.longest_gap_cycles, n.gaps, n.longest_gap_ms, n.bridged,
+                          n.lead_clamped, n.rtt_us.Percentile(0.5),
                           n.rtt_us.Percentile(0.99), n.rtt_us.max(), d.fault(), d.servoing_restored()});
     }
     out.fault = arms_.fault();

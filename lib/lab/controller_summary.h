@@ -30,6 +30,9 @@ struct KortexArmCycles {
   double refresh_per_s{0};  // Refreshes answered from Start to the end of the 1 kHz loop, per second
   std::uint64_t frames_sent{0}, feedback_received{0}, lost{0}, late{0};
   int longest_gap_cycles{0};
+  std::uint64_t gaps{0};          // runs of cycles without an answer (bridged: the last command held)
+  double longest_gap_ms{0};       // the longest time without an answer, monotonic
+  std::uint64_t bridged{0};       // cycles whose command repeated the last one
   std::uint64_t lead_clamped{0};
   double rtt_p50_us{0}, rtt_p99_us{0};  // type 7 (common/percentile.h), from the histogram's 1 us counts
   std::int64_t rtt_max_us{0};

@@ -298,6 +298,11 @@ TEST(KortexLcmSession, CompTrialOverKortexMovesTheArmsAsOverLcm) {
     SCOPED_TRACE(arm.dump());
     EXPECT_GT(arm["refresh_per_s"].get<double>(), 800.0);
     EXPECT_LT(arm["lost"].get<double>(), 0.02 * arm["frames_sent"].get<double>());
+    // Without a fault every lost answer was a cycle of some gap, bridged by the last command
+    // (issue 21; bridged also counts the "not yet" answers of the servoing transition).
+    EXPECT_LE(arm["gaps"].get<double>(), arm["lost"].get<double>());
+    EXPECT_GE(arm["bridged"].get<double>(), arm["lost"].get<double>());
+    EXPECT_GE(arm["longest_gap_ms"].get<double>(), 0.0);
   }
   EXPECT_EQ(kortex.controller["kortex"]["fault"], "");
   EXPECT_EQ(sim.controller["arm_backend"], "sim");
