@@ -22,6 +22,7 @@
 #include "slb_lcm/trial_event_t.hpp"
 
 #include "tests/support/subprocess.h"
+#include "tests/support/test_files.h"
 
 namespace {
 
@@ -58,7 +59,8 @@ std::string PrivateUrl(int offset) {
 TEST(MultiProcess, LabAndControllerOverLcm) {
   const std::string url_comp = PrivateUrl(0);
   const std::string url_held = PrivateUrl(1);
-  const std::string dir = testing::TempDir();
+  const slb::testutil::TempDir tmp;  // unique: other checkouts may run these tests at the same time
+  const std::string dir = tmp.File("");
   const pid_t ctl = Spawn({kApps + "slb-controller/slb-controller", "--lcm-url", url_comp, "--duration", "6.5",
                            "--summary-json"},
                           dir + "ctl.json");
@@ -86,7 +88,8 @@ TEST(MultiProcess, LabAndControllerOverLcm) {
 
 TEST(MultiProcess, ControllerHoldsWhileTheLabIsFrozenAndResumesAfter) {
   const std::string url = PrivateUrl(0);
-  const std::string dir = testing::TempDir();
+  const slb::testutil::TempDir tmp;  // unique: other checkouts may run these tests at the same time
+  const std::string dir = tmp.File("");
   const pid_t ctl = Spawn({kApps + "slb-controller/slb-controller", "--lcm-url", url, "--duration", "6.5",
                            "--summary-json"},
                           dir + "ctl_freeze.json");
@@ -124,7 +127,8 @@ TEST(MultiProcess, ControllerHoldsWhileTheLabIsFrozenAndResumesAfter) {
 // trial normally.
 TEST(MultiProcess, HostilePacketsAreDroppedNotFatal) {
   const std::string url = PrivateUrl(0);
-  const std::string dir = testing::TempDir();
+  const slb::testutil::TempDir tmp;  // unique: other checkouts may run these tests at the same time
+  const std::string dir = tmp.File("");
   const pid_t ctl = Spawn({kApps + "slb-controller/slb-controller", "--lcm-url", url, "--duration", "3.5",
                            "--summary-json"},
                           dir + "ctl_hostile.json");

@@ -33,6 +33,7 @@
 #include "slb_lcm/trial_event_t.hpp"
 #include "tests/support/lcm_test_bus.h"
 #include "tests/support/subprocess.h"
+#include "tests/support/test_files.h"
 
 namespace slb {
 namespace {
@@ -61,7 +62,8 @@ constexpr std::size_t kCommandHold = 18 + 3 * 56;
 // J2 at 1e300 rad (finite), twice per millisecond, for 0.6 s.
 TEST(Safety, ControllerNeverCommandsFromAbsurdFeedback) {
   const std::string url = testing::SafetyUrl(11000, 0);
-  const std::string dir = ::testing::TempDir();
+  const slb::testutil::TempDir tmp;  // unique: other checkouts may run these tests at the same time
+  const std::string dir = tmp.File("");
   const model::BackpackModel backpack = Backpack();
   const pid_t ctl = Spawn({AppsDir() + "slb-controller/slb-controller", "--lcm-url", url, "--duration", "3.5",
                            "--summary-json"},
@@ -121,7 +123,8 @@ struct ArmSample {
 
 TEST(Safety, ControllerKillBrakesTheLabsArms) {
   const std::string url = testing::SafetyUrl(11000, 1);
-  const std::string dir = ::testing::TempDir();
+  const slb::testutil::TempDir tmp;  // unique: other checkouts may run these tests at the same time
+  const std::string dir = tmp.File("");
   const model::BackpackModel backpack = Backpack();
   const pid_t ctl = Spawn({AppsDir() + "slb-controller/slb-controller", "--lcm-url", url, "--duration", "8"},
                           dir + "ctl_kill.json");
@@ -269,7 +272,8 @@ class LabUnderSpoofing : public ::testing::Test {
     }
   }
 
-  std::string dir_ = ::testing::TempDir(), url_;
+  slb::testutil::TempDir tmp_;  // unique: other checkouts may run these tests at the same time
+  std::string dir_ = tmp_.File(""), url_;
   pid_t lab_{0};
   std::unique_ptr<lcm::LCM> bus_;
   std::unique_ptr<RawListener> listen_;
