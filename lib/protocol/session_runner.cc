@@ -126,7 +126,7 @@ RunSummary SessionRunner::Run(const Protocol& protocol, const std::string& parti
                       DescribeOrder(protocol, progress.order));
   }
   try {
-    summary = RunLoop(protocol, participant_id, summary, participant, std::move(progress));
+    summary = RunLoop(protocol, summary, participant, std::move(progress));
   } catch (const std::exception& e) {
     // Never leave the session open: close it with what went wrong, then report the error.
     try {
@@ -152,40 +152,58 @@ RunSummary SessionRunner::Run(const Protocol& protocol, const std::string& parti
   return summary;
 }
 
-RunSummary SessionRunner::RunLoop(const Protocol& protocol, const std::string& participant_id, RunSummary summary,
-                                  store::Participant participant, ProtocolProgress progress) {
-  const int total = static_cast<int>(progress.trials.size());
-  auto refresh = [&] {
-    auto lock = LockDb();
-    progress = ReadProgress(db_, participant_id, protocol);
-  };
-  auto at = [&](int index) -> IndexProgress& { return progress.trials[static_cast<std::size_t>(index)]; };
+// What the states of one run share.
+struct SessionRunner::Loop {
+  const Protocol& protocol;
+  store::Participant participant;
+  ProtocolProgress progress;
+  RunSummary summary;
+  int total{0};
+  int cursor{-1};  // the trial the prompt offers; -1: every trial is done
+  int index{-1};   // the trial kSkip, kRedo and kRun act on
+  /// The last done trial handled in this run (what a redo repeats while it stays done).
+  std::optional<int> last_done_here{};
+  int fault_index{-1};  // the trial whose last attempts faulted, faults_in_a_row of them
+  int faults_in_a_row{0};
+  std::string last_fault{};
+  bool after_abort{false};  // the last trial run was aborted by the operator
+  bool handled_any{false};  // a trial was offered at the prompt in this run
 
-  int cursor = progress.NextUndone(0);
+  IndexProgress& At(int i) { return progress.trials[static_cast<std::size_t>(i)]; }
+
   // The trial a redo repeats: the last done trial handled in this run; when there is none (a
-  // resume) or it is undone again, the last done index before the cursor.
-  std::optional<int> last_done_here;
-  auto redo_candidate = [&](int shown) -> std::optional<int> {
-    if (last_done_here && *last_done_here != shown && at(*last_done_here).done) return last_done_here;
+  // resume) or it is undone again, the last done index before `shown` (-1: before the end).
+  std::optional<int> RedoCandidate(int shown) {
+    if (last_done_here && *last_done_here != shown && At(*last_done_here).done) return last_done_here;
     for (int i = (shown < 0 ? total : shown) - 1; i >= 0; --i) {
-      if (at(i).done) return i;
+      if (At(i).done) return i;
     }
     return std::nullopt;
-  };
-  auto fill_redo = [&](OperatorPrompt* prompt, int shown) {
-    prompt->redo_index = redo_candidate(shown);
-    if (!prompt->redo_index) return;
-    prompt->redo_plan = &at(*prompt->redo_index).plan;
-    prompt->redo_attempt = at(*prompt->redo_index).max_attempt + 1;
-    prompt->redo_from_earlier_run = !last_done_here || *last_done_here != *prompt->redo_index;
-  };
-  int fault_index = -1;
-  int faults_in_a_row = 0;
-  std::string last_fault;
-  bool after_abort = false;
-  if (cursor > 0) console_->OnMessage("resuming at trial " + std::to_string(cursor + 1) + " of " + std::to_string(total));
+  }
 
-  auto note_result = [&](int index, const TrialResult& result) {
+  // The question for the trial `shown` (-1: every trial is done).
+  OperatorPrompt MakePrompt(int shown) {
+    OperatorPrompt prompt;
+    prompt.total = total;
+    prompt.done = total - progress.remaining;
+    prompt.after_abort = after_abort;
+    if (shown >= 0) {
+      prompt.plan = &At(shown).plan;
+      prompt.attempt = At(shown).max_attempt + 1;
+      prompt.faults_in_a_row = fault_index == shown ? faults_in_a_row : 0;
+      prompt.last_fault = fault_index == shown ? last_fault : "";
+    }
+    prompt.redo_index = RedoCandidate(shown);
+    if (prompt.redo_index) {
+      prompt.redo_plan = &At(*prompt.redo_index).plan;
+      prompt.redo_attempt = At(*prompt.redo_index).max_attempt + 1;
+      prompt.redo_from_earlier_run = !last_done_here || *last_done_here != *prompt.redo_index;
+    }
+    return prompt;
+  }
+
+  // Counts consecutive faults of one trial (what AutoOperator's retry-once rule reads).
+  void NoteResult(const TrialResult& result) {
     if (result.outcome.reason == model::StopReason::kFault) {
       faults_in_a_row = (fault_index == index) ? faults_in_a_row + 1 : 1;
       fault_index = index;
@@ -195,145 +213,185 @@ RunSummary SessionRunner::RunLoop(const Protocol& protocol, const std::string& p
       faults_in_a_row = 0;
     }
     after_abort = result.outcome.reason == model::StopReason::kOperatorAbort;
-  };
-  auto store_note = [&](std::optional<std::int64_t> trial_id, const std::string& what) {
-    const std::string note = console_->TakeNote();
-    if (note.empty()) return;
-    auto lock = LockDb();
-    db_->AddEvent(session_id_, trial_id, NowUs(), model::EventKind::kNote, what + ": " + note);
-  };
-  auto clear_interrupt = [&] {
-    if (options_.abort != nullptr) options_.abort->store(false);
-  };
-  // Runs attempt `attempt` of trial `index` after a countdown; false when the countdown was
-  // interrupted (nothing was started).
-  auto countdown_and_run = [&](int index, int attempt) -> std::optional<TrialResult> {
-    const lab::TrialPlan plan = at(index).plan;
-    if (options_.real_time && protocol.countdown_s > 0) {
-      const bool done = Pause(protocol.countdown_s, [&](int left) { console_->OnCountdown(plan, left); });
-      if (!done) {
-        clear_interrupt();
-        console_->OnMessage("countdown interrupted: trial " + std::to_string(index + 1) + " not started");
-        return std::nullopt;
-      }
-    }
-    return RunTrial(protocol, participant, plan, attempt, &summary);
-  };
+  }
+};
 
-  bool handled_any = false;  // a trial was run or skipped in this run
-  for (;;) {
-    if (Terminating()) {
-      summary.quit = summary.terminated = true;
-      summary.stop_signal = LastStopSignal();
-      break;
-    }
-    clear_interrupt();  // a Ctrl-C already handled (rest, countdown) does not quit the prompt
-    if (cursor < 0) {
-      // Every trial is done: one last chance to redo the last one.
-      if (!handled_any) break;
-      OperatorPrompt last;
-      last.total = total;
-      last.done = total - progress.remaining;
-      fill_redo(&last, -1);
-      last.after_abort = after_abort;
-      if (!last.redo_index || console_->Decide(last) != OperatorAction::kRedo) break;
-      const int index = *last.redo_index;
-      const int attempt = at(index).max_attempt + 1;
-      console_->OnMessage("redo: trial " + std::to_string(index + 1) + " again as attempt " + std::to_string(attempt));
-      const std::optional<std::int64_t> superseded = at(index).latest ? std::optional<std::int64_t>(at(index).latest->id) : std::nullopt;
-      Supersede(at(index), attempt);
-      store_note(superseded, "redo of trial " + std::to_string(index + 1));
-      ++summary.redos;
-      const std::optional<TrialResult> result = countdown_and_run(index, attempt);
-      if (result) note_result(index, *result);
-      refresh();
-      if (at(index).done) last_done_here = index;
-      cursor = progress.NextUndone(index);  // -1 again unless the redo did not complete
-      continue;
-    }
-    handled_any = true;
-    IndexProgress& current = at(cursor);
-    OperatorPrompt prompt;
-    prompt.plan = &current.plan;
-    prompt.total = total;
-    prompt.done = total - progress.remaining;
-    prompt.attempt = current.max_attempt + 1;
-    fill_redo(&prompt, cursor);
-    prompt.faults_in_a_row = fault_index == cursor ? faults_in_a_row : 0;
-    prompt.last_fault = fault_index == cursor ? last_fault : "";
-    prompt.after_abort = after_abort;
-    const OperatorAction action = console_->Decide(prompt);
-    if (Terminating()) {
-      summary.quit = summary.terminated = true;
-      summary.stop_signal = LastStopSignal();
-      break;
-    }
-    if (action == OperatorAction::kQuit) {
-      summary.quit = true;
-      break;
-    }
-    if (action == OperatorAction::kNext) {
-      after_abort = false;
-      cursor = progress.NextUndone(cursor + 1);
-      continue;
-    }
-    if (action == OperatorAction::kSkip) {
-      std::int64_t id = 0;
-      {
-        auto lock = LockDb();
-        store::TrialSpec spec{session_id_,         current.plan.index,          current.plan.task,
-                              current.plan.condition, current.plan.repetition, current.max_attempt + 1,
-                              NowUs()};
-        id = db_->AddSkippedTrial(spec);
-        db_->AddEvent(session_id_, id, NowUs(), model::EventKind::kSkip, Describe(protocol, current.plan) + " skipped by the operator");
-      }
-      store_note(id, "skip of trial " + std::to_string(current.plan.index + 1));
-      ++summary.skipped;
-      console_->OnSkipped(current.plan);
-      last_done_here = cursor;
-      after_abort = false;
-      const int skipped_index = cursor;
-      refresh();
-      cursor = progress.NextUndone(skipped_index + 1);
-      continue;
-    }
-    int index = cursor;
-    if (action == OperatorAction::kRedo) {
-      if (!prompt.redo_index) {
-        console_->OnMessage("nothing to redo yet");
-        continue;
-      }
-      index = *prompt.redo_index;
-      const int attempt = at(index).max_attempt + 1;
-      console_->OnMessage("redo: trial " + std::to_string(index + 1) + " again as attempt " + std::to_string(attempt));
-      const std::optional<std::int64_t> superseded = at(index).latest ? std::optional<std::int64_t>(at(index).latest->id) : std::nullopt;
-      Supersede(at(index), attempt);
-      store_note(superseded, "redo of trial " + std::to_string(index + 1));
-      ++summary.redos;
-    }
-    const std::optional<TrialResult> result = countdown_and_run(index, at(index).max_attempt + 1);
-    refresh();
-    if (!result) {
-      // The countdown was interrupted: nothing ran. A redo's superseded trial is undone now:
-      // offer it next.
-      if (!at(index).done) cursor = index;
-      continue;
-    }
-    note_result(index, *result);
-    if (at(index).done) last_done_here = index;
-    if (!at(index).done) {
-      cursor = index;  // a fault or an abort: offer the same trial again (retry / next / quit)
-    } else if (index == cursor) {
-      cursor = progress.NextUndone(cursor + 1);
-    }  // else a successful redo of an earlier trial: the cursor stays where it was
-    if (cursor >= 0 && !Terminating() && protocol.rest_s > 0) {
-      const lab::TrialPlan* next = &at(cursor).plan;
-      const bool rested = Pause(protocol.rest_s, [&](int left) { console_->OnRest(next, left); });
-      console_->OnRest(next, 0);
-      if (!rested && !Terminating()) console_->OnMessage("rest ended early");
+RunSummary SessionRunner::RunLoop(const Protocol& protocol, RunSummary summary,
+                                  store::Participant participant, ProtocolProgress progress) {
+  Loop loop{protocol, std::move(participant), std::move(progress), summary};
+  loop.total = static_cast<int>(loop.progress.trials.size());
+  loop.cursor = loop.progress.NextUndone(0);
+  if (loop.cursor > 0) {
+    console_->OnMessage("resuming at trial " + std::to_string(loop.cursor + 1) + " of " +
+                        std::to_string(loop.total));
+  }
+  LoopState state = LoopState::kPrompt;
+  while (state != LoopState::kEnd) {
+    switch (state) {
+      case LoopState::kPrompt:
+        state = Prompt(&loop);
+        break;
+      case LoopState::kLastChance:
+        state = LastChance(&loop);
+        break;
+      case LoopState::kSkip:
+        state = Skip(&loop);
+        break;
+      case LoopState::kRedo:
+        state = Redo(&loop);
+        break;
+      case LoopState::kRun:
+        state = CountdownAndRun(&loop);
+        break;
+      case LoopState::kRest:
+        state = Rest(&loop);
+        break;
+      case LoopState::kEnd:
+        break;
     }
   }
-  return summary;
+  return loop.summary;
+}
+
+SessionRunner::LoopState SessionRunner::EndIfTerminating(Loop* loop, LoopState otherwise) const {
+  if (!Terminating()) return otherwise;
+  loop->summary.quit = loop->summary.terminated = true;
+  loop->summary.stop_signal = LastStopSignal();
+  return LoopState::kEnd;
+}
+
+void SessionRunner::ClearInterrupt() {
+  if (options_.abort != nullptr) options_.abort->store(false);
+}
+
+void SessionRunner::StoreNote(std::optional<std::int64_t> trial_id, const std::string& what) {
+  const std::string note = console_->TakeNote();
+  if (note.empty()) return;
+  auto lock = LockDb();
+  db_->AddEvent(session_id_, trial_id, NowUs(), model::EventKind::kNote, what + ": " + note);
+}
+
+SessionRunner::LoopState SessionRunner::Prompt(Loop* loop) {
+  if (Terminating()) return EndIfTerminating(loop, LoopState::kEnd);
+  ClearInterrupt();  // a Ctrl-C already handled (rest, countdown) does not quit the prompt
+  if (loop->cursor < 0) return LoopState::kLastChance;
+  loop->handled_any = true;
+  const OperatorPrompt prompt = loop->MakePrompt(loop->cursor);
+  const OperatorAction action = console_->Decide(prompt);
+  if (Terminating()) return EndIfTerminating(loop, LoopState::kEnd);
+  switch (action) {
+    case OperatorAction::kQuit:
+      loop->summary.quit = true;
+      return LoopState::kEnd;
+    case OperatorAction::kNext:
+      loop->after_abort = false;
+      loop->cursor = loop->progress.NextUndone(loop->cursor + 1);
+      return LoopState::kPrompt;
+    case OperatorAction::kSkip:
+      loop->index = loop->cursor;
+      return LoopState::kSkip;
+    case OperatorAction::kRedo:
+      if (!prompt.redo_index) {
+        console_->OnMessage("nothing to redo yet");
+        return LoopState::kPrompt;
+      }
+      loop->index = *prompt.redo_index;
+      return LoopState::kRedo;
+    case OperatorAction::kStart:
+      break;
+  }
+  loop->index = loop->cursor;
+  return LoopState::kRun;
+}
+
+// Every trial is done: one last chance to redo the last one.
+SessionRunner::LoopState SessionRunner::LastChance(Loop* loop) {
+  if (!loop->handled_any) return LoopState::kEnd;
+  const OperatorPrompt last = loop->MakePrompt(-1);
+  if (!last.redo_index || console_->Decide(last) != OperatorAction::kRedo) return LoopState::kEnd;
+  loop->index = *last.redo_index;
+  return EndIfTerminating(loop, LoopState::kRedo);
+}
+
+SessionRunner::LoopState SessionRunner::Skip(Loop* loop) {
+  const lab::TrialPlan& plan = loop->At(loop->index).plan;
+  std::int64_t id = 0;
+  {
+    auto lock = LockDb();
+    const store::TrialSpec spec{session_id_,    plan.index,      plan.task,
+                                plan.condition, plan.repetition, loop->At(loop->index).max_attempt + 1,
+                                NowUs()};
+    id = db_->AddSkippedTrial(spec);
+    db_->AddEvent(session_id_, id, NowUs(), model::EventKind::kSkip,
+                  Describe(loop->protocol, plan) + " skipped by the operator");
+  }
+  StoreNote(id, "skip of trial " + std::to_string(plan.index + 1));
+  ++loop->summary.skipped;
+  console_->OnSkipped(plan);
+  loop->last_done_here = loop->index;
+  loop->after_abort = false;
+  RefreshProgress(loop);
+  loop->cursor = loop->progress.NextUndone(loop->index + 1);
+  return LoopState::kPrompt;
+}
+
+// The one redo path (from the prompt and after the last trial): the done attempt is superseded
+// (with the operator's note on it), then the trial runs again.
+SessionRunner::LoopState SessionRunner::Redo(Loop* loop) {
+  IndexProgress& target = loop->At(loop->index);
+  const int attempt = target.max_attempt + 1;
+  console_->OnMessage("redo: trial " + std::to_string(loop->index + 1) + " again as attempt " +
+                      std::to_string(attempt));
+  const std::optional<std::int64_t> superseded =
+      target.latest ? std::optional<std::int64_t>(target.latest->id) : std::nullopt;
+  Supersede(target, attempt);
+  StoreNote(superseded, "redo of trial " + std::to_string(loop->index + 1));
+  ++loop->summary.redos;
+  return LoopState::kRun;
+}
+
+void SessionRunner::RefreshProgress(Loop* loop) {
+  auto lock = LockDb();
+  loop->progress = ReadProgress(db_, loop->participant.id, loop->protocol);
+}
+
+// Runs the next attempt of trial loop->index after a countdown; an interrupted countdown starts
+// nothing (back to the prompt, which offers that trial if it is undone, as a superseded one is).
+SessionRunner::LoopState SessionRunner::CountdownAndRun(Loop* loop) {
+  const int index = loop->index;
+  const lab::TrialPlan plan = loop->At(index).plan;
+  if (options_.real_time && loop->protocol.countdown_s > 0) {
+    const bool done = Pause(loop->protocol.countdown_s, [&](int left) { console_->OnCountdown(plan, left); });
+    if (!done) {
+      ClearInterrupt();
+      console_->OnMessage("countdown interrupted: trial " + std::to_string(index + 1) + " not started");
+      RefreshProgress(loop);
+      if (!loop->At(index).done) loop->cursor = index;
+      return LoopState::kPrompt;
+    }
+  }
+  const TrialResult result =
+      RunTrial(loop->protocol, loop->participant, plan, loop->At(index).max_attempt + 1, &loop->summary);
+  RefreshProgress(loop);
+  loop->NoteResult(result);
+  if (loop->At(index).done) {
+    loop->last_done_here = index;
+    // The shown trial done: on to the next undone one. A done redo of an earlier trial leaves the
+    // cursor where it was.
+    if (index == loop->cursor) loop->cursor = loop->progress.NextUndone(loop->cursor + 1);
+  } else {
+    loop->cursor = index;  // a fault or an abort: offer the same trial again (retry / next / quit)
+  }
+  return LoopState::kRest;
+}
+
+SessionRunner::LoopState SessionRunner::Rest(Loop* loop) {
+  if (loop->cursor < 0 || Terminating() || loop->protocol.rest_s <= 0) return LoopState::kPrompt;
+  const lab::TrialPlan* next = &loop->At(loop->cursor).plan;
+  const bool rested = Pause(loop->protocol.rest_s, [&](int left) { console_->OnRest(next, left); });
+  console_->OnRest(next, 0);
+  if (!rested && !Terminating()) console_->OnMessage("rest ended early");
+  return LoopState::kPrompt;
 }
 
 void SessionRunner::Supersede(const IndexProgress& index, int next_attempt) {

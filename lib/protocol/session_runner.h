@@ -107,8 +107,31 @@ class SessionRunner {
   bool Pause(double seconds, const std::function<void(int)>& tick = {});
   bool Interrupted() const;
   bool Terminating() const;
-  RunSummary RunLoop(const Protocol& protocol, const std::string& participant_id, RunSummary summary,
-                     store::Participant participant, ProtocolProgress progress);
+  // The loop of one run, the diagram above as states; each state is a function that does its
+  // step and returns the next state:
+  //   kPrompt     the console decides about the trial at the cursor (every trial done: kLastChance)
+  //   kLastChance after the last trial, the console may redo the last one (else kEnd)
+  //   kSkip       the trial stored as skipped; back to kPrompt
+  //   kRedo       the done attempt superseded (the one redo path); then kRun
+  //   kRun        countdown, the attempt, its result noted; kRest (interrupted countdown: kPrompt)
+  //   kRest       the rest before the next trial; then kPrompt
+  //   kEnd        quit, end of protocol or a terminating signal
+  enum class LoopState { kPrompt, kLastChance, kSkip, kRedo, kRun, kRest, kEnd };
+  struct Loop;  // what the states share (session_runner.cc)
+  RunSummary RunLoop(const Protocol& protocol, RunSummary summary, store::Participant participant,
+                     ProtocolProgress progress);
+  LoopState Prompt(Loop* loop);
+  LoopState LastChance(Loop* loop);
+  LoopState Skip(Loop* loop);
+  LoopState Redo(Loop* loop);
+  LoopState CountdownAndRun(Loop* loop);
+  LoopState Rest(Loop* loop);
+  /// kEnd with the summary marked terminated when a terminating signal is set, else `otherwise`.
+  LoopState EndIfTerminating(Loop* loop, LoopState otherwise) const;
+  void RefreshProgress(Loop* loop);
+  void ClearInterrupt();
+  /// Stores the note the console took with the last skip or redo (event `note`), if any.
+  void StoreNote(std::optional<std::int64_t> trial_id, const std::string& what);
   /// Runs one attempt of `plan`; returns how it ended.
   TrialResult RunTrial(const Protocol& protocol, const store::Participant& participant, const lab::TrialPlan& plan,
                        int attempt, RunSummary* summary);

@@ -117,36 +117,53 @@ std::string TerminalConsole::TakeNote() {
   return n;
 }
 
+std::string TerminalConsole::RedoOffer(const OperatorPrompt& p) const {
+  if (p.redo_plan == nullptr) return "";
+  return "r = redo trial " + std::to_string(*p.redo_index + 1) + " (" + Describe(*p.redo_plan) +
+         (p.redo_from_earlier_run ? ", done in an earlier run" : "") + ") as attempt " +
+         std::to_string(p.redo_attempt);
+}
+
 OperatorAction TerminalConsole::Decide(const OperatorPrompt& p) {
-  using A = OperatorAction;
   EndStatus();
   note_.clear();
-  const std::string redo =
-      p.redo_plan == nullptr
-          ? ""
-          : "r = redo trial " + std::to_string(*p.redo_index + 1) + " (" + Describe(*p.redo_plan) + (p.redo_from_earlier_run ? ", done in an earlier run" : "") +
-                ") as attempt " + std::to_string(p.redo_attempt);
-  if (p.plan == nullptr) {
-    if (!ask_ || p.redo_plan == nullptr) return A::kQuit;
-    for (;;) {
-      DiscardTypeAhead();
-      std::fprintf(out_, "\nall %d trials done.\n  %s\n  Enter = finish > ", p.total, redo.c_str());
-      std::string line;
-      const Read r = ReadLine(&line);
-      if (r != Read::kLine) {
-        std::fputs(r == Read::kInterrupted ? "\n  interrupted: finish\n" : "\n", out_);
-        return A::kQuit;
-      }
-      if (line.empty()) return A::kQuit;
-      if (line == "r") {
-        bool quit = false;
-        if (Confirm("redo trial " + std::to_string(*p.redo_index + 1), &quit)) return A::kRedo;
-        if (quit) return A::kQuit;
-        continue;
-      }
-      std::fprintf(out_, "  '%s'? ", Escaped(line).c_str());
-    }
+  if (p.plan == nullptr) return DecideAfterLast(p);
+  ShowTrial(p);
+  if (!ask_) {
+    const OperatorAction a = auto_.Decide(p);
+    std::fprintf(out_, "  --yes: %s\n",
+                 a == OperatorAction::kStart  ? "start"
+                 : a == OperatorAction::kNext ? "leave for a later run"
+                                              : "quit");
+    std::fflush(out_);
+    return a;
   }
+  return AskAboutTrial(p);
+}
+
+OperatorAction TerminalConsole::DecideAfterLast(const OperatorPrompt& p) {
+  if (!ask_ || p.redo_plan == nullptr) return OperatorAction::kQuit;
+  for (;;) {
+    DiscardTypeAhead();
+    std::fprintf(out_, "\nall %d trials done.\n  %s\n  Enter = finish > ", p.total, RedoOffer(p).c_str());
+    std::string line;
+    const Read r = ReadLine(&line);
+    if (r != Read::kLine) {
+      std::fputs(r == Read::kInterrupted ? "\n  interrupted: finish\n" : "\n", out_);
+      return OperatorAction::kQuit;
+    }
+    if (line.empty()) return OperatorAction::kQuit;
+    if (line == "r") {
+      bool quit = false;
+      if (Confirm("redo trial " + std::to_string(*p.redo_index + 1), &quit)) return OperatorAction::kRedo;
+      if (quit) return OperatorAction::kQuit;
+      continue;
+    }
+    std::fprintf(out_, "  '%s'? ", Escaped(line).c_str());
+  }
+}
+
+void TerminalConsole::ShowTrial(const OperatorPrompt& p) {
   const auto& plan = *p.plan;
   const std::pair<model::Task, model::Condition> equipment{plan.task, plan.condition};
   if (!banner_ || *banner_ != equipment) {
@@ -162,18 +179,19 @@ OperatorAction TerminalConsole::Decide(const OperatorPrompt& p) {
     }
     banner_ = equipment;
   }
-  std::fprintf(out_, "\n[%d/%d] %s (attempt %d)   %d of %d done\n", plan.index + 1, p.total, Describe(plan).c_str(),
-               p.attempt, p.done, p.total);
+  std::fprintf(out_, "\n[%d/%d] %s (attempt %d)   %d of %d done\n", plan.index + 1, p.total,
+               Describe(plan).c_str(), p.attempt, p.done, p.total);
   if (p.faults_in_a_row > 0) {
-    std::fprintf(out_, "  the last attempt faulted (%d in a row): %s\n", p.faults_in_a_row, p.last_fault.c_str());
+    std::fprintf(out_, "  the last attempt faulted (%d in a row): %s\n", p.faults_in_a_row,
+                 p.last_fault.c_str());
   }
   if (p.after_abort) std::fputs("  the last attempt was aborted; Enter runs this trial again\n", out_);
-  if (!ask_) {
-    const A a = auto_.Decide(p);
-    std::fprintf(out_, "  --yes: %s\n", a == A::kStart ? "start" : a == A::kNext ? "leave for a later run" : "quit");
-    std::fflush(out_);
-    return a;
-  }
+}
+
+OperatorAction TerminalConsole::AskAboutTrial(const OperatorPrompt& p) {
+  using A = OperatorAction;
+  const auto& plan = *p.plan;
+  const std::string redo = RedoOffer(p);
   for (;;) {
     DiscardTypeAhead();
     std::fprintf(out_, "  Enter = start trial %d, s = skip, n = later, q = quit%s%s\n  > ", plan.index + 1,
@@ -189,10 +207,11 @@ OperatorAction TerminalConsole::Decide(const OperatorPrompt& p) {
     if (line == "q") return A::kQuit;
     if (line == "n") return A::kNext;
     if (line == "s") {
-      if (Confirm("skip trial " + std::to_string(plan.index + 1) + " (" + Describe(plan) + ")", &quit)) return A::kSkip;
+      if (Confirm("skip trial " + std::to_string(plan.index + 1) + " (" + Describe(plan) + ")", &quit))
+        return A::kSkip;
     } else if (line == "r" && p.redo_plan != nullptr) {
-      if (Confirm("redo trial " + std::to_string(*p.redo_index + 1) + " as attempt " + std::to_string(p.redo_attempt) +
-                      " (the earlier attempt is kept as superseded)",
+      if (Confirm("redo trial " + std::to_string(*p.redo_index + 1) + " as attempt " +
+                      std::to_string(p.redo_attempt) + " (the earlier attempt is kept as superseded)",
                   &quit)) {
         return A::kRedo;
       }

@@ -47,6 +47,14 @@ class TerminalConsole : public OperatorConsole {
   void DiscardTypeAhead();
   /// Asks `question`; "y" (optionally followed by a note) confirms. Interrupt or end of input: no.
   bool Confirm(const std::string& question, bool* quit);
+  /// After the last trial: redo the last one, or finish.
+  OperatorAction DecideAfterLast(const OperatorPrompt& p);
+  /// The equipment banner when it changes, the trial's line and why it is offered again.
+  void ShowTrial(const OperatorPrompt& p);
+  /// Enter / s / r / n / q about the shown trial, skip and redo confirmed.
+  OperatorAction AskAboutTrial(const OperatorPrompt& p);
+  /// "r = redo trial 3 (...) as attempt 2"; empty when there is nothing to redo.
+  std::string RedoOffer(const OperatorPrompt& p) const;
   void Status(const std::string& text);  // a line redrawn in place (terminal only)
   void EndStatus();                      // ends a status line before other output
   bool Interrupted() const { return interrupt_ != nullptr && interrupt_->load(); }

@@ -11,3 +11,7 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME docs_function_lengths_self_test
   COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function-lengths --self-test)
 set_tests_properties(docs_function_lengths_self_test PROPERTIES LABELS docs)
+add_test(NAME docs_function_lengths_test
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function-lengths --max 80
+    ${PROJECT_SOURCE_DIR}/lib/lab ${PROJECT_SOURCE_DIR}/lib/protocol)
+set_tests_properties(docs_function_lengths_test PROPERTIES LABELS docs)
