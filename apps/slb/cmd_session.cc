@@ -37,7 +37,9 @@ int RunCommand(const std::vector<std::string>& args) {
       .Value("lcm-url", &r.lcm_url, "URL", "LCM URL of the lcm lab (empty: udpm://239.255.76.67:7667?ttl=0)")
       .Flag("allow-lcm-ttl", &r.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
       .Flag("fast", &r.fast, "do not pace the virtual lab, the countdown and the rest at real time")
-      .Flag("yes", &r.yes, "no questions: start every trial; after a fault retry once, then go on")
+      .Flag("yes", &r.yes,
+            "no questions, for the virtual lab only (refused with --lab lcm): start every trial; after a fault "
+            "retry once, then go on")
       .Value("seed", &r.seed, "S", "random seed of the virtual lab, stored with the session");
   if (!o.Parse(args)) return 0;
   r.protocol_path = protocol_file;

@@ -29,6 +29,12 @@ void RequireDatabaseFile(const std::string& path) {
 RunSummary RunSession(const SessionRunRequest& r, const std::function<void(const std::string&)>& on_start) {
   const std::filesystem::path protocol_path = r.protocol_path.empty() ? DefaultProtocol() : r.protocol_path;
   // Everything that can be refused is checked before the database is opened for writing.
+  if (r.yes && r.lab == lab::LabKind::kLcm) {
+    throw Error(
+        "--yes is refused with --lab lcm: the lab's processes drive a real belt and real arms, and a real lab "
+        "is never unattended (each trial starts with the experimenter's Enter at the prompt); --yes is for the "
+        "virtual lab (--lab sim)");
+  }
   RequirePrintable(r.participant, "--participant");
   const Protocol protocol = LoadProtocol(protocol_path);
   RequireDatabaseFile(r.db_path);

@@ -152,9 +152,11 @@ TEST(LcmSafety, RunnerKilledOrFrozenStopsTheBeltAndHoldsTheArms) {
         store::Database db(db_path);
         db.AddParticipant(testutil::TestParticipant("P01"));
       }
+      // One Enter: the one trial (--yes is refused with --lab lcm); then the end of input quits.
+      testutil::WriteBytes(dir.File("enter.txt"), "\n");
       const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant", "P01",
-                                  "--protocol", protocol, "--lab", "lcm", "--lcm-url", url, "--yes"},
-                                 dir.File("runner.out"));
+                                  "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+                                 dir.File("runner.out"), dir.File("enter.txt"));
       t_kill = t_lab = t_ctl = t_hold = t_rest = 0;
       const std::int64_t started = NowUs();
       while (std::abs(belt) < 0.035 && NowUs() - started < 10000000) listen.Pump(2);
@@ -221,9 +223,10 @@ TEST(LcmSafety, ImplausibleAndForeignMessagesAreNotRecorded) {
     if (rb.data_size >= kBeltSpeed + 8) belt = DoubleAt(rb.data, kBeltSpeed);
   });
   usleep(500000);
+  testutil::WriteBytes(dir.File("enter.txt"), "\n");  // the one trial's Enter
   const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url, "--yes"},
-                             dir.File("runner.out"));
+                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+                             dir.File("runner.out"), dir.File("enter.txt"));
   const std::int64_t started = NowUs();
   while (std::abs(belt) < 0.01 && NowUs() - started < 10000000) listen.Pump(2);
   ASSERT_GE(std::abs(belt), 0.01) << "the belt never started";
@@ -295,7 +298,7 @@ TEST(LcmSafety, AnLcmUrlWithTtlAboveZeroIsRefused) {
   for (const std::string& command :
        {AppsDir() + "slb-lab/slb-lab --session --duration 1 --lcm-url " + url,
         AppsDir() + "slb-controller/slb-controller --duration 1 --lcm-url " + url,
-        AppsDir() + "slb/slb session run --db " + db_path + " --participant P01 --lab lcm --yes --lcm-url " + url}) {
+        AppsDir() + "slb/slb session run --db " + db_path + " --participant P01 --lab lcm --lcm-url " + url}) {
     const slb::testing::CommandResult r = slb::testing::RunCommand(command);
     EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.out;
     EXPECT_NE(r.out.find("ttl=1"), std::string::npos) << r.out;

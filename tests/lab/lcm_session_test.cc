@@ -97,8 +97,10 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
                            "--summary-json"},
                           dir_.File("ctl.json"));
   usleep(300000);
-  const CommandResult run = Slb("session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
-                         " --lab lcm --lcm-url '" + url + "' --yes");
+  // Three trials, one Enter each (--yes is refused with --lab lcm).
+  const CommandResult run = slb::testing::RunCommand(slb::testing::Answering(
+      3, kApps + "slb/slb session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
+             " --lab lcm --lcm-url '" + url + "'"));
   const nlohmann::json l = StopAndRead(lab, dir_.File("lab.json"));
   const nlohmann::json c = StopAndRead(ctl, dir_.File("ctl.json"));
   std::printf("%s\nlab: %s\ncontroller: %s\n", run.out.c_str(), l.dump().c_str(), c.dump().c_str());
@@ -178,7 +180,7 @@ TEST_F(LcmSession, NoLabOnTheUrlIsRefusedBeforeTheFirstPrompt) {
 }
 
 TEST_F(LcmSession, FastIsRefusedForTheLcmLab) {
-  const CommandResult run = Slb("session run --db " + db_path_ + " --participant P01 --lab lcm --fast --yes");
+  const CommandResult run = Slb("session run --db " + db_path_ + " --participant P01 --lab lcm --fast");
   EXPECT_EQ(run.exit_code, 2) << run.out;
   EXPECT_NE(run.out.find("--fast"), std::string::npos) << run.out;
 }

@@ -121,6 +121,9 @@ TEST_F(SessionCliTest, BadInputLeavesTheDatabaseUnchanged) {
       {"session run --db " + db_path_ + " --participant P99 --yes --fast", "no participant 'P99'"},
       {"session run --db " + db_path_ + " --participant P01 --yes --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
       {"session run --db " + db_path_ + " --participant P01 --lab moon", "--lab"},
+      // A real lab is never unattended: refused before any lab is asked, naming why.
+      {"session run --db " + db_path_ + " --participant P01 --lab lcm --yes",
+       "--yes is refused with --lab lcm: the lab's processes drive a real belt and real arms"},
       {"session run --db " + db_path_ + " --participant P01 --seed -3", "--seed"},
       {"session run --db " + db_path_ + " --participant P01 --bogus", "bogus"},
       {"session run --db " + db_path_, "participant"},

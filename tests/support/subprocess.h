@@ -35,11 +35,23 @@ inline CommandResult RunCommand(const std::string& command_line) {
   return r;
 }
 
-/// Starts argv[0] with `argv` in a child process whose stdout goes to `out_file`.
-inline pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_file) {
+/// A command line with `enters` lines of Enter on its standard input: the experimenter's answers
+/// to `slb session run --lab lcm` (which refuses --yes: a real lab is never unattended), one
+/// trial started per Enter; at the end of the input the session quits.
+inline std::string Answering(int enters, const std::string& command_line) {
+  std::string lines;
+  for (int i = 0; i < enters; ++i) lines += "\\n";
+  return "printf '" + lines + "' | " + command_line;
+}
+
+/// Starts argv[0] with `argv` in a child process whose stdout goes to `out_file` (and whose stdin
+/// is `in_file` when one is given).
+inline pid_t Spawn(const std::vector<std::string>& argv, const std::string& out_file,
+                   const std::string& in_file = "") {
   const pid_t pid = ::fork();
   if (pid == 0) {
     std::freopen(out_file.c_str(), "w", stdout);
+    if (!in_file.empty()) std::freopen(in_file.c_str(), "r", stdin);
     std::vector<char*> args;
     for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
     args.push_back(nullptr);
