@@ -199,20 +199,48 @@ CsvTable CsvTable::Parse(const std::string& text, const std::string& source, cha
   return t;
 }
 
-CsvTable CsvTable::Read(const std::string& path) { return Read(path, SeparatorForPath(path)); }
+namespace {
 
-CsvTable CsvTable::Read(const std::string& path, char separator) {
+std::string ReadWholeFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open file");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return Parse(ss.str(), path, separator);
+  return ss.str();
 }
 
-char SeparatorForPath(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return std::tolower(ch); });
-  return ext == ".tsv" || ext == ".tab" ? '\t' : ',';
+}  // namespace
+
+CsvTable CsvTable::Read(const std::string& path) {
+  const std::string text = ReadWholeFile(path);
+  return Parse(text, path, SeparatorFromHeader(text));
+}
+
+CsvTable CsvTable::Read(const std::string& path, char separator) { return Parse(ReadWholeFile(path), path, separator); }
+
+char SeparatorFromHeader(const std::string& text) {
+  std::size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  int tabs = 0, semicolons = 0, commas = 0;
+  bool quoted = false;
+  for (; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      quoted = !quoted;  // "" inside a quoted name toggles twice
+    } else if (quoted) {
+      continue;
+    } else if (c == '\n' || c == '\r') {
+      break;
+    } else if (c == '\t') {
+      ++tabs;
+    } else if (c == ';') {
+      ++semicolons;
+    } else if (c == ',') {
+      ++commas;
+    }
+  }
+  if (tabs > 0 && tabs >= semicolons && tabs >= commas) return '\t';
+  if (semicolons > 0 && semicolons >= commas) return ';';
+  return ',';
 }
 
 int CsvTable::ColumnIndex(const std::string& name) const {

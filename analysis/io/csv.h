@@ -22,7 +22,8 @@ class CsvTable {
   /// for an empty input, a header without columns, an empty or duplicate column name, an
   /// unterminated quote, or a row whose number of fields differs from the header's (ragged).
   static CsvTable Parse(const std::string& text, const std::string& source, char separator = ',');
-  /// Reads and parses a file, with SeparatorForPath(path); throws slb::Error if it cannot be opened.
+  /// Reads and parses a file, whatever its extension, with the separator its header uses
+  /// (SeparatorFromHeader); throws slb::Error if it cannot be opened.
   static CsvTable Read(const std::string& path);
   static CsvTable Read(const std::string& path, char separator);
 
@@ -74,8 +75,11 @@ class CsvTable {
   std::vector<int> lines_;
 };
 
-/// The field separator of a file by its name: a tab for .tsv and .tab (any case), a comma otherwise.
-char SeparatorForPath(const std::string& path);
+/// The field separator of delimited text, found from its header line (after a UTF-8 BOM; quoted
+/// names ignored): of tab, semicolon and comma, the one the header holds most often; on a tie the
+/// earlier of those three (a tab is never part of a column name; a semicolon file's names may
+/// hold commas). A header with none of them is one column: a comma.
+char SeparatorFromHeader(const std::string& text);
 
 /// Parses a whole cell as a finite double (leading/trailing spaces already trimmed); false if not.
 bool ParseNumber(const std::string& cell, double* value);

@@ -46,10 +46,10 @@ int RunSway(const std::vector<std::string>& args) {
       "FILE --x COL --y COL --fs HZ [--json]\n       slb sway --db FILE --trial ID [--from S] [--to S] "
       "[--json]",
       "Posturographic sway (path length, mean velocity, 95% prediction-ellipse area, mean frequency,\n"
-      "rms, range) of two columns of a CSV/TSV file (headers may carry units: COPx[cm]; a .tsv/.tab file\n"
-      "is tab-separated) in the file's unit, or of a stored trial's centre of pressure (force plates,\n"
-      "unfiltered, world frame, m).");
-  o.Positional("FILE", &files, "CSV/TSV file", 0, 1)
+      "rms, range) of two columns of a delimited file (headers may carry units: COPx[cm]; tab, comma or\n"
+      "semicolon as the header uses, any extension) in the file's unit, or of a stored trial's centre\n"
+      "of pressure (force plates, unfiltered, world frame, m).");
+  o.Positional("FILE", &files, "delimited text file (tab, comma or semicolon)", 0, 1)
       .Value("x", &x_col, "COL", "column of x (by header name)")
       .Value("y", &y_col, "COL", "column of y")
       .Value("fs", &fs_hz, "HZ", "sampling rate of the file, Hz")

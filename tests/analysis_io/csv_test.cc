@@ -190,10 +190,15 @@ TEST(CsvTest, TabSeparatedFiles) {
   EXPECT_EQ(t.Numeric(1)[0], 2.5);
   EXPECT_EQ(t.Cell(0, 2), "x");
   EXPECT_NE(ErrorOf([] { CsvTable::Parse("a\tb\n1\n", "r.tsv", '\t'); }).find("r.tsv:2"), std::string::npos);
-  EXPECT_EQ(SeparatorForPath("dir/x.TSV"), '\t');
-  EXPECT_EQ(SeparatorForPath("x.tab"), '\t');
-  EXPECT_EQ(SeparatorForPath("x.csv"), ',');
-  EXPECT_EQ(SeparatorForPath("x"), ',');
+  // The separator is the header's, not the file name's.
+  EXPECT_EQ(SeparatorFromHeader("t\tCOPx[cm]\tCOPy[cm]\r\n0\t1,5\t2\r\n"), '\t');
+  EXPECT_EQ(SeparatorFromHeader("\xEF\xBB\xBFt;x;y\n0;1,5;2\n"), ';');
+  EXPECT_EQ(SeparatorFromHeader("t,x,y\n0;1;2\n"), ',');
+  EXPECT_EQ(SeparatorFromHeader("a b\tc,d\t\"e\tf\"\n"), '\t');          // quoted tab ignored
+  EXPECT_EQ(SeparatorFromHeader("\"x, lateral (m)\";y\n"), ';');            // quoted comma ignored
+  EXPECT_EQ(SeparatorFromHeader("x (m, lateral);y (m)\n"), ';');              // a tie: semicolon
+  EXPECT_EQ(SeparatorFromHeader("only\n1\n"), ',');
+  EXPECT_EQ(SeparatorFromHeader(""), ',');
 }
 
 }  // namespace

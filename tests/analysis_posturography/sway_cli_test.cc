@@ -90,6 +90,32 @@ TEST_F(SwayCliTest, TsvAndTextOutput) {
   EXPECT_NE(text.out.find("conventions: "), std::string::npos);
 }
 
+// A public dataset's files as they come: the separator is found from the header (tab, comma,
+// semicolon), with CRLF line ends and a UTF-8 BOM, whatever the extension says (a comma file
+// named .tsv included); every one gives the SciPy reference values.
+TEST_F(SwayCliTest, ReadsAnySeparatorWithCrlfAndBomWhateverTheExtension) {
+  std::vector<double> x, y;
+  testdata::Signals(256, 100.0, &x, &y);
+  int n = 0;
+  for (const char sep : {'\t', ',', ';'}) {
+    for (const std::string ext : {".txt", ".csv", ".tsv", ".dat", ""}) {
+      SCOPED_TRACE("separator '" + std::string(1, sep) + "', extension '" + ext + "'");
+      const std::string path = Path("cop" + std::to_string(n++) + ext);
+      {
+        std::ofstream out(path, std::ios::binary);
+        out << "\xEF\xBB\xBF" << "t[s]" << sep << "COPx[cm]" << sep << "COPy[cm]\r\n";
+        for (int i = 0; i < 256; ++i)
+          out << FormatNumber(i / 100.0) << sep << FormatNumber(x[i]) << sep << FormatNumber(y[i]) << "\r\n";
+      }
+      const auto r = RunCommand(Slb(path + " --x COPx --y COPy --fs 100 --json"));
+      ASSERT_EQ(r.exit_code, 0) << r.out;
+      const nlohmann::json j = nlohmann::json::parse(r.out);
+      ExpectScipy256(j);
+      EXPECT_EQ(j["source"]["x"], "COPx[cm]");
+    }
+  }
+}
+
 TEST_F(SwayCliTest, BadInputExitsTwoWithTheReason) {
   const std::string csv = WriteSignals("cop.csv", ',', "COPx[cm]", "COPy[mm]");
   auto r = RunCommand(Slb(csv + " --x COPx --y COPy --fs 100"));
