@@ -12,4 +12,5 @@ slb_add_test(NAME participant_cli_test SOURCES participant_cli_test.cc
   DEPS slb_store nlohmann_json::nlohmann_json LABELS store NEEDS slb DEFINES SLB_CLI_PATH="$<TARGET_FILE:slb>")
 # Runs `slb` on copies of tests/store/data/study_v1.db: corrupt, and on read-only media.
 slb_add_test(NAME store_cli_test SOURCES store_cli_test.cc DEPS slb_store LABELS store NEEDS slb
-  DEFINES SLB_CLI_PATH="$<TARGET_FILE:slb>" SLB_STORE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  DEFINES SLB_CLI_PATH="$<TARGET_FILE:slb>" SLB_STORE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+          SLB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -3,13 +3,16 @@
 //    list, session run and status, report, reanalyze, export), with the path and the read-only
 //    recovery, and not a byte of it changes;
 //  - a copy on read-only media (a folder nobody may write, checked as user nobody when the tests
-//    run as root) can still be listed, its status shown, reported and exported.
+//    run as root) can still be listed, its status shown, reported and exported. User nobody runs
+//    a copy of slb and its data in a temporary folder, so where the checkout lies does not matter;
+//    when nobody cannot enter even the temporary folder, the test skips and says so.
 #include <sqlite3.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,8 +36,17 @@ struct Result {
   std::string out;  // stdout and stderr
 };
 
-// Runs `slb args...` (no shell), as user nobody when `unprivileged` and this process is root.
-Result Slb(const std::vector<std::string>& args, bool unprivileged = false) {
+// What user nobody runs: a copy of `slb` and of the data and protocol folders in a test folder,
+// run with SLB_DATA_DIR and SLB_PROTOCOLS_DIR at the copies. The checkout's own build folder may
+// lie under a folder nobody cannot enter (a checkout in /root or in a 0700 folder): the test
+// arranges what that user can reach instead of failing on where the checkout is.
+struct NobodysSlb {
+  std::string binary, data_dir, protocols_dir;
+};
+
+// Runs `slb args...` (no shell); with `as_nobody`, its copy, as user nobody when this process is
+// root.
+Result Slb(const std::vector<std::string>& args, const NobodysSlb* as_nobody = nullptr) {
   int fds[2];
   Result r;
   if (::pipe(fds) != 0) return r;
@@ -43,8 +55,14 @@ Result Slb(const std::vector<std::string>& args, bool unprivileged = false) {
     ::close(fds[0]);
     ::dup2(fds[1], 1);
     ::dup2(fds[1], 2);
-    if (unprivileged && ::geteuid() == 0 && (::setgid(kNobody) != 0 || ::setuid(kNobody) != 0)) ::_exit(126);
-    std::vector<char*> argv{const_cast<char*>(SLB_CLI_PATH)};
+    std::string binary = SLB_CLI_PATH;
+    if (as_nobody != nullptr) {
+      binary = as_nobody->binary;
+      ::setenv("SLB_DATA_DIR", as_nobody->data_dir.c_str(), 1);
+      ::setenv("SLB_PROTOCOLS_DIR", as_nobody->protocols_dir.c_str(), 1);
+      if (::geteuid() == 0 && (::setgid(kNobody) != 0 || ::setuid(kNobody) != 0)) ::_exit(126);
+    }
+    std::vector<char*> argv{binary.data()};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     ::execv(argv[0], argv.data());
@@ -59,6 +77,32 @@ Result Slb(const std::vector<std::string>& args, bool unprivileged = false) {
   ::waitpid(pid, &status, 0);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+// Copies slb, data/ and protocols/ into `dir`/nobody (readable and executable by anyone). Empty
+// when the copy cannot be run as nobody even so: then `why` says what that user cannot reach.
+std::optional<NobodysSlb> CopyForNobody(const TempDir& dir, std::string* why) {
+  namespace fs = std::filesystem;
+  const fs::path root = dir.File("nobody");
+  fs::create_directory(root);
+  NobodysSlb copy{(root / "slb").string(), (root / "data").string(), (root / "protocols").string()};
+  fs::copy_file(SLB_CLI_PATH, copy.binary);
+  fs::copy(std::string(SLB_SOURCE_DIR) + "/data", copy.data_dir, fs::copy_options::recursive);
+  fs::copy(std::string(SLB_SOURCE_DIR) + "/protocols", copy.protocols_dir, fs::copy_options::recursive);
+  const auto everyone = fs::perms::owner_read | fs::perms::group_read | fs::perms::others_read;
+  const auto enter = fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    fs::permissions(e.path(), everyone | (e.is_directory() ? enter : fs::perms::none), fs::perm_options::add);
+  }
+  fs::permissions(root, everyone | enter, fs::perm_options::add);
+  fs::permissions(copy.binary, enter, fs::perm_options::add);
+  const Result probe = Slb({"--help"}, &copy);
+  if (probe.exit_code == 127 || probe.exit_code == 126) {
+    *why = "user nobody cannot run " + copy.binary + " (exit " + std::to_string(probe.exit_code) +
+           "): the temporary folder " + fs::temp_directory_path().string() + " is closed to that user";
+    return std::nullopt;
+  }
+  return copy;
 }
 
 // Sets the page type byte of the root page of `table` to a value no b-tree page has.
@@ -126,22 +170,25 @@ TEST(StoreCliTest, AStudyOnReadOnlyMediaCanBeListedReportedAndExported) {
   const std::string bytes = ReadBytes(db);
   ::chmod(db.c_str(), 0444);
   ::chmod(media.c_str(), 0555);
+  std::string why;
+  const std::optional<NobodysSlb> nobody = CopyForNobody(dir, &why);
+  if (!nobody) GTEST_SKIP() << why;
 
-  const Result list = Slb({"participant", "list", "--db", db}, true);
+  const Result list = Slb({"participant", "list", "--db", db}, &*nobody);
   EXPECT_EQ(list.exit_code, 0) << list.out;
   EXPECT_NE(list.out.find("P02"), std::string::npos) << list.out;
-  const Result status = Slb({"session", "status", "--db", db, "--participant", "P02"}, true);
+  const Result status = Slb({"session", "status", "--db", db, "--participant", "P02"}, &*nobody);
   EXPECT_EQ(status.exit_code, 0) << status.out;
   EXPECT_NE(status.out.find("3 of 3 completed"), std::string::npos) << status.out;
-  const Result report = Slb({"report", "--db", db, "--out", out + "/report"}, true);
+  const Result report = Slb({"report", "--db", db, "--out", out + "/report"}, &*nobody);
   EXPECT_EQ(report.exit_code, 0) << report.out;
   EXPECT_NE(report.out.find("report of 5 trials"), std::string::npos) << report.out;
   EXPECT_TRUE(std::filesystem::exists(out + "/report/stats.json"));
-  const Result exported = Slb({"export", "csv", "--db", db, "--out", out + "/csv"}, true);
+  const Result exported = Slb({"export", "csv", "--db", db, "--out", out + "/csv"}, &*nobody);
   EXPECT_EQ(exported.exit_code, 0) << exported.out;
   EXPECT_TRUE(std::filesystem::exists(out + "/csv/metrics.csv"));
   // Writing is refused with the reason.
-  const Result add = Slb({"participant", "add", "--db", db, "--id", "P09", "--height", "1.7", "--mass", "70"}, true);
+  const Result add = Slb({"participant", "add", "--db", db, "--id", "P09", "--height", "1.7", "--mass", "70"}, &*nobody);
   EXPECT_NE(add.exit_code, 0) << add.out;
   EXPECT_NE(add.out.find("read-only"), std::string::npos) << add.out;
 
@@ -165,7 +212,10 @@ TEST(StoreCliTest, AReportOnReadOnlyMediaWithoutAStoredAnalysisIsWrittenNotStore
   const std::string bytes = ReadBytes(db);
   ::chmod(db.c_str(), 0444);
   ::chmod(media.c_str(), 0555);
-  const Result report = Slb({"report", "--db", db, "--out", out + "/report"}, true);
+  std::string why;
+  const std::optional<NobodysSlb> nobody = CopyForNobody(dir, &why);
+  if (!nobody) GTEST_SKIP() << why;
+  const Result report = Slb({"report", "--db", db, "--out", out + "/report"}, &*nobody);
   EXPECT_EQ(report.exit_code, 0) << report.out;
   EXPECT_NE(report.out.find("not stored (the database cannot be written"), std::string::npos) << report.out;
   EXPECT_TRUE(std::filesystem::exists(out + "/report/index.html"));
