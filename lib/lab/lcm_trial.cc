@@ -359,7 +359,7 @@ class LcmTrialExecutor::Trial {
       }
       if (!t.belt_stopped) stop_note = "the treadmill did not confirm the belt's stop within 2 s";
     }
-    TrialOutcome out{end.reason, end.duration_s, end.why};
+    TrialOutcome out{end.reason, end.duration_s, end.why, t.t0_us != 0};
     if (end.early) {
       if (!stop_note.empty()) out.detail += "; " + stop_note;
       return out;

@@ -103,6 +103,9 @@ struct TrialOutcome {
   model::StopReason reason{model::StopReason::kTimeout};
   double duration_s{0};
   std::string detail;  // e.g. what fault
+  /// The belt was commanded on in this trial (false: a fault or an abort before the belt started;
+  /// the participant stood still, so the runner gives no rest).
+  bool belt_ran{true};
 };
 
 class TrialExecutor {

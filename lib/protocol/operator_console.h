@@ -58,6 +58,8 @@ class OperatorConsole {
   /// A tick of the rest after a trial, once a second (only in real time); `next` is the trial
   /// the prompt will offer, null when none. seconds_left = 0: the rest is over.
   virtual void OnRest(const lab::TrialPlan* /*next*/, int /*seconds_left*/) {}
+  /// Asked every 50 ms of a rest: true ends it now (the terminal: Enter pressed during the rest).
+  virtual bool RestEndRequested() { return false; }
   virtual void OnTrialStarted(const lab::TrialPlan& /*plan*/, std::int64_t /*trial_id*/, int /*attempt*/) {}
   /// About 10 Hz during a trial, from the executor's thread.
   virtual void OnLive(const lab::LiveStatus& /*status*/) {}

@@ -61,7 +61,8 @@ bool SessionRunner::Interrupted() const {
 
 bool SessionRunner::Terminating() const { return options_.terminate != nullptr && options_.terminate->load(); }
 
-bool SessionRunner::Pause(double seconds, const std::function<void(int)>& tick) {
+bool SessionRunner::Pause(double seconds, const std::function<void(int)>& tick,
+                          const std::function<bool()>& end_early) {
   if (seconds <= 0) return !Interrupted();
   if (!options_.real_time) {
     AdvanceTo(NowUs() + static_cast<std::int64_t>(std::llround(seconds * 1e6)));
@@ -80,6 +81,7 @@ bool SessionRunner::Pause(double seconds, const std::function<void(int)>& tick) 
       tick(whole);
       shown = whole;
     }
+    if (end_early && end_early()) return false;
     std::this_thread::sleep_for(std::min(std::chrono::duration<double>(0.05), std::chrono::duration<double>(left)));
   }
 }
@@ -167,6 +169,7 @@ struct SessionRunner::Loop {
   int faults_in_a_row{0};
   std::string last_fault{};
   bool after_abort{false};  // the last trial run was aborted by the operator
+  bool rest_due{false};     // the last trial run moved the belt: the participant rests
   bool handled_any{false};  // a trial was offered at the prompt in this run
 
   IndexProgress& At(int i) { return progress.trials[static_cast<std::size_t>(i)]; }
@@ -221,10 +224,7 @@ RunSummary SessionRunner::RunLoop(const Protocol& protocol, RunSummary summary,
   Loop loop{protocol, std::move(participant), std::move(progress), summary};
   loop.total = static_cast<int>(loop.progress.trials.size());
   loop.cursor = loop.progress.NextUndone(0);
-  if (loop.cursor > 0) {
-    console_->OnMessage("resuming at trial " + std::to_string(loop.cursor + 1) + " of " +
-                        std::to_string(loop.total));
-  }
+  SayWhereTheRunResumes(&loop);
   LoopState state = LoopState::kPrompt;
   while (state != LoopState::kEnd) {
     switch (state) {
@@ -251,6 +251,26 @@ RunSummary SessionRunner::RunLoop(const Protocol& protocol, RunSummary summary,
     }
   }
   return loop.summary;
+}
+
+// A resume says where it starts and how the earlier attempt of that trial ended (interrupted by
+// a process that died, a fault, an abort, a redo), so the experimenter knows what happened.
+void SessionRunner::SayWhereTheRunResumes(Loop* loop) {
+  if (loop->summary.recovered > 0) {
+    console_->OnMessage(std::to_string(loop->summary.recovered) +
+                        " trial(s) were still running when the last run ended (the process stopped): "
+                        "stored as incomplete, they are run again");
+  }
+  if (loop->cursor < 0) return;
+  const IndexProgress& at = loop->At(loop->cursor);
+  if (loop->cursor == 0 && !at.latest) return;  // a fresh start
+  std::string text = "resuming at trial " + std::to_string(loop->cursor + 1) + " of " + std::to_string(loop->total);
+  if (at.latest) {
+    text += "; its last attempt (" + std::to_string(at.latest->spec.attempt) + ") ended " +
+            std::string(model::TrialStatusName(at.latest->status));
+    if (at.latest->stop_reason) text += " (" + std::string(model::StopReasonName(*at.latest->stop_reason)) + ")";
+  }
+  console_->OnMessage(text);
 }
 
 SessionRunner::LoopState SessionRunner::EndIfTerminating(Loop* loop, LoopState otherwise) const {
@@ -347,7 +367,11 @@ SessionRunner::LoopState SessionRunner::Redo(Loop* loop) {
   Supersede(target, attempt);
   StoreNote(superseded, "redo of trial " + std::to_string(loop->index + 1));
   ++loop->summary.redos;
-  return LoopState::kRun;
+  // Back to the prompt, as after a skip: it offers the superseded trial (Enter runs it); once it
+  // is done again the cursor moves on to the first undone trial after it.
+  RefreshProgress(loop);
+  loop->cursor = loop->index;
+  return LoopState::kPrompt;
 }
 
 void SessionRunner::RefreshProgress(Loop* loop) {
@@ -374,6 +398,7 @@ SessionRunner::LoopState SessionRunner::CountdownAndRun(Loop* loop) {
       RunTrial(loop->protocol, loop->participant, plan, loop->At(index).max_attempt + 1, &loop->summary);
   RefreshProgress(loop);
   loop->NoteResult(result);
+  loop->rest_due = result.outcome.belt_ran;
   if (loop->At(index).done) {
     loop->last_done_here = index;
     // The shown trial done: on to the next undone one. A done redo of an earlier trial leaves the
@@ -387,8 +412,14 @@ SessionRunner::LoopState SessionRunner::CountdownAndRun(Loop* loop) {
 
 SessionRunner::LoopState SessionRunner::Rest(Loop* loop) {
   if (loop->cursor < 0 || Terminating() || loop->protocol.rest_s <= 0) return LoopState::kPrompt;
+  if (!loop->rest_due) {
+    console_->OnMessage("no rest: the belt did not run");
+    return LoopState::kPrompt;
+  }
   const lab::TrialPlan* next = &loop->At(loop->cursor).plan;
-  const bool rested = Pause(loop->protocol.rest_s, [&](int left) { console_->OnRest(next, left); });
+  const bool rested = Pause(
+      loop->protocol.rest_s, [&](int left) { console_->OnRest(next, left); },
+      [&] { return console_->RestEndRequested(); });
   console_->OnRest(next, 0);
   if (!rested && !Terminating()) console_->OnMessage("rest ended early");
   return LoopState::kPrompt;

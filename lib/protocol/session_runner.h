@@ -4,7 +4,9 @@
 //
 // Interrupts (RunnerOptions::abort, set by Ctrl-C and the other stop signals): during the
 // countdown the trial is not started (back to the prompt); during a trial it is aborted (the
-// executor stops the belt); during the rest the rest ends early; at a prompt the console quits.
+// executor stops the belt); during the rest the rest ends early (as Enter does on a terminal:
+// OperatorConsole::RestEndRequested); at a prompt the console quits. No rest follows a trial in
+// which the belt never ran (TrialOutcome::belt_ran: a fault or abort before the belt started).
 // RunnerOptions::terminate (SIGTERM, SIGHUP) ends the whole run at the next of these points: the
 // running trial is stored as aborted and the session is closed (event session_end). The session
 // is closed on every way out of Run, an exception included (event session_end "error: ...").
@@ -23,9 +25,10 @@
 //           `samples_dropped` (per stream) when the recorder's queue overflowed during the trial.
 // redo:     the previous trial's done attempt (completed or skipped) is superseded first: its
 //           status becomes `superseded` (stop reason, duration and data kept) and an event
-//           `superseded` names it, in one transaction (Database::SupersedeTrial); then it is run
-//           again as attempt + 1. A crash during
-//           the redo therefore leaves the index undone (never two completed attempts).
+//           `superseded` names it, in one transaction (Database::SupersedeTrial); then, as after
+//           a skip, back to the prompt, which offers that trial (Enter runs it as attempt + 1).
+//           A crash or a quit before it is run again leaves the index undone (never two
+//           completed attempts).
 //           After the last trial the console is asked once more (plan null) so the last trial
 //           can be redone too.
 // skip:     AddSkippedTrial + event `skip`.
@@ -102,9 +105,11 @@ class SessionRunner {
   std::int64_t NowUs() const;
   /// Moves the session clock on to `session_us` if it is behind (fast mode skipped that time).
   void AdvanceTo(std::int64_t session_us);
-  /// Waits `seconds` in real time (calling `tick` with the whole seconds left as they change);
-  /// in fast mode only moves the session clock on. False when interrupted (abort or terminate).
-  bool Pause(double seconds, const std::function<void(int)>& tick = {});
+  /// Waits `seconds` in real time (calling `tick` with the whole seconds left as they change, then
+  /// `end_early`, every 50 ms); in fast mode only moves the session clock on. False when
+  /// interrupted (abort or terminate) or ended early.
+  bool Pause(double seconds, const std::function<void(int)>& tick = {},
+             const std::function<bool()>& end_early = {});
   bool Interrupted() const;
   bool Terminating() const;
   // The loop of one run, the diagram above as states; each state is a function that does its
@@ -112,9 +117,9 @@ class SessionRunner {
   //   kPrompt     the console decides about the trial at the cursor (every trial done: kLastChance)
   //   kLastChance after the last trial, the console may redo the last one (else kEnd)
   //   kSkip       the trial stored as skipped; back to kPrompt
-  //   kRedo       the done attempt superseded (the one redo path); then kRun
+  //   kRedo       the done attempt superseded (the one redo path); back to kPrompt, which offers it
   //   kRun        countdown, the attempt, its result noted; kRest (interrupted countdown: kPrompt)
-  //   kRest       the rest before the next trial; then kPrompt
+  //   kRest       the rest before the next trial (none when the belt did not run); then kPrompt
   //   kEnd        quit, end of protocol or a terminating signal
   enum class LoopState { kPrompt, kLastChance, kSkip, kRedo, kRun, kRest, kEnd };
   struct Loop;  // what the states share (session_runner.cc)
@@ -126,6 +131,7 @@ class SessionRunner {
   LoopState Redo(Loop* loop);
   LoopState CountdownAndRun(Loop* loop);
   LoopState Rest(Loop* loop);
+  void SayWhereTheRunResumes(Loop* loop);
   /// kEnd with the summary marked terminated when a terminating signal is set, else `otherwise`.
   LoopState EndIfTerminating(Loop* loop, LoopState otherwise) const;
   void RefreshProgress(Loop* loop);

@@ -237,11 +237,16 @@ void TerminalConsole::OnRest(const lab::TrialPlan* next, int left) {
   if (left <= 0) {
     if (tty_out_) Status("  rest over");
     announced_ = false;
+    resting_ = false;
     return;
+  }
+  if (!resting_) {
+    DiscardTypeAhead();  // an Enter typed during the trial does not end the rest
+    resting_ = true;
   }
   const std::string what = "  rest " + std::to_string(left) + " s" +
                            (next ? ", next: trial " + std::to_string(next->index + 1) + " (" + Describe(*next) + ")" : "") +
-                           " (Ctrl-C ends the rest)";
+                           (tty_in_ ? " (Enter or Ctrl-C ends the rest)" : " (Ctrl-C ends the rest)");
   if (tty_out_) {
     Status(what);
   } else if (!announced_) {
@@ -249,6 +254,21 @@ void TerminalConsole::OnRest(const lab::TrialPlan* next, int left) {
     std::fflush(out_);
     announced_ = true;
   }
+}
+
+// Only a terminal's Enter ends a rest: scripted input (a pipe, a file) holds the answers to the
+// prompts, one line each, and is left for them.
+bool TerminalConsole::RestEndRequested() {
+  if (!tty_in_ || !resting_) return false;
+  pollfd p{in_fd_, POLLIN, 0};
+  if (::poll(&p, 1, 0) <= 0) return false;
+  char chunk[256];
+  const ssize_t n = ::read(in_fd_, chunk, sizeof(chunk));
+  if (n <= 0) return false;
+  buffer_.append(chunk, static_cast<std::size_t>(n));
+  const bool enter = buffer_.find('\n') != std::string::npos || buffer_.find('\r') != std::string::npos;
+  if (enter) buffer_.clear();  // the Enter that ended the rest answers no prompt
+  return enter;
 }
 
 void TerminalConsole::OnTrialStarted(const lab::TrialPlan& plan, std::int64_t trial_id, int attempt) {

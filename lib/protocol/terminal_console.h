@@ -30,6 +30,7 @@ class TerminalConsole : public OperatorConsole {
   std::string TakeNote() override;
   void OnCountdown(const lab::TrialPlan& plan, int left) override;
   void OnRest(const lab::TrialPlan* next, int left) override;
+  bool RestEndRequested() override;
   void OnTrialStarted(const lab::TrialPlan& plan, std::int64_t trial_id, int attempt) override;
   void OnLive(const lab::LiveStatus& s) override;
   void OnTrialFinished(const lab::TrialPlan& plan, const TrialResult& r) override;
@@ -68,6 +69,7 @@ class TerminalConsole : public OperatorConsole {
   std::string buffer_;  // bytes read past the last line (input from a pipe or file)
   bool status_shown_{false};
   bool announced_{false};  // off a terminal: the countdown / rest line was written
+  bool resting_{false};    // a rest is shown (its first tick discarded the keys typed before)
   std::optional<std::pair<model::Task, model::Condition>> banner_;  // the equipment last announced
   double limit_s_{0};
   std::string note_;

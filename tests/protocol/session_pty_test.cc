@@ -2,6 +2,7 @@
 // real tty, so type-ahead, Ctrl-C from the keyboard (the line discipline sends SIGINT) and
 // in-place redraws behave as at a desk). Each test reads the screen and then the database:
 //   - keys typed during a trial and the rest are discarded: the next trial waits at its prompt;
+//     an Enter during the rest ends the rest (and starts nothing);
 //   - the rest is shown as a countdown; the condition banner names the equipment; the live line
 //     shows elapsed/limit; the prompt line is not overwritten by the trial's start;
 //   - Ctrl-C at the prompt quits with the session closed (session_end event, ended_utc set, exit 0);
@@ -179,9 +180,14 @@ TEST_F(SessionPtyTest, TypeAheadIsDiscardedAndTheRestCountsDown) {
   const double load_n = std::atof(t.screen().c_str() + plates + 7);
   EXPECT_NEAR(load_n, 73.7 * 9.81, 0.03 * 73.7 * 9.81) << t.screen().substr(plates, 20);
   ASSERT_TRUE(t.WaitFor("rest 2 s")) << t.screen();
-  t.Type("\r\r");  // typed ahead during the rest
-  ASSERT_TRUE(t.WaitFor("rest 1 s")) << t.screen();
+  EXPECT_TRUE(t.WaitFor("(Enter or Ctrl-C ends the rest)")) << t.screen();
+  // The Enter typed during the trial was discarded when the rest began: it does not end it.
+  const std::size_t rest_shown = t.screen().size();
+  t.Drain(0.3);
+  EXPECT_EQ(t.screen().find("rest ended early", rest_shown), std::string::npos) << t.screen();
   const std::size_t before_prompt = t.screen().size();
+  t.Type("\r\r");  // Enter during the rest ends it at once (the second Enter is discarded too)
+  ASSERT_TRUE(t.WaitFor("rest ended early", 1.0, before_prompt)) << t.screen();
   ASSERT_TRUE(t.WaitFor("=== NoComp: backpack on, arms held still  (equipment change) ===", 5, before_prompt)) << t.screen();
   ASSERT_TRUE(t.WaitFor("Enter = start trial 2", 5, before_prompt)) << t.screen();
   // The three Enters typed ahead were discarded: nothing starts.

@@ -130,8 +130,8 @@ TEST_F(RunnerTest, UnknownParticipantWritesNothing) {
 }
 
 TEST_F(RunnerTest, RedoSupersedesThePreviousAttempt) {
-  // Start 0, start 1, redo (1 again), start 2, then quit.
-  ScriptedConsole console({A::kStart, A::kStart, A::kRedo, A::kStart, A::kQuit});
+  // Start 0, start 1, redo (back to the prompt, which offers 1), start 1 again, start 2, quit.
+  ScriptedConsole console({A::kStart, A::kStart, A::kRedo, A::kStart, A::kStart, A::kQuit});
   FakeExecutor executor;
   const RunSummary summary = RunWith(&console, &executor);
   EXPECT_TRUE(summary.quit);
@@ -139,9 +139,11 @@ TEST_F(RunnerTest, RedoSupersedesThePreviousAttempt) {
   ASSERT_EQ(executor.calls.size(), 4u);
   EXPECT_EQ(executor.calls[2].plan.index, 1);
   EXPECT_EQ(executor.calls[3].plan.index, 2);
-  // After the redo the prompt shows index 2 again (the cursor did not move).
-  EXPECT_EQ(console.shown, (std::vector<int>{0, 1, 2, 2, 3}));
+  // A confirmed redo returns to the prompt, as a skip does: it shows index 1 as attempt 2; once
+  // that is done, the prompt is back at index 2.
+  EXPECT_EQ(console.shown, (std::vector<int>{0, 1, 2, 1, 2, 3}));
   EXPECT_EQ(console.prompts[2].redo_index, 1);
+  EXPECT_EQ(console.prompts[3].attempt, 2);
   const auto trials = AllTrials();
   ASSERT_EQ(trials.size(), 4u);
   // ListTrials orders by idx, attempt.
@@ -229,9 +231,10 @@ TEST_F(RunnerTest, SkipStoresASkippedTrialAndQuitResumes) {
 }
 
 TEST_F(RunnerTest, RedoOfASkippedTrialRunsIt) {
-  ScriptedConsole console({A::kSkip, A::kRedo, A::kQuit});
+  ScriptedConsole console({A::kSkip, A::kRedo, A::kStart, A::kQuit});
   FakeExecutor executor;
   RunWith(&console, &executor);
+  EXPECT_EQ(console.shown, (std::vector<int>{0, 1, 0, 1}));
   const auto trials = AllTrials();
   ASSERT_EQ(trials.size(), 2u);
   EXPECT_EQ(trials[0].status, model::TrialStatus::kSuperseded);  // the superseded skip
@@ -416,10 +419,11 @@ TEST_F(RunnerTest, DroppedSamplesAreReportedOnTheTrial) {
 
 TEST_F(RunnerTest, TheLastTrialCanBeRedone) {
   protocol_ = LoadProtocol(kProtocolsDir + "/short_demo.toml");
-  ScriptedConsole console({A::kStart, A::kStart, A::kStart, A::kRedo});  // then "finish"
+  ScriptedConsole console({A::kStart, A::kStart, A::kStart, A::kRedo});  // then Enter, "finish"
   FakeExecutor executor;
   const RunSummary summary = RunWith(&console, &executor);
-  EXPECT_EQ(console.shown, (std::vector<int>{0, 1, 2, -1, -1}));
+  // The redo at the end returns to the prompt with the last trial, as the one at a prompt does.
+  EXPECT_EQ(console.shown, (std::vector<int>{0, 1, 2, -1, 2, -1}));
   ASSERT_EQ(executor.calls.size(), 4u);
   EXPECT_EQ(executor.calls[3].plan.index, 2);
   EXPECT_EQ(summary.redos, 1);
@@ -545,6 +549,72 @@ TEST_F(RunnerTest, NotesOfSkipAndRedoAreStoredAsEvents) {
   ASSERT_GE(trials.size(), 1u);
   EXPECT_EQ(notes[0].trial_id, trials[0].id);  // on the skipped attempt
   EXPECT_EQ(notes[1].trial_id, trials[0].id);  // the redo's note is on the attempt it supersedes
+}
+
+// Issue 25: a redo confirmed and then left (quit) supersedes the done attempt and runs nothing:
+// the index is undone, and the next run offers it first.
+TEST_F(RunnerTest, ARedoLeftAtThePromptLeavesTheTrialForTheNextRun) {
+  {
+    ScriptedConsole console({A::kStart, A::kStart, A::kRedo, A::kQuit});
+    FakeExecutor executor(2);
+    RunWith(&console, &executor);
+    EXPECT_EQ(executor.calls.size(), 2u);
+    EXPECT_EQ(console.shown, (std::vector<int>{0, 1, 2, 1}));
+  }
+  ScriptedConsole console({A::kQuit});
+  FakeExecutor executor(2);
+  RunWith(&console, &executor);
+  EXPECT_EQ(console.shown, (std::vector<int>{1}));
+  EXPECT_EQ(console.prompts[0].attempt, 2);
+}
+
+// The rest as the console sees it, in real time.
+class RestingConsole : public ScriptedConsole {
+ public:
+  using ScriptedConsole::ScriptedConsole;
+  void OnRest(const TrialPlan* /*next*/, int left) override {
+    if (left > 0) ++rest_ticks;
+  }
+  bool RestEndRequested() override { return end_rest; }
+  int rest_ticks{0};
+  bool end_rest{false};
+};
+
+// Issue 25: no rest after a trial in which the belt never ran (a fault before the belt started);
+// a trial that ran rests; the console can end a rest at once (Enter on the terminal).
+TEST_F(RunnerTest, NoRestWhenTheBeltNeverRanAndTheConsoleCanEndARest) {
+  protocol_ = LoadProtocol(kProtocolsDir + "/short_demo.toml");
+  protocol_.countdown_s = 0;
+  protocol_.rest_s = 30;
+  auto run = [&](RestingConsole* console, FakeExecutor* executor) {
+    store::Recorder recorder(db_.get());
+    RunnerOptions options;
+    options.real_time = true;
+    SessionRunner runner(db_.get(), &recorder, executor, console, options);
+    const auto start = std::chrono::steady_clock::now();
+    runner.Run(protocol_, "P01");
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  {
+    RestingConsole console({A::kStart, A::kQuit});
+    FakeExecutor executor(2);
+    lab::TrialOutcome never_ran{StopReason::kFault, 0.0, "no lab answered the trial start"};
+    never_ran.belt_ran = false;
+    executor.Script({never_ran});
+    const double seconds = run(&console, &executor);
+    EXPECT_EQ(console.rest_ticks, 0);
+    EXPECT_LT(seconds, 5.0);  // not the 30 s rest
+  }
+  {
+    RestingConsole console({A::kStart, A::kQuit});
+    console.end_rest = true;  // Enter at the first tick of the rest
+    FakeExecutor executor(2);
+    const double seconds = run(&console, &executor);
+    EXPECT_EQ(console.rest_ticks, 1);
+    EXPECT_LT(seconds, 5.0);
+    ASSERT_EQ(console.shown.size(), 2u);  // back at the prompt, for the next trial
+    EXPECT_EQ(console.shown[1], 1);
+  }
 }
 
 // A terminating signal (RunnerOptions::terminate) while a trial runs: the trial is aborted, the
