@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
     opts.Value("lcm-url", &o.lcm_url, "URL", "LCM provider URL (empty: udpm://239.255.76.67:7667?ttl=0)")
         .Flag("allow-lcm-ttl", &o.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
         .Flag("session", &o.session, "serve `slb session run --lab lcm`: idle until the runner starts a trial")
-        .Value("duration", &o.duration_s, "S", "seconds to run (one trial: simulated time; --session: lifetime; 0 = until a signal)")
+        .Value("duration", &o.duration_s, "S",
+               "seconds to run (one trial: simulated time; --session: lifetime, 0 unless given; 0 = until a signal)")
         .Range(0, 1e7)
         .Choice("task", &o.task, model::kTasks, model::TaskName, "the bow (one trial)")
         .Choice("condition", &o.condition, model::kConditions, model::ConditionName, "the condition (one trial)")
@@ -40,6 +41,7 @@ int main(int argc, char** argv) {
         .Value("kortex-address", &addresses, "A,B", "--arms kortex: the arms' IPv4 addresses in the backpack's order (empty: the lab config's)")
         .Flag("summary-json", &summary, "print a JSON summary at exit");
     if (!opts.Parse(std::vector<std::string>(argv + 1, argv + argc))) return 0;
+    if (o.session && !opts.Given("duration")) o.duration_s = 0;  // a session's lab runs until stopped
     o.kortex_arms = arms == lab::ArmBackend::kKortex;
     if (!o.kortex_arms && (opts.Given("lab-config") || opts.Given("kortex-address"))) {
       throw Error("--lab-config and --kortex-address need --arms kortex");
@@ -70,6 +72,6 @@ int main(int argc, char** argv) {
                  o.duration_s > 0 ? ("for " + FormatNumber(o.duration_s) + " s").c_str() : "until SIGINT/SIGTERM/SIGHUP");
     const lab::LabProcessSummary s = lab::RunLabProcess(o);
     if (summary) std::cout << s.ToJson().dump() << std::endl;
-    return 0;
+    return s.signal_in_trial > 0 ? 128 + s.signal_in_trial : 0;  // stopped mid-trial: not a clean end
   });
 }

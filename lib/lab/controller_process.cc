@@ -384,6 +384,7 @@ class ControllerProcess {
   std::unique_ptr<ArmsIo> arms_;
   Phase phase_;
   long trials_{0};
+  int signal_in_trial_{0};  // the stop signal that ended the loop during a trial
   // Faults that hold the arms: the runner's silence, implausible feedback, an implausible own command.
   std::int64_t hold_until_us_{0};
   long silent_holds_{0}, implausible_holds_{0}, commands_refused_{0};
@@ -467,6 +468,12 @@ void ControllerProcess::Loop() {
     Write(now, stepped);       // write: the arms, the controller's status
     loop.Wait();
   }
+  if (o_.session && StopRequested() && phase_.condition) {
+    signal_in_trial_ = LastStopSignal();
+    Say("stopped by signal %d during trial %d: the arms hold (%s); exiting", signal_in_trial_, phase_.trial + 1,
+        o_.arm_backend == ArmBackend::kKortex ? "braked to rest over Kortex"
+                                               : "the lab's drivers brake on the stale commands");
+  }
   overruns_ = loop.overruns();
   loop_ = nullptr;
 }
@@ -481,6 +488,7 @@ void ControllerProcess::ReadSession() {
     StartTrial(start);
   }
   if (phase_.condition && !events_.running()) {
+    Say("trial %d ended: the arms hold", phase_.trial + 1);
     phase_.condition.reset();
     phase_.drive = false;
   }
@@ -495,6 +503,10 @@ void ControllerProcess::StartTrial(const comm::TrialStart& start) {
   arm_fault_trial_ = -1;
   phase_.condition = start.condition;
   phase_.drive = model::ControllerOn(start.condition);
+  // One line per trial, numbered as the runner's prompt numbers it (1-based protocol index).
+  Say("trial %d (%s %s, participant %s): %s", start.trial + 1, std::string(model::TaskName(start.task)).c_str(),
+      std::string(model::ConditionName(start.condition)).c_str(), start.participant.c_str(),
+      phase_.drive ? "the controller drives the arms" : "no controller in this condition, the arms hold");
   if (!phase_.drive) return;
   // Set up for this participant (allocates: between trials only).
   sys_.human = model::ComputeHumanSegments(table_, start.height_m, start.mass_kg);
@@ -616,6 +628,7 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
   s.step_us = TimingSummary::Of(step_us_);
   s.realtime = realtime_.empty();
   s.arm_backend = o_.arm_backend;
+  s.signal_in_trial = signal_in_trial_;
   return s;
 }
 

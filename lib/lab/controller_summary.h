@@ -65,6 +65,9 @@ struct ControllerProcessSummary {
   bool realtime{false};   // SCHED_FIFO was granted
   ArmBackend arm_backend{ArmBackend::kSim};
   std::optional<KortexControllerSummary> kortex;
+  /// The stop signal that ended the process during a trial (0: none; between trials a signal is
+  /// the ordinary way to stop a session controller). The process then exits 128 + it.
+  int signal_in_trial{0};
 
   /// The `--summary-json` object (its timing summaries give p50, p99 and max).
   nlohmann::json ToJson() const;

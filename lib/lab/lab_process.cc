@@ -94,6 +94,7 @@ struct Counters {
   std::vector<double> silent_belt_stop_ms;  // from the runner's last valid message to the belt at rest
   double stop_s{0}, seconds{0};
   double setup_ms_max{0};  // the longest trial set-up (the lab step's construction)
+  int signal_in_trial{0};  // the stop signal that ended a session's trial (0: none)
 };
 
 // ---- Kortex arms (--arms kortex) ---------------------------------------------------------------
@@ -190,19 +191,40 @@ class LabTrialRun {
     step_.SetDriverClock(wall0_us_);
     if (session()) Event(wall0_us_, comm::kEventLabReady, "");
     DeadlineLoop loop(std::chrono::microseconds(1000));
-    while (!StopRequested() && (limit_s_ <= 0 || step_.lab().now_us() < limit_s_ * 1e6)) {
+    while (limit_s_ <= 0 || step_.lab().now_us() < limit_s_ * 1e6) {
+      if (StopRequested()) {
+        if (!session()) break;
+        // A session trial stopped by a signal winds down as after a trial_end: the belt stops and
+        // its status goes on until it is at rest, so the runner sees the stop confirmed.
+        if (stopping_since_us_ == 0 && !h_.events.ended) {  // not already winding down after a trial_end
+          stopping_since_us_ = BusClockUs();
+          interrupted_ = true;
+          end_ = "stopped by signal " + std::to_string(LastStopSignal());
+        }
+      }
       bus_.HandleReady();
-      if (session() && h_.events.pending_start) break;  // the runner moved on
-      if (session() && Ended()) break;
+      if (session() && h_.events.pending_start) {  // the runner moved on
+        end_ = "the runner started its next trial";
+        break;
+      }
+      if (session() && Ended()) {
+        if (end_.empty()) end_ = silent_ ? "the session runner went silent" : "the runner's trial_end";
+        break;
+      }
       const LabTick& tick = Step();
       Publish(tick);
       Tally(tick);
       WaitForTick(&loop, rack_);
     }
+    if (end_.empty()) end_ = StopRequested() ? "stopped by a signal" : "the time limit";
     step_.Finish();
     c_.overruns += loop.overruns();
     c_.seconds += step_.lab().now_us() * 1e-6;
   }
+  /// How the trial ended ("the runner's trial_end", "stopped by signal 15", ...).
+  const std::string& end() const { return end_; }
+  /// A stop signal came while the trial ran (not during the wind-down after the runner's end).
+  bool interrupted() const { return interrupted_; }
 
  private:
   bool session() const { return session_trial_ >= 0; }
@@ -339,6 +361,8 @@ class LabTrialRun {
   std::int64_t wall0_us_{0};
   std::int64_t stopping_since_us_{0}, at_rest_us_{0}, fault_sent_us_{0};
   bool silent_{false};
+  bool interrupted_{false};
+  std::string end_;
   slb_lcm::trial_event_t silence_fault_;
   std::int32_t frame_id_{0};
   bool said_release_{false}, said_lift_{false};
@@ -432,7 +456,20 @@ class LabProcess {
     const sim::LabTrial trial = VirtualTrial(res_, start.task, start.condition, start.participant, start.height_m,
                                              start.mass_kg, start.seed, start.trial);
     c_.stop = "none";
-    LabTrialRun(&bus_, &h_, res_, trial, start.max_duration_s + 10.0, start.trial, rack_.get(), &c_).Run();
+    // One line per trial, numbered as the runner's prompt numbers it (1-based protocol index).
+    std::fprintf(stderr, "slb-lab: trial %d (%s %s, participant %s): on the belt\n", start.trial + 1,
+                 std::string(model::TaskName(start.task)).c_str(), std::string(model::ConditionName(start.condition)).c_str(),
+                 start.participant.c_str());
+    LabTrialRun run(&bus_, &h_, res_, trial, start.max_duration_s + 10.0, start.trial, rack_.get(), &c_);
+    run.Run();
+    if (run.interrupted()) {
+      c_.signal_in_trial = LastStopSignal();
+      std::fprintf(stderr, "slb-lab: trial %d %s: the belt stopped, the arms hold; exiting\n", start.trial + 1,
+                   run.end().c_str());
+    } else {
+      std::fprintf(stderr, "slb-lab: trial %d ended (%s%s): the belt stopped\n", start.trial + 1, run.end().c_str(),
+                   c_.stop == "none" ? "" : (", stop rule " + c_.stop).c_str());
+    }
     if (h_.events.nonce == start.nonce) {  // not when the runner's next trial_start ended it
       h_.events.ended = true;
       h_.stamp.nonce = 0;
@@ -460,6 +497,7 @@ class LabProcess {
     s.trial_setup_ms_max = c_.setup_ms_max;
     s.stop = c_.stop;
     s.stop_s = c_.stop_s;
+    s.signal_in_trial = c_.signal_in_trial;
     s.mean_com_sup_model_m = c_.n ? c_.com_sup_model / static_cast<double>(c_.n) : 0.0;
     s.mean_com_sup_physics_m = c_.n ? c_.com_sup_phys / static_cast<double>(c_.n) : 0.0;
     s.realtime = realtime_.empty();

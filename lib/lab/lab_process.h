@@ -84,6 +84,9 @@ struct LabProcessSummary {
   bool realtime{false};      // SCHED_FIFO was granted
   bool kortex_arms{false};   // the arms served over Kortex
   std::vector<KortexEndpointSummary> kortex_endpoints;  // --arms kortex
+  /// The stop signal that ended a session's trial (0: none; between trials a signal is the
+  /// ordinary way to stop a session lab). The process then exits 128 + it.
+  int signal_in_trial{0};
 
   /// The `--summary-json` object.
   nlohmann::json ToJson() const;

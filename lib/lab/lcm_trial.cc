@@ -20,6 +20,7 @@
 #include "common/numbers.h"
 #include "common/realtime.h"
 #include "control/status_codes.h"
+#include "lab/fault_report.h"
 #include "lab/stop_rules.h"
 #include "lab/live_com_sup.h"
 #include "lab/wire_record.h"
@@ -74,6 +75,8 @@ struct LcmTrialExecutor::Receiver {
     model::MarkerFrame frame;
     bool have_frame{false}, new_frame{false};  // the last frame was plausible; a plausible one came
     std::array<model::FullJoints, model::kMaxArms> arm_q;
+    std::array<int, model::kMaxArms> arm_state{-1, -1, -1, -1};  // the last arm_status_t.state per arm
+    std::int64_t last_arm_status_us{0};                           // wall clock of the last arm status
     long rejected{0}, foreign{0}, implausible{0};
     std::string first_implausible;
     // The belt's stop, confirmed by this trial's treadmill status after `stop_us`.
@@ -199,6 +202,8 @@ struct LcmTrialExecutor::Receiver {
     const model::ArmModel& arm = backpack.arms[static_cast<std::size_t>(msg.arm)];
     if (!Plausible(msg.utime, "arm status", comm::PlausibleArm(st, arm, bounds, &why), why)) return;
     trial.arm_q[static_cast<std::size_t>(msg.arm)] = st.q;
+    trial.arm_state[static_cast<std::size_t>(msg.arm)] = msg.state;
+    trial.last_arm_status_us = BusClockUs();
     store::ArmStatusSample row;
     if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) Record(row);
   }
@@ -245,7 +250,7 @@ class LcmTrialExecutor::Trial {
       if (!end) end = RunBelt();
       return Stop(*end);
     } catch (const std::exception& e) {
-      return Stop(Ending{model::StopReason::kFault, std::string("lcm trial: ") + e.what(), true, 0.0});
+      return Stop(Fault(std::string("lcm trial: ") + e.what(), 0.0, FaultSource::kOther));
     }
   }
 
@@ -256,9 +261,17 @@ class LcmTrialExecutor::Trial {
     std::string why;
     bool early{false};
     double duration_s{0};
+    FaultSource source{FaultSource::kOther};  // a fault's: whose it is (the next step)
+    std::string where{};                      // a fault's: " on URL (...)"
   };
-  Ending Fault(const std::string& why, double duration_s = 0) {
-    return Ending{model::StopReason::kFault, why, true, duration_s};
+  // A fault `duration_s` into the trial (before the belt started: 0), with what it is about.
+  Ending Fault(const std::string& why, double duration_s, FaultSource source, const std::string& where = "") {
+    return Ending{model::StopReason::kFault, why, true, duration_s, source, where};
+  }
+  // A process's own fault event: its detail names the process ("slb-controller: ...").
+  Ending ProcessFault(const std::string& detail, double duration_s) {
+    const bool controller = detail.rfind("slb-controller", 0) == 0;
+    return Fault(detail, duration_s, controller ? FaultSource::kController : FaultSource::kLab);
   }
   bool Aborted() const { return abort_ != nullptr && abort_->load(); }
 
@@ -285,19 +298,20 @@ class LcmTrialExecutor::Trial {
     const Receiver::TrialState& t = r_.trial;
     while (!t.lab_ready && t.lab_fault.empty()) {
       if (BusClockUs() - asked_us_ > ex_.options_.lab_timeout_s * 1e6) {
-        return Fault("no lab answered the trial start within " + std::to_string(ex_.options_.lab_timeout_s) + " s" +
-                     where_ + " (is `slb-lab --session` running on that URL?)");
+        return Fault("no lab answered the trial start", 0.0, FaultSource::kLab,
+                     " within " + FormatDuration(ex_.options_.lab_timeout_s) + where_ +
+                         " (is `slb-lab --session` running on that URL?)");
       }
       if (Aborted()) return Ending{model::StopReason::kOperatorAbort, "", true, 0.0};
       Pump(10);
     }
-    if (!t.lab_fault.empty()) return Fault("the lab refused the trial: " + t.lab_fault);
+    if (!t.lab_fault.empty()) return Fault("the lab refused the trial: " + t.lab_fault, 0.0, FaultSource::kLab);
     while (comp_ && t.controller_mode != static_cast<int>(control::ControllerMode::kActive)) {
-      if (!t.lab_fault.empty()) return Fault(t.lab_fault);
+      if (!t.lab_fault.empty()) return ProcessFault(t.lab_fault, 0.0);
       if (BusClockUs() - asked_us_ > (ex_.options_.lab_timeout_s + ex_.options_.controller_timeout_s) * 1e6) {
-        return Fault(std::string("the controller did not become active") + where_ +
-                     (t.controller_mode < 0 ? " (no controller status: is `slb-controller --session` running?)"
-                                            : " (it holds: stale inputs or rejected solutions)"));
+        return Fault("the controller did not become active", 0.0, FaultSource::kController,
+                     where_ + (t.controller_mode < 0 ? " (no controller status: is `slb-controller --session` running?)"
+                                                     : " (it holds: stale inputs or rejected solutions)"));
       }
       Pump(10);
     }
@@ -322,15 +336,14 @@ class LcmTrialExecutor::Trial {
       const std::optional<model::StopReason> stop =
           StopNow(plan_, StopSignals{since, t.foot_lift, t.button_seen && !t.button_pressed, Aborted()});
       if (stop) return Ending{*stop, "", false, since * 1e-6};
-      if (!t.lab_fault.empty()) return Fault(t.lab_fault, since * 1e-6);  // a lab process's "fault" event
+      if (!t.lab_fault.empty()) return ProcessFault(t.lab_fault, since * 1e-6);  // a process's "fault" event
+      const std::string nothing = " (nothing for " + FormatDuration(ex_.options_.silence_s) + where_ + ")";
       if (now - t.last_lab_us > silence_us) {
-        return Fault("the lab stopped publishing (nothing for " + std::to_string(ex_.options_.silence_s) + " s)" + where_,
-                     since * 1e-6);
+        return Fault("slb-lab stopped publishing", since * 1e-6, FaultSource::kLab, nothing);
       }
       if (comp_ && now - t.last_controller_us > silence_us) {
-        return Fault("the controller stopped publishing its status (nothing for " +
-                         std::to_string(ex_.options_.silence_s) + " s)" + where_,
-                     since * 1e-6);
+        controller_silent_ = true;
+        return Fault("slb-controller stopped publishing its status", since * 1e-6, FaultSource::kController, nothing);
       }
       if (live_) line.Update(since, &t, live_);
     }
@@ -360,6 +373,10 @@ class LcmTrialExecutor::Trial {
       if (!t.belt_stopped) stop_note = "the treadmill did not confirm the belt's stop within 2 s";
     }
     TrialOutcome out{end.reason, end.duration_s, end.why, t.t0_us != 0};
+    if (end.reason == model::StopReason::kFault) {
+      out.detail = DescribeFault(StateAtTheEnd(end));
+      return out;
+    }
     if (end.early) {
       if (!stop_note.empty()) out.detail += "; " + stop_note;
       return out;
@@ -368,6 +385,25 @@ class LcmTrialExecutor::Trial {
     if (!stop_note.empty()) notes.push_back(stop_note);
     for (const std::string& n : notes) out.detail += (out.detail.empty() ? "" : "; ") + n;
     return out;
+  }
+
+  // The belt's and the arms' state at the end of a faulted trial, for the operator.
+  FaultState StateAtTheEnd(const Ending& end) const {
+    const Receiver::TrialState& t = r_.trial;
+    FaultState s;
+    s.what = end.why;
+    s.source = end.source;
+    s.where = end.where;
+    s.at_s = t.t0_us != 0 ? end.duration_s : -1.0;
+    s.belt_started = t.t0_us != 0;
+    s.belt_stop_confirmed = t.belt_stopped;
+    s.condition = plan_.condition;
+    s.controller_heard = t.controller_mode >= 0;
+    s.controller_silent = controller_silent_ || end.source == FaultSource::kController;
+    s.num_arms = r_.num_arms;
+    s.arm_state = t.arm_state;
+    if (t.last_arm_status_us != 0) s.arm_status_age_s = (BusClockUs() - t.last_arm_status_us) * 1e-6;
+    return s;
   }
 
   // What the trial's receiver refused, said with its outcome.
@@ -437,6 +473,7 @@ class LcmTrialExecutor::Trial {
     ex_.bus_->Handle(ms);
   }
 
+  bool controller_silent_{false};  // the controller fell silent during the belt
   LcmTrialExecutor& ex_;
   Receiver& r_;
   const TrialPlan& plan_;

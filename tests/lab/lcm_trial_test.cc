@@ -139,7 +139,8 @@ TEST_F(LcmTrialTest, ALabProcesssFaultEndsTheTrialWithItsDetail) {
   lab_.script.fault = "slb-controller: Kortex arm 192.168.1.10: no feedback for 3 cycles; the arms hold";
   const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 5.0));
   EXPECT_EQ(out.reason, model::StopReason::kFault);
-  EXPECT_EQ(out.detail, lab_.script.fault);
+  EXPECT_EQ(out.detail.rfind(lab_.script.fault + ", ", 0), 0u) << out.detail;
+  EXPECT_NE(out.detail.find("Next: start or restart `slb-controller --session`"), std::string::npos) << out.detail;
   EXPECT_LT(out.duration_s, 1.0);
 }
 
@@ -147,8 +148,9 @@ TEST_F(LcmTrialTest, ALabThatFallsSilentFaultsTheTrialAndNamesTheUrl) {
   lab_.script.silent_from_beat = 2;
   const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 5.0));
   EXPECT_EQ(out.reason, model::StopReason::kFault);
-  EXPECT_EQ(out.detail.rfind("the lab stopped publishing (nothing for 0.500000 s) on memq://", 0), 0u) << out.detail;
-  EXPECT_NE(out.detail.find(kNoConfirmation), std::string::npos) << "its belt ran: its stop is unconfirmed";
+  EXPECT_EQ(out.detail.rfind("slb-lab stopped publishing (nothing for 0.5 s on memq://", 0), 0u) << out.detail;
+  EXPECT_NE(out.detail.find("Belt: its stop was NOT confirmed within 2 s"), std::string::npos)
+      << "its belt ran: its stop is unconfirmed: " << out.detail;
 }
 
 TEST_F(LcmTrialTest, CompWaitsForAnActiveController) {
