@@ -47,6 +47,7 @@ void CheckStored(store::Database* db, std::int64_t id, const StudyMetrics& study
 ReportSummary GenerateReport(const ReportRequest& request) {
   const auto start = std::chrono::steady_clock::now();
   ReportSummary summary;
+  summary.database = std::filesystem::path(request.db_path).filename().string();
   StudyMetrics study;
   {
     std::unique_ptr<store::Database> db = std::make_unique<store::Database>(request.db_path, ReadOnly());

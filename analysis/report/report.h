@@ -32,6 +32,7 @@ struct ReportSummary {
   std::optional<std::int64_t> analysis_id;  // the analysis the report shows (null: computed, not stored)
   bool stored_new{false};                   // a new analysis was stored by this run
   std::string provenance;                   // one sentence: where the parameters came from
+  std::string database;                     // the database's file name, as the page names it
   int trials{0};
   int figures{0};
   double seconds{0.0};                      // wall time of GenerateReport

@@ -1,5 +1,7 @@
 // WriteReport: stats.json, figures, report.md and the self-contained index.html.
+#include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -8,9 +10,11 @@
 #include "analysis/metrics/study_stats.h"
 #include "analysis/report/report.h"
 #include "analysis/stats/results_text.h"
+#include "analysis/stats/wilcoxon.h"
 #include "common/error.h"
 #include "common/file_write.h"
 #include "common/numbers.h"
+#include "common/options.h"
 
 namespace slb::analysis {
 namespace {
@@ -119,6 +123,34 @@ std::string Mm(const nlohmann::json& d, const char* key) {
   return d.contains(key) && d[key].is_number() ? Fmt(nlohmann::json(1000.0 * d[key].get<double>()), "%.2f") : "-";
 }
 
+// The smallest two-sided p the signed-rank test (the report's convention, stats.json "wilcoxon")
+// can give for n pairs: that of n distinct differences of one sign (V = n(n + 1)/2; exact:
+// 2 / 2^n), computed by the test itself.
+double SmallestSignedRankP(int n) {
+  std::vector<double> a(static_cast<std::size_t>(n)), b(static_cast<std::size_t>(n), 0.0);
+  for (int i = 0; i < n; ++i) a[static_cast<std::size_t>(i)] = i + 1.0;
+  return WilcoxonSignedRank(a, b).p;
+}
+
+// Holm multiplies the smallest of m p-values by m (holm.h), so no pair of n participants can be
+// significant when m x SmallestSignedRankP(n) > alpha, whatever the data. Said, with the n that
+// would be needed, so that a significant Friedman test without a significant pair is not misread.
+void PosthocFloor(Doc* doc, int n, int pairs) {
+  if (n < 1 || pairs < 1) return;
+  const double p_min = SmallestSignedRankP(n);
+  const double holm_min = std::min(1.0, pairs * p_min);
+  if (holm_min <= kAlpha) return;
+  int needed = n + 1;
+  while (needed < 50 && pairs * SmallestSignedRankP(needed) > kAlpha) ++needed;
+  doc->Para("With n = " + std::to_string(n) + " and " + std::to_string(pairs) +
+                " post-hoc pairs no pair can reach \u03b1 = .05 after Holm's correction, whatever the data: the "
+                "smallest p a Wilcoxon signed-rank test can give for " + std::to_string(n) + " pairs is p " +
+                FormatP(p_min) + " (every difference of one sign), and Holm's smallest adjusted p is " +
+                std::to_string(pairs) + " \u00d7 that, p " + FormatP(holm_min) + ". A pair can reach .05 from n = " +
+                std::to_string(needed) + ".",
+            "warning");
+}
+
 void MetricSection(Doc* doc, const std::string& label, const nlohmann::json& m, const std::vector<std::string>& conditions) {
   doc->Heading(3, label);
   const std::size_t n = m["participants"].size();
@@ -149,6 +181,7 @@ void MetricSection(Doc* doc, const std::string& label, const nlohmann::json& m, 
               (significant ? " (significant at \u03b1 = .05)." : " (not significant at \u03b1 = .05)."));
   }
   for (const auto& w : m["warnings"]) doc->Para("Warning: " + w.get<std::string>() + ".", "warning");
+  PosthocFloor(doc, static_cast<int>(n), static_cast<int>(m["posthoc"].size()));
   // Post-hoc pairs that were computed; none: a sentence instead of an empty table.
   Table posthoc;
   posthoc.header = {"pair", "V", "p", "p (Holm)", "d_av", "d_z", "method"};
@@ -200,6 +233,16 @@ void MetricSection(Doc* doc, const std::string& label, const nlohmann::json& m, 
     else shapiro.rows.push_back({c, Fmt(s["w"]), Fmt(s["p"]), std::to_string(s["n"].get<int>()), ""});
   }
   doc->Add(shapiro);
+}
+
+// Now in UTC, "2026-12-24 03:20 UTC".
+std::string UtcNow() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M UTC", &utc);
+  return text;
 }
 
 // Parameters (one row each) and conventions, as text tables.
@@ -266,11 +309,13 @@ int WriteReport(const StudyMetrics& study, const nlohmann::json& stats, const Re
 
   Doc doc;
   doc.Heading(1, "Balance study report");
-  doc.Para("Analysis: " + (summary.analysis_id ? std::to_string(*summary.analysis_id) : std::string("not stored")) +
-           " - " + summary.provenance + ". " + Plural(study.trials.size(), "completed trial") + ", " +
-           Plural(study.participants.size(), "participant") + ". Distances in the tables and figures in mm " +
-           "(stats.json: m).");
-  ParametersSection(&doc, stats);
+  // What the page is of: the software, when, the database and the analysis; then the results, and
+  // the parameter tables last.
+  doc.Para(slb::VersionText() + ", written " + UtcNow() + "; database " + summary.database + "; analysis " +
+           (summary.analysis_id ? std::to_string(*summary.analysis_id) : std::string("not stored")) + " (" +
+           summary.provenance + ").");
+  doc.Para(Plural(study.trials.size(), "completed trial") + ", " + Plural(study.participants.size(), "participant") +
+           ". Distances in the tables and figures in mm (stats.json: m).");
   if (!summary.notes.empty()) {
     doc.Heading(2, "Excluded data and warnings");
     doc.List(summary.notes);
@@ -291,15 +336,21 @@ int WriteReport(const StudyMetrics& study, const nlohmann::json& stats, const Re
   for (const FigureSpec& f : figures) {
     if (f.name == "cop_sup_fig4") doc.Figure(f, figures_dir);
   }
+  ParametersSection(&doc, stats);
   WriteFile(out_dir / "report.md", doc.md);
   const std::string html =
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
       "<title>Balance study report</title>\n"
       "<style>body{font-family:sans-serif;max-width:1100px;margin:auto;padding:1em;line-height:1.4}"
-      "p,li,td,figcaption{overflow-wrap:anywhere}"
+      // Numbers are never broken: a long word breaks only when it cannot fit a line (break-word,
+      // which leaves a table's minimum widths alone; `anywhere` shrank cells to a digit); number
+      // cells do not wrap; a table wider than the page scrolls in its own box.
+      "p,li,figcaption,table.text td{overflow-wrap:break-word}"
       "div.table{overflow-x:auto;max-width:100%}table{border-collapse:collapse;margin:0.5em 0}"
-      "td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;vertical-align:top}"
+      "td,th{border:1px solid #bbb;padding:2px 8px;text-align:right;vertical-align:top;white-space:nowrap}"
+      "th,table.text td{white-space:normal}"
+      "@media (max-width:700px){td,th{padding:2px 4px}table{font-size:90%}}"
       "td:first-child,th:first-child,table.text td,table.text th{text-align:left}"
       "th{background:#eee}p.warning{color:#8a4b00}figure{margin:1em 0}img{max-width:100%;height:auto}"
       "figcaption{font-size:90%;color:#333}</style>\n"

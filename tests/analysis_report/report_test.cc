@@ -322,6 +322,33 @@ TEST(ReportGoldenTest, TheGoldenFileIsTheSyntheticStudysClosedForms) {
   }
 }
 
+// Issue 25 item 7: the page says what it is of before anything else (version, date, database,
+// analysis), gives the results before the parameter tables, and says when no post-hoc pair can
+// reach alpha: 4 participants, 3 pairs: the exact signed-rank test's smallest p is 2 / 2^4 =
+// .125, Holm's smallest adjusted p 3 x .125 = .375; n = 7 is the first with 3 x 2 / 2^7 <= .05.
+TEST_F(ReportTest, ThePageSaysWhatItIsResultsFirstAndWhenNoPairCanBeSignificant) {
+  ReportRequest request;
+  request.db_path = Db();
+  request.out_dir = dir_->path() / "report_page";
+  GenerateReport(request);
+  const std::string md = ReadBytes(request.out_dir / "report.md");
+  const std::size_t heading = md.find("# Balance study report\n\n");
+  ASSERT_EQ(heading, 0u) << md.substr(0, 200);
+  const std::string first = md.substr(24, md.find('\n', 24) - 24);
+  EXPECT_EQ(first.rfind("slbalance ", 0), 0u) << first;
+  EXPECT_NE(first.find(", written 20"), std::string::npos) << first;
+  EXPECT_NE(first.find(" UTC; database " + std::filesystem::path(Db()).filename().string() + "; analysis 1 ("),
+            std::string::npos)
+      << first;
+  EXPECT_LT(md.find("## Task frontal_bow"), md.find("## Parameters and conventions"));
+  EXPECT_NE(md.find("With n = 4 and 3 post-hoc pairs no pair can reach \u03b1 = .05 after Holm's correction, "
+                    "whatever the data: the smallest p a Wilcoxon signed-rank test can give for 4 pairs is p = .125 "
+                    "(every difference of one sign), and Holm's smallest adjusted p is 3 \u00d7 that, p = .375. A "
+                    "pair can reach .05 from n = 7."),
+            std::string::npos)
+      << md;
+}
+
 TEST_F(ReportTest, ReanalyzeAddsAnAnalysisAndKeepsTheEarlierOnes) {
   ReportRequest request;
   request.db_path = Db();
