@@ -1,6 +1,7 @@
 #include "analysis/figures/study_figures.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -20,6 +21,13 @@ std::string Letter(std::size_t i) { return std::string(1, static_cast<char>('A' 
 
 std::string Word(model::Task t) { return std::string(model::TaskName(t)); }
 std::string Word(model::Condition c) { return std::string(model::ConditionName(c)); }
+// A task as a reader writes it: "frontal_bow" -> "Frontal bow".
+std::string Human(model::Task t) {
+  std::string text = Word(t);
+  for (char& ch : text) ch = ch == '_' ? ' ' : ch;
+  if (!text.empty()) text[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(text[0])));
+  return text;
+}
 
 std::vector<std::string> Words(const std::vector<model::Condition>& conditions) {
   std::vector<std::string> out;
@@ -93,15 +101,23 @@ FigureSpec TimeCoursePanel(const StudyMetrics& study, model::Task task, std::siz
     return s;
   };
   std::vector<std::vector<double>> participant_curves;
-  for (const auto& [pid, curves] : by_participant) {
-    participant_curves.push_back(MeanWhereAll(curves));
-    f.series.push_back(series(participant_curves.back(), participant_curves.size() == 1 ? "participants" : "",
-                              "lines lw 1 lc rgb '#aaaaaa'"));
+  for (const auto& [pid, curves] : by_participant) participant_curves.push_back(MeanOfAvailable(curves).mean);
+  if (participant_curves.empty()) return f;
+  // Drawn in this order: the band (behind), the participants' thin lines, the mean on top.
+  const PointwiseStats population = MeanOfAvailable(participant_curves);
+  std::vector<double> low(population.mean.size()), high(population.mean.size());
+  for (std::size_t i = 0; i < low.size(); ++i) {
+    low[i] = population.mean[i] - population.sd[i];  // NaN (no band) where fewer than 2 participants
+    high[i] = population.mean[i] + population.sd[i];
   }
-  if (!participant_curves.empty()) {
-    f.series.push_back(series(MeanWhereAll(participant_curves), "population mean",
-                              "lines lw 3 lc rgb '" + ConditionColor(condition) + "'"));
+  Series band = series(low, "\u00b11 SD", "filledcurves fs transparent solid 0.25 noborder lc rgb '" +
+                                                ConditionColor(condition) + "'");
+  for (double v : high) band.y2.push_back(kMmPerM * v);
+  f.series.push_back(std::move(band));
+  for (std::size_t p = 0; p < participant_curves.size(); ++p) {
+    f.series.push_back(series(participant_curves[p], p == 0 ? "participants" : "", "lines lw 1 lc rgb '#aaaaaa'"));
   }
+  f.series.push_back(series(population.mean, "population mean", "lines lw 3 lc rgb '" + ConditionColor(condition) + "'"));
   return f;
 }
 
@@ -181,7 +197,7 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
     const std::string task = Word(t);
     FigureSpec f;
     f.name = task + "_fig3";
-    f.title = "Results in " + task + " trials";
+    f.title = Human(t) + " trials: CoM-SUP distance and horizontal GRF by condition";
     f.cols = static_cast<int>(std::max<std::size_t>(3, k));
     f.rows = 2;
     f.width_px = 420 * f.cols;
@@ -191,7 +207,10 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
     // A-C on one y-axis, from 0 (a distance) to the largest value shown.
     std::vector<double> all{0.0};
     for (const FigureSpec& p : f.panels) {
-      for (const Series& s : p.series) all.insert(all.end(), s.y.begin(), s.y.end());
+      for (const Series& s : p.series) {
+        all.insert(all.end(), s.y.begin(), s.y.end());
+        all.insert(all.end(), s.y2.begin(), s.y2.end());
+      }
     }
     for (FigureSpec& p : f.panels) p.yrange = PaddedRange(all);
     // Cells left empty so that D and E start the second row.
@@ -206,11 +225,12 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
       const auto [lo, hi] = std::minmax_element(durations.begin(), durations.end());
       span = " (the trials lasted " + Seconds(*lo) + "-" + Seconds(*hi) + " s)";
     }
-    f.caption = "Results in " + task + " trials. " + abc + ": CoM-SUP distance over the trial in the " +
+    f.caption = Human(t) + " trials. " + abc + ": CoM-SUP distance over the trial in the " +
                 Join(Words(study.conditions)) + " conditions for each participant (thin lines: mean over the participant's " +
                 "trials) and the population average (thick line: mean over the participants); time is normalised " +
-                "to % of each trial's duration" + span + ", so a shorter trial does not end inside the average; a " +
-                "mean is drawn only where every averaged curve has a value; one y-axis, mm. " + Letter(k) +
+                "to % of each trial's duration" + span + ", so a shorter trial does not end inside the average; each " +
+                "mean is over the curves with a value at that time (an occluded stretch of one trial does not cut " +
+                "the line); band: \u00b11 SD over the participants; one y-axis, mm. " + Letter(k) +
                 ": average CoM-SUP distance per participant (mean of its trials' means) in each condition; thick: " +
                 "mean over participants. " + Letter(k + 1) +
                 ": horizontal ground reaction force on the body (the negative of the plates' summed Fx, Fy), equal " +
@@ -222,17 +242,17 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
   }
   FigureSpec g;
   g.name = "cop_sup_fig4";
-  g.title = "CoP-SUP distance";
+  g.title = "CoP-SUP distance by condition";
   g.cols = static_cast<int>(std::max<std::size_t>(1, study.tasks.size()));
   g.width_px = 480 * g.cols;
   g.height_px = 420;
   std::vector<std::string> parts;
   std::vector<double> all{0.0};
   for (std::size_t ti = 0; ti < study.tasks.size(); ++ti) {
-    g.panels.push_back(MeansPanel(study, study.tasks[ti], kCopSup, Letter(ti) + "  " + Word(study.tasks[ti]),
+    g.panels.push_back(MeansPanel(study, study.tasks[ti], kCopSup, Letter(ti) + "  " + Human(study.tasks[ti]),
                                   "CoP-SUP distance"));
     for (const Series& s : g.panels.back().series) all.insert(all.end(), s.y.begin(), s.y.end());
-    parts.push_back(Letter(ti) + " " + Word(study.tasks[ti]));
+    parts.push_back(Letter(ti) + " " + Human(study.tasks[ti]));
   }
   for (FigureSpec& p : g.panels) p.yrange = PaddedRange(all);
   g.caption = "CoP-SUP distance. Average distance over each trial for every participant (mean of its trials' means) " +

@@ -31,14 +31,33 @@ std::vector<double> NormaliseTime(const std::vector<double>& t_s, const std::vec
   return out;
 }
 
-std::vector<double> MeanWhereAll(const std::vector<std::vector<double>>& curves) {
-  if (curves.empty()) return {};
-  std::vector<double> out(curves.front().size(), 0.0);
-  for (std::size_t i = 0; i < out.size(); ++i) {
+PointwiseStats MeanOfAvailable(const std::vector<std::vector<double>>& curves) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  PointwiseStats out;
+  std::size_t points = 0;
+  for (const auto& c : curves) points = std::max(points, c.size());
+  out.mean.assign(points, nan);
+  out.sd.assign(points, nan);
+  out.n.assign(points, 0);
+  for (std::size_t i = 0; i < points; ++i) {
+    double sum = 0.0;
+    int n = 0;
     for (const auto& c : curves) {
-      const double v = i < c.size() ? c[i] : std::numeric_limits<double>::quiet_NaN();
-      out[i] += v / static_cast<double>(curves.size());  // NaN propagates
+      if (i < c.size() && std::isfinite(c[i])) {
+        sum += c[i];
+        ++n;
+      }
     }
+    out.n[i] = n;
+    if (n == 0) continue;
+    const double mean = sum / n;
+    out.mean[i] = mean;
+    if (n < 2) continue;
+    double ss = 0.0;
+    for (const auto& c : curves) {
+      if (i < c.size() && std::isfinite(c[i])) ss += (c[i] - mean) * (c[i] - mean);
+    }
+    out.sd[i] = std::sqrt(ss / (n - 1));
   }
   return out;
 }

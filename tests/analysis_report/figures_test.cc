@@ -71,10 +71,15 @@ TEST(TimeNormaliseTest, ResamplesLinearlyAndNeverBridgesAGap) {
   EXPECT_TRUE(std::isnan(u[6]));  // the NaN frame itself
   EXPECT_TRUE(std::isnan(u[7]));
   EXPECT_DOUBLE_EQ(u[8], 4.0);  // the last frame
-  const std::vector<double> m = MeanWhereAll({{1.0, 2.0, 3.0}, {3.0, std::nan(""), 5.0}});
-  EXPECT_DOUBLE_EQ(m[0], 2.0);
-  EXPECT_TRUE(std::isnan(m[1]));
-  EXPECT_DOUBLE_EQ(m[2], 4.0);
+  // The mean over the curves with a value: 2, 2 (one curve), 4; SD sqrt(2) where two values.
+  const PointwiseStats m = MeanOfAvailable({{1.0, 2.0, 3.0}, {3.0, std::nan(""), 5.0}});
+  EXPECT_DOUBLE_EQ(m.mean[0], 2.0);
+  EXPECT_DOUBLE_EQ(m.mean[1], 2.0);
+  EXPECT_DOUBLE_EQ(m.mean[2], 4.0);
+  EXPECT_DOUBLE_EQ(m.sd[0], std::sqrt(2.0));
+  EXPECT_TRUE(std::isnan(m.sd[1]));
+  EXPECT_EQ(m.n, (std::vector<int>{2, 1, 2}));
+  EXPECT_TRUE(std::isnan(MeanOfAvailable({{std::nan("")}}).mean[0]));
   EXPECT_TRUE(std::isnan(NormaliseTime({0.0}, {1.0}, 5)[0]));
 }
 
@@ -107,6 +112,41 @@ TEST(StudyFiguresTest, PopulationMeanHasNoStepWhereATrialEnds) {
   EXPECT_NE(fig3.caption.find("4.7-7.5 s"), std::string::npos) << fig3.caption;
 }
 
+// Issue 25 item 6: the population mean is a continuous line wherever a participant has data.
+// P1's trial is occluded from 30 to 40 % of the trial (NaN); P2's is complete. The mean is finite
+// at every point (P2 alone inside the gap: its closed form 20 + 30 u + 2 mm there), and the
+// +-1 SD band has its closed form |offset difference| / sqrt(2) = sqrt(2) mm outside the gap.
+TEST(StudyFiguresTest, ThePopulationMeanIsContinuousWhereDataExistWithItsBand) {
+  StudyMetrics study = Study({6.0, 6.0});
+  TrialRecord occluded = Trial("P0", model::Condition::kNoComp, 6.0, 0.0);
+  for (std::size_t k = 0; k < occluded.series.t_s.size(); ++k) {
+    const double u = occluded.series.t_s[k] / 6.0;
+    if (u >= 0.30 && u <= 0.40) occluded.series.com_sup_m[k] = std::nan("");
+  }
+  study.trials = {occluded, Trial("P1", model::Condition::kNoComp, 6.0, 0.002)};
+  study.participants = {"P0", "P1"};
+  const std::vector<FigureSpec> figures = StudyFigures(study);
+  const FigureSpec& b = figures[0].panels[1];
+  const Series* mean = Find(b, "population mean");
+  ASSERT_NE(mean, nullptr);
+  ASSERT_EQ(mean->y.size(), static_cast<std::size_t>(kNormalisedPoints));
+  int alone = 0;
+  for (std::size_t i = 0; i < mean->y.size(); ++i) {
+    const double u = mean->x[i] / 100.0;
+    ASSERT_TRUE(std::isfinite(mean->y[i])) << "the mean line is cut at " << mean->x[i] << " %";
+    const bool in_gap = u > 0.30 - 1e-9 && u < 0.40 + 1e-9;
+    if (in_gap) ++alone;
+    EXPECT_NEAR(mean->y[i], 20.0 + 30.0 * u + (in_gap ? 2.0 : 1.0), 1e-6) << "at " << mean->x[i] << " %";
+  }
+  EXPECT_GT(alone, 15);  // the gap lies on about 20 of the 201 points
+  const Series* band = Find(b, "\u00b11 SD");
+  ASSERT_NE(band, nullptr);
+  ASSERT_EQ(band->y2.size(), band->y.size());
+  EXPECT_NEAR(band->y2[0] - band->y[0], 2.0 * std::sqrt(2.0), 1e-6);  // mean +- SD, SD of {a, a + 2} mm
+  EXPECT_NE(b.series.back().title, "\u00b11 SD") << "the band is drawn behind the lines";
+  EXPECT_EQ(b.series.back().title, "population mean") << "the mean is drawn on top";
+}
+
 TEST(StudyFiguresTest, PanelsShareOneAxisInMillimetresAndTheGrfIsSquare) {
   StudyMetrics study = Study({4.7, 5.4, 6.1, 7.5});
   study.trials.push_back(Trial("P1", model::Condition::kComp, 6.0, -0.015));  // a lower curve in C
@@ -121,9 +161,11 @@ TEST(StudyFiguresTest, PanelsShareOneAxisInMillimetresAndTheGrfIsSquare) {
     EXPECT_EQ(fig3.panels[p].yrange->lo, fig3.panels[0].yrange->lo);
     EXPECT_EQ(fig3.panels[p].yrange->hi, fig3.panels[0].yrange->hi);
   }
-  // From 0 to the largest value shown (NoComp's 20 + 30 + 2 mm), padded by 5 %.
-  EXPECT_NEAR(fig3.panels[0].yrange->hi, 52.0 + 0.05 * 52.0, 1e-9);
-  EXPECT_NEAR(fig3.panels[0].yrange->lo, -0.05 * 52.0, 1e-9);
+  // From 0 to the largest value shown, padded by 5 %: the top of NoComp's band at 100 %, the mean
+  // of 50 and 52 mm plus their SD, 51 + sqrt(2) mm (above P2's own 52 mm).
+  const double top = 51.0 + std::sqrt(2.0);
+  EXPECT_NEAR(fig3.panels[0].yrange->hi, top + 0.05 * top, 1e-9);
+  EXPECT_NEAR(fig3.panels[0].yrange->lo, -0.05 * top, 1e-9);
   EXPECT_EQ(fig3.panels[3].ylabel, "CoM-SUP distance (mm)");
   EXPECT_NEAR(Find(fig3.panels[3], "mean")->y[1], 36.0, 1e-9);  // (35 + 37) / 2 mm
   const FigureSpec& e = fig3.panels[4];

@@ -136,7 +136,7 @@ TEST_F(ReportTest, WritesEveryFileSelfContainedAndStoresTheFirstAnalysis) {
   EXPECT_NE(html.find("Friedman"), std::string::npos);
   EXPECT_NE(html.find("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"), std::string::npos);
   // Numbered captions, a parameter table, descriptive statistics and results sentences.
-  for (const char* text : {"<b>Figure 1.</b> Results in frontal_bow trials.", "<b>Figure 2.</b> Results in lateral_bow",
+  for (const char* text : {"<b>Figure 1.</b> Frontal bow trials.", "<b>Figure 2.</b> Lateral bow trials.",
                            "<b>Figure 3.</b> CoP-SUP distance.", "<th>parameter</th><th>value</th>",
                            "<td>cutoff_hz</td><td>2</td>", "mean \u00b1 SD (mm)", "median [IQR] (mm)",
                            "Friedman test, 4 participants with every condition: \u03c7\u00b2(2) = ",
