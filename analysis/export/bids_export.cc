@@ -140,6 +140,25 @@ struct EventRow {
   std::string duration, trial_type, value;
 };
 
+// A participant's visits: the sessions (oldest first) of one protocol that follow each other
+// within 12 h of the previous one's end (its start when it was never ended), so a quit and its
+// resume, or a crash and its recovery, are one visit; another protocol or a later day is another.
+std::vector<std::vector<store::Session>> Visits(const std::vector<store::Session>& sessions) {
+  constexpr std::int64_t kSameVisitUs = 12LL * 3600 * 1000000;
+  std::vector<std::vector<store::Session>> visits;
+  std::optional<std::int64_t> last_end_us;
+  for (const store::Session& s : sessions) {
+    const std::optional<std::int64_t> start_us = ParseUtcUs(s.started_utc);
+    const bool same = !visits.empty() && visits.back().back().info.protocol_name == s.info.protocol_name &&
+                      start_us && last_end_us && *start_us - *last_end_us <= kSameVisitUs;
+    if (!same) visits.emplace_back();
+    visits.back().push_back(s);
+    const std::optional<std::int64_t> end_us = s.ended_utc ? ParseUtcUs(*s.ended_utc) : std::nullopt;
+    last_end_us = end_us ? end_us : start_us;
+  }
+  return visits;
+}
+
 }  // namespace
 
 std::string BidsLabel(const std::string& id, const std::string& what) {
@@ -180,12 +199,17 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
               {"GeneratedBy",
                {{{"Name", "slbalance"},
                  {"Version", software_version},
-                 {"Description", "slb export bids from the study database " + db->path()}}}}});
+                 {"Description",
+                  "slb export bids from the study database " + fs::path(db->path()).filename().string()}}}}});
   {
     WriteFile(
         out_dir / "README",
-        "Balance-augmentation study exported by slbalance (slb export bids) from " + db->path() +
+        "Balance-augmentation study exported by slbalance (slb export bids) from the study database " +
+            fs::path(db->path()).filename().string() +
             ".\n\n"
+            "One session (ses-1, ses-2, ...) per visit of a participant: the sessions of one protocol that "
+            "follow each other within 12 h, a quit and its resume included. Superseded attempts (a trial "
+            "redone) are left out; the attempt that replaced them is the run.\n\n"
             "Per trial (run) up to five tracking systems: mocap (marker positions, m), forceplates (force "
             "on the plate and moment about its origin, N and N.m), arms (Gen3 joint angles, deg), "
             "treadmill (belt speed, m/s) and button (held = 1). World frame: x forward, y left, z up "
@@ -207,78 +231,85 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
 
   for (const store::Participant& p : participants) {
     const std::string sub = "sub-" + BidsLabel(p.id, "participant id");
-    for (const store::Session& session : db->ListSessions(p.id)) {
-      const std::string ses = "ses-" + std::to_string(session.id);
+    const std::vector<std::vector<store::Session>> visits = Visits(db->ListSessions(p.id));
+    for (std::size_t v = 0; v < visits.size(); ++v) {
+      const std::string ses = "ses-" + std::to_string(v + 1);
       const fs::path ses_dir = out_dir / sub / ses;
-      const std::vector<store::Event> events = db->ListEvents(session.id);
       std::vector<std::vector<std::string>> scans;
       std::map<std::pair<model::Task, model::Condition>, int> runs;  // (task, condition) -> last run
-      for (const store::Trial& trial : db->ListTrials(session.id)) {
-        if (trial.status == model::TrialStatus::kSkipped) continue;
-        const std::int64_t id = trial.id;
-        int incomplete_plates = 0, incomplete_arms = 0;
-        std::vector<MotionTable> tables;
-        tables.push_back(MocapTable(store::ReadMocapFrames(db, id)));
-        tables.push_back(ForcePlateTable(store::ReadForcePlate(db, id), &incomplete_plates));
-        tables.push_back(ArmTable(store::ReadArmStatus(db, id), &incomplete_arms));
-        tables.push_back(TreadmillTable(store::ReadTreadmill(db, id)));
-        tables.push_back(ButtonTable(store::ReadButton(db, id)));
-        const bool any =
-            std::any_of(tables.begin(), tables.end(), [](const MotionTable& t) { return !t.empty(); });
-        if (!any) {
-          summary.notes.push_back("trial " + std::to_string(id) + ": no samples, not exported");
-          continue;
+      for (const store::Session& session : visits[v]) {
+        const std::vector<store::Event> events = db->ListEvents(session.id);
+        for (const store::Trial& trial : db->ListTrials(session.id)) {
+          if (trial.status == model::TrialStatus::kSkipped) continue;
+          if (trial.status == model::TrialStatus::kSuperseded) {
+            summary.notes.push_back("trial " + std::to_string(trial.id) + ": superseded by a redo, not exported");
+            continue;
+          }
+          const std::int64_t id = trial.id;
+          int incomplete_plates = 0, incomplete_arms = 0;
+          std::vector<MotionTable> tables;
+          tables.push_back(MocapTable(store::ReadMocapFrames(db, id)));
+          tables.push_back(ForcePlateTable(store::ReadForcePlate(db, id), &incomplete_plates));
+          tables.push_back(ArmTable(store::ReadArmStatus(db, id), &incomplete_arms));
+          tables.push_back(TreadmillTable(store::ReadTreadmill(db, id)));
+          tables.push_back(ButtonTable(store::ReadButton(db, id)));
+          const bool any =
+              std::any_of(tables.begin(), tables.end(), [](const MotionTable& t) { return !t.empty(); });
+          if (!any) {
+            summary.notes.push_back("trial " + std::to_string(id) + ": no samples, not exported");
+            continue;
+          }
+          if (incomplete_plates > 0)
+            summary.notes.push_back("trial " + std::to_string(id) + ": " + std::to_string(incomplete_plates) +
+                                    " force-plate sample times without every plate left out");
+          if (incomplete_arms > 0)
+            summary.notes.push_back("trial " + std::to_string(id) + ": " + std::to_string(incomplete_arms) +
+                                    " arm sample times without every arm left out");
+          const std::string task = TaskLabel(trial.spec.task), acq = ConditionLabel(trial.spec.condition);
+          const int run = ++runs[{trial.spec.task, trial.spec.condition}];
+          const std::string prefix = sub + "_" + ses + "_task-" + task;
+          const std::string suffix = "_acq-" + acq + "_run-" + std::to_string(run);
+          const fs::path motion_dir = ses_dir / "motion";
+          fs::create_directories(motion_dir);
+          const std::optional<std::int64_t> started_us = ParseUtcUs(trial.started_utc);
+          const std::int64_t start_utime =
+              trial.spec.start_utime.value_or(tables[0].empty() ? 0 : tables[0].utime.front());
+          for (const MotionTable& t : tables) {
+            if (t.empty()) continue;
+            const std::string stem = prefix + "_tracksys-" + t.tracksys + suffix;
+            WriteMotionTable(t, motion_dir / stem, std::string(model::TaskName(trial.spec.task)),
+                             TaskDescription(trial.spec.task));
+            summary.files += 3;
+            const std::string acq_time =
+                started_us ? FormatUtc(*started_us + (t.utime.front() - start_utime)) : std::string("n/a");
+            scans.push_back({"motion/" + stem + "_motion.tsv", acq_time, std::to_string(id),
+                             std::string(model::TaskName(trial.spec.task)),
+                             std::string(model::ConditionName(trial.spec.condition)),
+                             std::to_string(trial.spec.repetition), std::to_string(trial.spec.attempt),
+                             std::string(model::TrialStatusName(trial.status)),
+                             trial.stop_reason ? std::string(model::StopReasonName(*trial.stop_reason)) : "n/a"});
+          }
+          // Events, relative to the first mocap sample (or the trial start without mocap).
+          const std::int64_t ref = tables[0].empty() ? start_utime : tables[0].utime.front();
+          std::vector<EventRow> rows;
+          if (trial.spec.start_utime)
+            rows.push_back(
+                {1e-6 * static_cast<double>(*trial.spec.start_utime - ref),
+                 trial.duration_s ? Cell(*trial.duration_s) : "n/a", "trial",
+                 std::string(model::TrialStatusName(trial.status)) +
+                     (trial.stop_reason ? " " + std::string(model::StopReasonName(*trial.stop_reason)) : "")});
+          for (const store::Event& e : events) {
+            if (e.trial_id != id) continue;
+            rows.push_back({1e-6 * static_cast<double>(e.utime - ref), "0", Text(e.kind), Text(e.detail)});
+          }
+          std::stable_sort(rows.begin(), rows.end(),
+                           [](const EventRow& a, const EventRow& b) { return a.onset_s < b.onset_s; });
+          std::vector<std::vector<std::string>> cells;
+          for (const EventRow& r : rows) cells.push_back({Cell(r.onset_s), r.duration, r.trial_type, r.value});
+          write_tsv(motion_dir / (prefix + "_tracksys-mocap" + suffix + "_events.tsv"),
+                    {"onset", "duration", "trial_type", "value"}, cells);
+          ++summary.runs;
         }
-        if (incomplete_plates > 0)
-          summary.notes.push_back("trial " + std::to_string(id) + ": " + std::to_string(incomplete_plates) +
-                                  " force-plate sample times without every plate left out");
-        if (incomplete_arms > 0)
-          summary.notes.push_back("trial " + std::to_string(id) + ": " + std::to_string(incomplete_arms) +
-                                  " arm sample times without every arm left out");
-        const std::string task = TaskLabel(trial.spec.task), acq = ConditionLabel(trial.spec.condition);
-        const int run = ++runs[{trial.spec.task, trial.spec.condition}];
-        const std::string prefix = sub + "_" + ses + "_task-" + task;
-        const std::string suffix = "_acq-" + acq + "_run-" + std::to_string(run);
-        const fs::path motion_dir = ses_dir / "motion";
-        fs::create_directories(motion_dir);
-        const std::optional<std::int64_t> started_us = ParseUtcUs(trial.started_utc);
-        const std::int64_t start_utime =
-            trial.spec.start_utime.value_or(tables[0].empty() ? 0 : tables[0].utime.front());
-        for (const MotionTable& t : tables) {
-          if (t.empty()) continue;
-          const std::string stem = prefix + "_tracksys-" + t.tracksys + suffix;
-          WriteMotionTable(t, motion_dir / stem, std::string(model::TaskName(trial.spec.task)),
-                           TaskDescription(trial.spec.task));
-          summary.files += 3;
-          const std::string acq_time =
-              started_us ? FormatUtc(*started_us + (t.utime.front() - start_utime)) : std::string("n/a");
-          scans.push_back({"motion/" + stem + "_motion.tsv", acq_time, std::to_string(id),
-                           std::string(model::TaskName(trial.spec.task)),
-                           std::string(model::ConditionName(trial.spec.condition)),
-                           std::to_string(trial.spec.repetition), std::to_string(trial.spec.attempt),
-                           std::string(model::TrialStatusName(trial.status)),
-                           trial.stop_reason ? std::string(model::StopReasonName(*trial.stop_reason)) : "n/a"});
-        }
-        // Events, relative to the first mocap sample (or the trial start without mocap).
-        const std::int64_t ref = tables[0].empty() ? start_utime : tables[0].utime.front();
-        std::vector<EventRow> rows;
-        if (trial.spec.start_utime)
-          rows.push_back(
-              {1e-6 * static_cast<double>(*trial.spec.start_utime - ref),
-               trial.duration_s ? Cell(*trial.duration_s) : "n/a", "trial",
-               std::string(model::TrialStatusName(trial.status)) +
-                   (trial.stop_reason ? " " + std::string(model::StopReasonName(*trial.stop_reason)) : "")});
-        for (const store::Event& e : events) {
-          if (e.trial_id != id) continue;
-          rows.push_back({1e-6 * static_cast<double>(e.utime - ref), "0", Text(e.kind), Text(e.detail)});
-        }
-        std::stable_sort(rows.begin(), rows.end(),
-                         [](const EventRow& a, const EventRow& b) { return a.onset_s < b.onset_s; });
-        std::vector<std::vector<std::string>> cells;
-        for (const EventRow& r : rows) cells.push_back({Cell(r.onset_s), r.duration, r.trial_type, r.value});
-        write_tsv(motion_dir / (prefix + "_tracksys-mocap" + suffix + "_events.tsv"),
-                  {"onset", "duration", "trial_type", "value"}, cells);
-        ++summary.runs;
       }
       if (scans.empty()) continue;
       ++summary.sessions;

@@ -8,10 +8,12 @@
 //   .../sub-<P>_ses-<S>_task-<T>_tracksys-mocap_acq-<C>_run-<R>_events.tsv  trial start and end, the
 //       stored events of the trial; onsets in s from the first mocap sample (or the trial start)
 // Labels: <P> the participant id with everything but letters and digits removed (the stored id is in
-// participants.tsv `source_id`), <S> the session id, <T> the task (frontalbow, lateralbow),
-// <C> the condition (honly, nocomp, comp), <R> 1, 2, ... over the session's trials of that task and
-// condition in protocol order (redos are runs too; scans.tsv gives repetition and attempt).
-// Trials that were skipped or have no samples are not exported. acq_time = the trial's started_utc
+// participants.tsv `source_id`), <S> 1, 2, ... the participant's visits in order (a visit: the
+// sessions of one protocol that follow each other within 12 h, so a quit and its resume are one
+// session), <T> the task (frontalbow, lateralbow), <C> the condition (honly, nocomp, comp), <R> 1,
+// 2, ... over the visit's exported trials of that task and condition in the order they ran
+// (scans.tsv gives repetition and attempt). Trials that were skipped, superseded by a redo, or have
+// no samples are not exported. Paths in the dataset are relative (the database by its file name). acq_time = the trial's started_utc
 // plus the file's first sample time after the trial start.
 #pragma once
 

@@ -1,6 +1,7 @@
 // End-to-end: a small simulated study (2 participants x the short demo protocol, 3 trials each) is
 // exported with `slb export bids` and judged by the BIDS validator (npm bids-validator 1.15.0,
-// pinned in tests/tools/bids, installed by scripts/setup-tools): zero errors. The validator must
+// pinned in tests/tools/bids, installed by scripts/setup-tools): zero errors and no MISSING_SESSION;
+// and a visit with a redo, a quit and a resume exported as one session without the superseded attempt. The validator must
 // be able to fail here: a copy of the dataset with TaskName removed from one sidecar must give an
 // error. The exported values are checked against the database: as many motion.tsv rows as stored
 // mocap frames, and a marker coordinate read back equal.
@@ -10,12 +11,14 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "analysis/io/csv.h"
 #include "store/database.h"
 #include "store/sample_io.h"
 #include "tests/support/subprocess.h"
+#include "tests/support/test_files.h"
 
 namespace slb::analysis {
 namespace {
@@ -92,6 +95,8 @@ TEST_F(BidsValidatorTest, ExportPassesTheValidatorWithZeroErrors) {
   ASSERT_FALSE(v.is_null());
   ASSERT_TRUE(v.contains("issues")) << v.dump().substr(0, 2000);
   EXPECT_TRUE(v["issues"]["errors"].empty()) << Describe(v["issues"]["errors"]);
+  // Each subject's one visit is ses-1 (the database's session ids, 1 and 2, gave MISSING_SESSION).
+  for (const auto& w : v["issues"]["warnings"]) EXPECT_NE(w.value("key", ""), "MISSING_SESSION") << Describe({w});
   // The validator saw our motion files (its summary lists the datatypes and tasks).
   EXPECT_NE(v["summary"].dump().find("motion"), std::string::npos) << v["summary"].dump();
   EXPECT_NE(v["summary"]["tasks"].dump().find("frontal_bow"), std::string::npos) << v["summary"].dump();
@@ -127,8 +132,7 @@ TEST_F(BidsValidatorTest, ExportedMocapEqualsTheDatabase) {
   const auto frames = store::ReadMocapFrames(&db, t.id);
   ASSERT_FALSE(frames.empty());
   const fs::path stem =
-      Out() / "sub-sim01" / ("ses-" + std::to_string(sessions[0].id)) / "motion" /
-      ("sub-sim01_ses-" + std::to_string(sessions[0].id) + "_task-frontalbow_tracksys-mocap_acq-honly_run-1");
+      Out() / "sub-sim01" / "ses-1" / "motion" / "sub-sim01_ses-1_task-frontalbow_tracksys-mocap_acq-honly_run-1";
   // Headerless data: prepend the channel names and read it as a TSV table.
   const CsvTable channels = CsvTable::Read(stem.string() + "_channels.tsv");
   std::string header;
@@ -144,6 +148,58 @@ TEST_F(BidsValidatorTest, ExportedMocapEqualsTheDatabase) {
   double latency = 0;
   ASSERT_TRUE(ParseNumber(data.Cell(10, data.num_columns() - 1), &latency));
   EXPECT_NEAR(latency, 1e-6 * static_cast<double>(frames[10].utime - frames[0].utime), 1e-12);
+}
+
+// Issue 25 item 9: one visit with a redo, a quit and a resume (two session rows) is one BIDS
+// session, ses-1, for every subject (no MISSING_SESSION); the superseded attempt is left out and
+// its replacement is run 1; no absolute path in the dataset; 0 errors from the validator.
+TEST_F(BidsValidatorTest, AResumedVisitWithARedoIsOneSessionAndValidates) {
+  const fs::path dir = dir_ / "resumed";
+  fs::create_directories(dir);
+  const std::string db = (dir / "visit.db").string();
+  const std::string protocol = std::string(SLB_TEST_PROTOCOLS_DIR) + "/short_demo.toml";
+  ASSERT_EQ(RunCommand(kSlb + " participant add --db " + db + " --id P01 --height 1.74 --mass 73.7").exit_code, 0);
+  // Trial 1, trial 2, r + y (redo trial 2: back at the prompt with it), Enter (trial 2 again), quit.
+  const auto first = RunCommand("printf '\\n\\nr\\ny\\n\\nq\\n' | " + kSlb + " session run --db " + db +
+                                " --participant P01 --protocol " + protocol + " --fast");
+  ASSERT_EQ(first.exit_code, 0) << first.out;
+  const auto resume = RunCommand(kSlb + " session run --db " + db + " --participant P01 --protocol " + protocol +
+                                 " --fast --yes");
+  ASSERT_EQ(resume.exit_code, 0) << resume.out;
+  {
+    store::OpenOptions ro;
+    ro.read_only = true;
+    store::Database check(db, ro);
+    ASSERT_EQ(check.ListSessions("P01").size(), 2u);
+  }
+  const fs::path out = dir / "bids";
+  const auto exp = RunCommand(kSlb + " export bids --db " + db + " --out " + out.string());
+  ASSERT_EQ(exp.exit_code, 0) << exp.out;
+  EXPECT_NE(exp.out.find("superseded by a redo, not exported"), std::string::npos) << exp.out;
+  std::vector<std::string> sessions;
+  for (const auto& e : fs::directory_iterator(out / "sub-P01")) sessions.push_back(e.path().filename().string());
+  EXPECT_EQ(sessions, std::vector<std::string>{"ses-1"});
+  const CsvTable scans = CsvTable::Read((out / "sub-P01" / "ses-1" / "sub-P01_ses-1_scans.tsv").string());
+  std::set<std::string> trials, attempts;
+  for (int r = 0; r < scans.num_rows(); ++r) {
+    trials.insert(scans.Cell(r, scans.ColumnIndex("trial_id")));
+    EXPECT_EQ(scans.Cell(r, scans.ColumnIndex("status")), "completed");
+    EXPECT_NE(scans.Cell(r, scans.ColumnIndex("filename")).find("_run-1_"), std::string::npos)
+        << scans.Cell(r, 0);
+    if (scans.Cell(r, scans.ColumnIndex("filename")).find("acq-nocomp") != std::string::npos)
+      attempts.insert(scans.Cell(r, scans.ColumnIndex("attempt")));
+  }
+  EXPECT_EQ(trials.size(), 3u) << "the three protocol trials, the superseded attempt left out";
+  EXPECT_EQ(attempts, std::set<std::string>{"2"}) << "trial 2 (NoComp) as its redo";
+  for (const char* file : {"dataset_description.json", "README"}) {
+    const std::string text = slb::testutil::ReadBytes(out / file);
+    EXPECT_EQ(text.find(dir.string()), std::string::npos) << file << " holds an absolute path";
+    EXPECT_NE(text.find("visit.db"), std::string::npos) << file;
+  }
+  const nlohmann::json v = Validate(out);
+  ASSERT_FALSE(v.is_null());
+  EXPECT_TRUE(v["issues"]["errors"].empty()) << Describe(v["issues"]["errors"]);
+  for (const auto& w : v["issues"]["warnings"]) EXPECT_NE(w.value("key", ""), "MISSING_SESSION") << Describe({w});
 }
 
 }  // namespace
