@@ -141,6 +141,7 @@ nlohmann::json SessionStatusReport::ToJson() const {
   nlohmann::json rows = nlohmann::json::array();
   for (const TrialIndexStatus& t : trials) {
     nlohmann::json row{{"index", t.index},
+                       {"trial", t.index + 1},
                        {"task", model::TaskName(t.task)},
                        {"condition", model::ConditionName(t.condition)},
                        {"repetition", t.repetition},
@@ -169,7 +170,7 @@ std::string SessionStatusText(const SessionStatusReport& s) {
                 s.participant.c_str(), s.protocol.c_str(), s.completed, s.trials.size(), s.skipped, s.incomplete,
                 s.remaining);
   out += line;
-  std::snprintf(line, sizeof(line), "%5s %-12s %-7s %4s %7s %-11s %-15s %s\n", "index", "task", "cond", "rep", "attempt",
+  std::snprintf(line, sizeof(line), "%5s %-12s %-7s %4s %7s %-11s %-15s %s\n", "trial", "task", "cond", "rep", "attempt",
                 "status", "stop_reason", "duration_s");
   out += line;
   for (const TrialIndexStatus& t : s.trials) {
@@ -181,7 +182,7 @@ std::string SessionStatusText(const SessionStatusReport& s) {
       std::snprintf(text, sizeof(text), "%.3f", *t.duration_s);
       duration = text;
     }
-    std::snprintf(line, sizeof(line), "%5d %-12s %-7s %4d %7d %-11s %-15s %s\n", t.index,
+    std::snprintf(line, sizeof(line), "%5d %-12s %-7s %4d %7d %-11s %-15s %s\n", t.index + 1,
                   std::string(model::TaskName(t.task)).c_str(), std::string(model::ConditionName(t.condition)).c_str(),
                   t.repetition, t.attempt, status.c_str(), reason.c_str(), duration.c_str());
     out += line;

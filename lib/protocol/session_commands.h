@@ -58,9 +58,10 @@ struct SessionStatusReport {
   int completed{0}, skipped{0}, incomplete{0}, remaining{0};
   std::vector<TrialIndexStatus> trials;  // one per protocol trial index; total = trials.size()
 
-  /// {participant, protocol, total, completed, skipped, incomplete, remaining, trials[{index, task,
-  /// condition, repetition, attempt, status ("pending" when never attempted), stop_reason,
-  /// duration_s}]}: what `slb session status --json` prints.
+  /// {participant, protocol, total, completed, skipped, incomplete, remaining, trials[{index (0-based),
+  /// trial (index + 1: the number the prompt and the text show), task, condition, repetition,
+  /// attempt, status ("pending" when never attempted), stop_reason, duration_s}]}: what
+  /// `slb session status --json` prints.
   nlohmann::json ToJson() const;
 };
 

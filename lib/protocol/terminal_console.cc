@@ -23,7 +23,7 @@ TerminalConsole::TerminalConsole(const Protocol& protocol, bool ask, const std::
       tty_out_(::isatty(::fileno(out)) != 0) {}
 
 std::string TerminalConsole::Describe(const lab::TrialPlan& plan) const {
-  return protocol_.TaskLabel(plan.task) + " / " + protocol_.ConditionLabel(plan.condition) + " / trial " +
+  return protocol_.TaskLabel(plan.task) + " / " + protocol_.ConditionLabel(plan.condition) + " / repetition " +
          std::to_string(plan.repetition) + " of " + std::to_string(plan.repetitions);
 }
 
@@ -179,7 +179,9 @@ void TerminalConsole::ShowTrial(const OperatorPrompt& p) {
     }
     banner_ = equipment;
   }
-  std::fprintf(out_, "\n[%d/%d] %s (attempt %d)   %d of %d done\n", plan.index + 1, p.total,
+  // One numbering everywhere: "trial N" is the protocol's trial N (what the prompt, the messages,
+  // `session status` and the lab's processes say); the repetition is the task x condition's.
+  std::fprintf(out_, "\ntrial %d of %d: %s, attempt %d   (%d of %d done)\n", plan.index + 1, p.total,
                Describe(plan).c_str(), p.attempt, p.done, p.total);
   if (p.faults_in_a_row > 0) {
     std::fprintf(out_, "  the last attempt faulted (%d in a row): %s\n", p.faults_in_a_row,
@@ -275,8 +277,8 @@ void TerminalConsole::OnTrialStarted(const lab::TrialPlan& plan, std::int64_t tr
   EndStatus();
   announced_ = false;
   limit_s_ = plan.max_duration_s;
-  std::fprintf(out_, "  running trial %d, attempt %d (trial id %lld; Ctrl-C aborts)\n", plan.index + 1, attempt,
-               static_cast<long long>(trial_id));
+  std::fprintf(out_, "  running trial %d, attempt %d (Ctrl-C aborts; stored as database id %lld)\n", plan.index + 1,
+               attempt, static_cast<long long>(trial_id));
   std::fflush(out_);
 }
 

@@ -37,7 +37,7 @@ class TerminalConsole : public OperatorConsole {
   void OnSkipped(const lab::TrialPlan& plan) override;
   void OnMessage(const std::string& text) override;
 
-  /// "frontal_bow / NoComp / trial 2 of 5" in the protocol's names.
+  /// "frontal_bow / NoComp / repetition 2 of 5" in the protocol's names.
   std::string Describe(const lab::TrialPlan& plan) const;
   /// "NoComp: backpack on, arms held still" ("Passive (NoComp): ..." for a protocol's own name).
   std::string Banner(model::Condition c) const;

@@ -69,6 +69,7 @@ TEST_F(SessionCliTest, StatusJsonShape) {
     EXPECT_TRUE(t0.contains(key)) << key;
   }
   EXPECT_EQ(t0["index"], 0);
+  EXPECT_EQ(t0["trial"], 1);  // the number the prompt and `session status` show
   EXPECT_EQ(t0["task"], "frontal_bow");
   EXPECT_EQ(t0["condition"], "HOnly");
   EXPECT_EQ(t0["repetition"], 1);
@@ -94,6 +95,10 @@ TEST_F(SessionCliTest, StatusJsonShape) {
   const Result text = Slb("session status --db " + db_path_ + " --participant P01");
   ASSERT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("button_release"), std::string::npos) << text.out;
+  // One numbering: the text's first column is the trial as the prompt numbers it, 1..30.
+  EXPECT_NE(text.out.find("\ntrial task"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("\n    1 frontal_bow"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("\n   30 lateral_bow"), std::string::npos) << text.out;
 }
 
 TEST_F(SessionCliTest, Help) {

@@ -236,7 +236,7 @@ TEST_F(SessionPtyTest, CtrlCInTheCountdownStartsNothingAndDuringATrialAbortsIt) 
   at = t.screen().size();
   ASSERT_TRUE(t.WaitFor("aborted; Enter runs this trial again", 5, at)) << t.screen();
   ASSERT_TRUE(t.WaitFor("Enter = start trial 1", 5, at)) << t.screen();
-  EXPECT_NE(t.screen().find("(attempt 2)", at), std::string::npos) << t.screen();
+  EXPECT_NE(t.screen().find(", attempt 2 ", at), std::string::npos) << t.screen();
   // No redo is offered for an aborted trial (Enter already runs it again).
   EXPECT_EQ(t.screen().find("r = redo", at), std::string::npos) << t.screen();
   t.Drain(0.2);
@@ -266,7 +266,7 @@ TEST_F(SessionPtyTest, SigtermInTheRestAndSighupInATrialCloseTheSession) {
   Terminal t(Command());
   // The menu line ends with the redo offer; a pty read may split it, so wait for that end.
   ASSERT_TRUE(t.WaitFor("Enter = start trial 2")) << t.screen();
-  EXPECT_TRUE(t.WaitFor("r = redo trial 1 (frontal_bow / HOnly / trial 1 of 1, done in an earlier run) as attempt 2"))
+  EXPECT_TRUE(t.WaitFor("r = redo trial 1 (frontal_bow / HOnly / repetition 1 of 1, done in an earlier run) as attempt 2"))
       << t.screen();
   t.Drain(0.2);
   t.Type("\r");
