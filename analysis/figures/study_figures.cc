@@ -42,6 +42,7 @@ FigureSpec MeansPanel(const StudyMetrics& study, model::Task task, const char* m
   f.xlabel = "condition";
   f.ylabel = label + " (mm)";
   f.xtics = Words(study.conditions);
+  f.key = "outside below horizontal center";  // legends outside the data
   const auto t = study.means.find(task);
   if (t == study.means.end() || !t->second.count(metric)) return f;
   const ParticipantMeans& means = t->second.at(metric);
@@ -84,6 +85,7 @@ FigureSpec TimeCoursePanel(const StudyMetrics& study, model::Task task, std::siz
   f.xlabel = "time (% of trial)";
   f.ylabel = "CoM-SUP distance (mm)";
   f.xrange = Range{0.0, 100.0};
+  f.key = "outside below horizontal center";  // legends outside the data
   std::map<std::string, std::vector<std::vector<double>>> by_participant;
   for (const TrialRecord& t : study.trials) {
     if (t.task != task || t.condition != condition || t.series.com_excluded || t.series.t_s.size() < 2) continue;
@@ -128,9 +130,12 @@ FigureSpec GrfPanel(const StudyMetrics& study, model::Task task, const std::stri
   g.xlabel = "GRF x (N)";
   g.ylabel = "GRF y (N)";
   g.equal_axes = true;
-  g.key = "top right";
+  g.key = "outside right top vertical";  // the legend beside the plot, never over the samples
   const auto gt = study.grf.find(task);
   if (gt == study.grf.end()) return g;
+  // Every condition's dots first, then every ellipse over them, so no condition's dots hide
+  // another's ellipse (HOnly's small one was drawn under NoComp's and Comp's samples).
+  std::vector<Series> ellipses;
   for (std::size_t ci = 0; ci < study.conditions.size(); ++ci) {
     const model::Condition condition = study.conditions[ci];
     const auto it = gt->second.find(condition);
@@ -147,9 +152,10 @@ FigureSpec GrfPanel(const StudyMetrics& study, model::Task task, const std::stri
     }
     g.series.push_back(std::move(dots));
     if (scatter.ellipse) {
-      g.series.push_back(EllipseSeries(*scatter.ellipse, 120, Word(condition), "lines lw 3 lc rgb '" + color + "'"));
+      ellipses.push_back(EllipseSeries(*scatter.ellipse, 120, Word(condition), "lines lw 3 lc rgb '" + color + "'"));
     }
   }
+  for (Series& e : ellipses) g.series.push_back(std::move(e));
   return g;
 }
 

@@ -147,6 +147,29 @@ TEST(StudyFiguresTest, ThePopulationMeanIsContinuousWhereDataExistWithItsBand) {
   EXPECT_EQ(b.series.back().title, "population mean") << "the mean is drawn on top";
 }
 
+// Issue 25 item 6: every ellipse is drawn over every condition's dots (HOnly's small ellipse was
+// hidden under the later conditions' samples), and the legends lie outside the data.
+TEST(StudyFiguresTest, EveryEllipseIsDrawnOverAllDotsAndLegendsAreOutside) {
+  StudyMetrics study = Study({6.0, 6.0});
+  for (const model::Condition c : {model::Condition::kHOnly, model::Condition::kNoComp}) {
+    std::vector<Eigen::Vector2d> grf;
+    const double scale = c == model::Condition::kHOnly ? 1.0 : 20.0;
+    for (int i = 0; i < 50; ++i) grf.emplace_back(scale * std::sin(0.3 * i), scale * std::cos(0.7 * i));
+    study.grf[model::Task::kLateralBow][c].representative = grf;
+    study.grf[model::Task::kLateralBow][c].representative_participant = "P1";
+    study.grf[model::Task::kLateralBow][c].ellipse = FitPredictionEllipse(grf);
+  }
+  const std::vector<FigureSpec> figures = StudyFigures(study);
+  const FigureSpec& e = figures[0].panels[4];
+  ASSERT_EQ(e.series.size(), 4u);  // two conditions' dots, then their ellipses
+  EXPECT_TRUE(e.series[0].title.empty());
+  EXPECT_TRUE(e.series[1].title.empty());
+  EXPECT_EQ(e.series[2].title, "HOnly");
+  EXPECT_EQ(e.series[3].title, "NoComp");
+  EXPECT_EQ(e.key.rfind("outside", 0), 0u) << e.key;
+  for (int p = 0; p < 4; ++p) EXPECT_EQ(figures[0].panels[p].key.rfind("outside", 0), 0u) << p;
+}
+
 TEST(StudyFiguresTest, PanelsShareOneAxisInMillimetresAndTheGrfIsSquare) {
   StudyMetrics study = Study({4.7, 5.4, 6.1, 7.5});
   study.trials.push_back(Trial("P1", model::Condition::kComp, 6.0, -0.015));  // a lower curve in C
