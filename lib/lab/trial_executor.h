@@ -121,8 +121,8 @@ class TrialExecutor {
                            const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort) = 0;
   /// "sim" or "lcm": stored with the session.
   virtual std::string backend() const = 0;
-  /// Before the first trial: does the lab answer? "" when it does (the in-process lab always
-  /// does), else what is missing, said so the operator can act on it.
+  /// Before the first trial, and before each trial's countdown: does the lab answer? "" when it
+  /// does (the in-process lab always does), else what is missing, said so the operator can act on it.
   virtual std::string Preflight() { return ""; }
 };
 

@@ -384,6 +384,14 @@ void SessionRunner::RefreshProgress(Loop* loop) {
 SessionRunner::LoopState SessionRunner::CountdownAndRun(Loop* loop) {
   const int index = loop->index;
   const lab::TrialPlan plan = loop->At(index).plan;
+  // Before the countdown, not after it: does the lab answer? What is missing and what to start,
+  // and nothing is started or stored (back to the prompt, which offers the same trial).
+  if (const std::string missing = executor_->Preflight(); !missing.empty()) {
+    console_->OnMessage("trial " + std::to_string(index + 1) + " not started: " + missing);
+    RefreshProgress(loop);
+    if (!loop->At(index).done) loop->cursor = index;
+    return LoopState::kPrompt;
+  }
   if (options_.real_time && loop->protocol.countdown_s > 0) {
     const bool done = Pause(loop->protocol.countdown_s, [&](int left) { console_->OnCountdown(plan, left); });
     if (!done) {

@@ -73,6 +73,14 @@ class FakeExecutor : public TrialExecutor {
     return next;
   }
   std::string backend() const override { return "fake"; }
+  /// What the next Preflight calls say, one each ("": the lab answers); then "".
+  std::string Preflight() override {
+    if (preflights.empty()) return "";
+    const std::string next = preflights.front();
+    preflights.erase(preflights.begin());
+    return next;
+  }
+  std::vector<std::string> preflights;
 
   std::vector<Call> calls;
   std::int64_t last_accepted{0};
@@ -100,10 +108,12 @@ class ScriptedConsole : public OperatorConsole {
   }
   void OnTrialFinished(const TrialPlan& /*plan*/, const TrialResult& result) override { results.push_back(result); }
   void OnLive(const LiveStatus& /*status*/) override { ++live_updates; }
+  void OnMessage(const std::string& text) override { messages.push_back(text); }
 
   std::vector<OperatorPrompt> prompts;
   std::vector<int> shown;  // the trial index of each prompt
   std::vector<TrialResult> results;
+  std::vector<std::string> messages;
   int live_updates{0};
 
  private:

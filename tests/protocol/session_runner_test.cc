@@ -617,6 +617,24 @@ TEST_F(RunnerTest, NoRestWhenTheBeltNeverRanAndTheConsoleCanEndARest) {
   }
 }
 
+// Issue 25 item 5: the preflight runs before each trial's countdown, not only before the first
+// prompt: a lab that stopped answering is said before anything starts, with what to start, and
+// nothing is stored; the prompt offers the same trial again.
+TEST_F(RunnerTest, ALabThatDoesNotAnswerBeforeTheCountdownStartsNothing) {
+  ScriptedConsole console({A::kStart, A::kStart, A::kQuit});
+  FakeExecutor executor(2);
+  executor.preflights = {"no lab answered within 3 s on memq:// (start `slb-lab --session`)"};
+  RunWith(&console, &executor);
+  EXPECT_EQ(console.shown, (std::vector<int>{0, 0, 1}));
+  ASSERT_EQ(executor.calls.size(), 1u);
+  EXPECT_EQ(AllTrials().size(), 1u) << "nothing stored for the trial that was not started";
+  bool said = false;
+  for (const std::string& m : console.messages) {
+    said = said || m == "trial 1 not started: no lab answered within 3 s on memq:// (start `slb-lab --session`)";
+  }
+  EXPECT_TRUE(said);
+}
+
 // A terminating signal (RunnerOptions::terminate) while a trial runs: the trial is aborted, the
 // run ends and the session is closed with the reason.
 TEST_F(RunnerTest, TerminateDuringATrialClosesTheSession) {
