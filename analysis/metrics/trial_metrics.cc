@@ -94,6 +94,14 @@ TrialSeries ComputeTrialMetrics(const StudyModels& models, const MetricsParams& 
       seen[it->second][f] = 1;
     }
   }
+  // The marker set's markers this trial never has (a file labelled with other names, a marker
+  // that fell off): said with an exclusion, so the reader knows what to rename or re-label.
+  std::string never_seen;
+  for (int i = 0; i < nm; ++i) {
+    if (std::find(seen[i].begin(), seen[i].end(), 1) != seen[i].end()) continue;
+    never_seen += (never_seen.empty() ? "" : ", ") + set.markers[i].name;
+  }
+  if (!never_seen.empty()) never_seen = "markers of the marker set never seen in this trial: " + never_seen + "; ";
   for (int i = 0; i < nm; ++i) {
     const auto runs = ValidRuns(seen[i], ut, max_gap_us);
     for (int c = 0; c < 3; ++c) FilterRuns(tf, params.pad, runs, &pos[i][c], &seen[i]);
@@ -233,13 +241,14 @@ TrialSeries ComputeTrialMetrics(const StudyModels& models, const MetricsParams& 
   s.cop_sup_mean_m = s.cop_valid > 0 ? cop_sum / s.cop_valid : kNaN;
   if (s.com_valid == 0 || s.com_valid < needed) {
     s.com_excluded = true;
-    s.com_reason = (arm_problem.empty() ? std::string() : arm_problem + "; ") + "CoM-SUP: " + Percent(s.com_valid, n);
+    s.com_reason = (arm_problem.empty() ? std::string() : arm_problem + "; ") + never_seen + "CoM-SUP: " +
+                   Percent(s.com_valid, n);
     s.com_sup_mean_m = s.com_sup_max_m = kNaN;
   }
   if (s.cop_valid == 0 || s.cop_valid < needed) {
     s.cop_excluded = true;
-    s.cop_reason = (plates.empty() ? std::string("no force-plate samples; ") : std::string()) + "CoP-SUP: " +
-                   Percent(s.cop_valid, n);
+    s.cop_reason = (plates.empty() ? std::string("no force-plate samples; ") : std::string()) + never_seen +
+                   "CoP-SUP: " + Percent(s.cop_valid, n);
     s.cop_sup_mean_m = s.cop_sup_max_m = kNaN;
   }
   return s;

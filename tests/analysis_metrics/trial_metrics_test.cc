@@ -191,6 +191,25 @@ TEST_F(TrialMetricsTest, ATrialWithFewerThanHalfItsFramesValidIsExcludedAndRepor
   EXPECT_TRUE(study_.means.empty() || study_.means.at(model::Task::kFrontalBow).empty());
 }
 
+// Issue 25 item 10: a trial excluded because markers the model needs are missing says which
+// markers of the marker set it never had (an imported C3D labelled with other names).
+TEST_F(TrialMetricsTest, AnExclusionNamesTheMarkersTheTrialNeverHad) {
+  SyntheticTrial trial;
+  for (int f = 0; f < 200; ++f) {
+    trial.occluded.insert({"LHIP", f});
+    trial.occluded.insert({"BP_C", f});
+  }
+  const TrialRecord& r = Run(trial);
+  ASSERT_TRUE(r.series.com_excluded);
+  ASSERT_TRUE(r.series.cop_excluded);
+  for (const std::string& reason : {r.series.com_reason, r.series.cop_reason}) {
+    EXPECT_NE(reason.find("markers of the marker set never seen in this trial: "), std::string::npos) << reason;
+    EXPECT_NE(reason.find("LHIP"), std::string::npos) << reason;
+    EXPECT_NE(reason.find("BP_C"), std::string::npos) << reason;
+    EXPECT_EQ(reason.find("RHIP"), std::string::npos) << "RHIP was seen: " << reason;
+  }
+}
+
 TEST_F(TrialMetricsTest, MarkersAreFilteredPerRunBeforeTheSupIsDerived) {
   SyntheticTrial trial;
   trial.tilt_rad = 0.1;
