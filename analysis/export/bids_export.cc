@@ -242,7 +242,8 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
         for (const store::Trial& trial : db->ListTrials(session.id)) {
           if (trial.status == model::TrialStatus::kSkipped) continue;
           if (trial.status == model::TrialStatus::kSuperseded) {
-            summary.notes.push_back("trial " + std::to_string(trial.id) + ": superseded by a redo, not exported");
+            summary.notes.push_back("trial " + std::to_string(trial.id) +
+                                    ": superseded by a redo, not exported");
             continue;
           }
           const std::int64_t id = trial.id;
@@ -282,12 +283,13 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
             summary.files += 3;
             const std::string acq_time =
                 started_us ? FormatUtc(*started_us + (t.utime.front() - start_utime)) : std::string("n/a");
-            scans.push_back({"motion/" + stem + "_motion.tsv", acq_time, std::to_string(id),
-                             std::string(model::TaskName(trial.spec.task)),
-                             std::string(model::ConditionName(trial.spec.condition)),
-                             std::to_string(trial.spec.repetition), std::to_string(trial.spec.attempt),
-                             std::string(model::TrialStatusName(trial.status)),
-                             trial.stop_reason ? std::string(model::StopReasonName(*trial.stop_reason)) : "n/a"});
+            scans.push_back(
+                {"motion/" + stem + "_motion.tsv", acq_time, std::to_string(id),
+                 std::string(model::TaskName(trial.spec.task)),
+                 std::string(model::ConditionName(trial.spec.condition)),
+                 std::to_string(trial.spec.repetition), std::to_string(trial.spec.attempt),
+                 std::string(model::TrialStatusName(trial.status)),
+                 trial.stop_reason ? std::string(model::StopReasonName(*trial.stop_reason)) : "n/a"});
           }
           // Events, relative to the first mocap sample (or the trial start without mocap).
           const std::int64_t ref = tables[0].empty() ? start_utime : tables[0].utime.front();
@@ -297,7 +299,8 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
                 {1e-6 * static_cast<double>(*trial.spec.start_utime - ref),
                  trial.duration_s ? Cell(*trial.duration_s) : "n/a", "trial",
                  std::string(model::TrialStatusName(trial.status)) +
-                     (trial.stop_reason ? " " + std::string(model::StopReasonName(*trial.stop_reason)) : "")});
+                     (trial.stop_reason ? " " + std::string(model::StopReasonName(*trial.stop_reason))
+                                        : "")});
           for (const store::Event& e : events) {
             if (e.trial_id != id) continue;
             rows.push_back({1e-6 * static_cast<double>(e.utime - ref), "0", Text(e.kind), Text(e.detail)});
@@ -305,7 +308,8 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
           std::stable_sort(rows.begin(), rows.end(),
                            [](const EventRow& a, const EventRow& b) { return a.onset_s < b.onset_s; });
           std::vector<std::vector<std::string>> cells;
-          for (const EventRow& r : rows) cells.push_back({Cell(r.onset_s), r.duration, r.trial_type, r.value});
+          for (const EventRow& r : rows)
+            cells.push_back({Cell(r.onset_s), r.duration, r.trial_type, r.value});
           write_tsv(motion_dir / (prefix + "_tracksys-mocap" + suffix + "_events.tsv"),
                     {"onset", "duration", "trial_type", "value"}, cells);
           ++summary.runs;

@@ -13,8 +13,8 @@
 // session), <T> the task (frontalbow, lateralbow), <C> the condition (honly, nocomp, comp), <R> 1,
 // 2, ... over the visit's exported trials of that task and condition in the order they ran
 // (scans.tsv gives repetition and attempt). Trials that were skipped, superseded by a redo, or have
-// no samples are not exported. Paths in the dataset are relative (the database by its file name). acq_time = the trial's started_utc
-// plus the file's first sample time after the trial start.
+// no samples are not exported. Paths in the dataset are relative (the database by its file name). acq_time =
+// the trial's started_utc plus the file's first sample time after the trial start.
 #pragma once
 
 #include <filesystem>

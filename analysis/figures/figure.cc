@@ -89,7 +89,8 @@ std::vector<double> Values(const FigureSpec& f, bool x) {
     const std::size_t n = std::min(ser.x.size(), ser.y.size());
     for (std::size_t i = 0; i < n; ++i) {
       if (std::isfinite(ser.x[i]) && std::isfinite(ser.y[i])) out.push_back(x ? ser.x[i] : ser.y[i]);
-      if (!x && i < ser.y2.size() && std::isfinite(ser.x[i]) && std::isfinite(ser.y2[i])) out.push_back(ser.y2[i]);
+      if (!x && i < ser.y2.size() && std::isfinite(ser.x[i]) && std::isfinite(ser.y2[i]))
+        out.push_back(ser.y2[i]);
     }
   }
   return out;
@@ -128,8 +129,8 @@ void PanelCommands(const FigureSpec& f, const std::vector<std::string>& blocks, 
   std::string plot;
   for (std::size_t k = 0; k < f.series.size(); ++k) {
     if (blocks[k].empty()) continue;
-    plot += (plot.empty() ? "" : ", ") + blocks[k] + (f.series[k].y2.empty() ? " using 1:2" : " using 1:2:3") +
-            " with " + f.series[k].style +
+    plot += (plot.empty() ? "" : ", ") + blocks[k] +
+            (f.series[k].y2.empty() ? " using 1:2" : " using 1:2:3") + " with " + f.series[k].style +
             (f.series[k].title.empty() ? " notitle" : " title " + Quote(f.series[k].title));
   }
   if (plot.empty()) {

@@ -18,7 +18,7 @@ struct Series {
   std::string title;   // legend entry; empty: no legend entry
   std::vector<double> x, y;
   std::string style{"lines"};  // gnuplot "with" clause, e.g. "lines lw 3 lc rgb '#1f77b4'", "points pt 7 ps 0.3"
-  std::vector<double> y2{};  // not empty: a band from y to y2 (gnuplot `using 1:2:3`, e.g. filledcurves)
+  std::vector<double> y2{};    // not empty: a band from y to y2 (gnuplot `using 1:2:3`, e.g. filledcurves)
 };
 
 struct Range {

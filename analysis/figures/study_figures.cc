@@ -112,14 +112,17 @@ FigureSpec TimeCoursePanel(const StudyMetrics& study, model::Task task, std::siz
     low[i] = population.mean[i] - population.sd[i];  // NaN (no band) where fewer than 2 participants
     high[i] = population.mean[i] + population.sd[i];
   }
-  Series band = series(low, "\u00b11 SD", "filledcurves fs transparent solid 0.25 noborder lc rgb '" +
-                                                ConditionColor(condition) + "'");
+  Series band =
+      series(low, "\u00b11 SD",
+             "filledcurves fs transparent solid 0.25 noborder lc rgb '" + ConditionColor(condition) + "'");
   for (double v : high) band.y2.push_back(kMmPerM * v);
   f.series.push_back(std::move(band));
   for (std::size_t p = 0; p < participant_curves.size(); ++p) {
-    f.series.push_back(series(participant_curves[p], p == 0 ? "participants" : "", "lines lw 1 lc rgb '#aaaaaa'"));
+    f.series.push_back(
+        series(participant_curves[p], p == 0 ? "participants" : "", "lines lw 1 lc rgb '#aaaaaa'"));
   }
-  f.series.push_back(series(population.mean, "population mean", "lines lw 3 lc rgb '" + ConditionColor(condition) + "'"));
+  f.series.push_back(
+      series(population.mean, "population mean", "lines lw 3 lc rgb '" + ConditionColor(condition) + "'"));
   return f;
 }
 
@@ -152,7 +155,8 @@ FigureSpec GrfPanel(const StudyMetrics& study, model::Task task, const std::stri
     }
     g.series.push_back(std::move(dots));
     if (scatter.ellipse) {
-      ellipses.push_back(EllipseSeries(*scatter.ellipse, 120, Word(condition), "lines lw 3 lc rgb '" + color + "'"));
+      ellipses.push_back(
+          EllipseSeries(*scatter.ellipse, 120, Word(condition), "lines lw 3 lc rgb '" + color + "'"));
     }
   }
   for (Series& e : ellipses) g.series.push_back(std::move(e));
@@ -231,19 +235,22 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
       const auto [lo, hi] = std::minmax_element(durations.begin(), durations.end());
       span = " (the trials lasted " + Seconds(*lo) + "-" + Seconds(*hi) + " s)";
     }
-    f.caption = Human(t) + " trials. " + abc + ": CoM-SUP distance over the trial in the " +
-                Join(Words(study.conditions)) + " conditions for each participant (thin lines: mean over the participant's " +
-                "trials) and the population average (thick line: mean over the participants); time is normalised " +
-                "to % of each trial's duration" + span + ", so a shorter trial does not end inside the average; each " +
-                "mean is over the curves with a value at that time (an occluded stretch of one trial does not cut " +
-                "the line); band: \u00b11 SD over the participants; one y-axis, mm. " + Letter(k) +
-                ": average CoM-SUP distance per participant (mean of its trials' means) in each condition; thick: " +
-                "mean over participants. " + Letter(k + 1) +
-                ": horizontal ground reaction force on the body (the negative of the plates' summed Fx, Fy), equal " +
-                "axes; dots: every sample of the representative participant " + representative +
-                " (thinned to at most 1000 per condition); ellipses: " +
-                std::to_string(static_cast<int>(std::lround(100.0 * study.params.ellipse_level))) +
-                " % prediction ellipse of all samples of all participants in the condition.";
+    f.caption =
+        Human(t) + " trials. " + abc + ": CoM-SUP distance over the trial in the " +
+        Join(Words(study.conditions)) +
+        " conditions for each participant (thin lines: mean over the participant's " +
+        "trials) and the population average (thick line: mean over the participants); time is normalised " +
+        "to % of each trial's duration" + span +
+        ", so a shorter trial does not end inside the average; each " +
+        "mean is over the curves with a value at that time (an occluded stretch of one trial does not cut " +
+        "the line); band: \u00b11 SD over the participants; one y-axis, mm. " + Letter(k) +
+        ": average CoM-SUP distance per participant (mean of its trials' means) in each condition; thick: " +
+        "mean over participants. " + Letter(k + 1) +
+        ": horizontal ground reaction force on the body (the negative of the plates' summed Fx, Fy), equal " +
+        "axes; dots: every sample of the representative participant " + representative +
+        " (thinned to at most 1000 per condition); ellipses: " +
+        std::to_string(static_cast<int>(std::lround(100.0 * study.params.ellipse_level))) +
+        " % prediction ellipse of all samples of all participants in the condition.";
     out.push_back(std::move(f));
   }
   FigureSpec g;

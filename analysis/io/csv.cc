@@ -216,7 +216,9 @@ CsvTable CsvTable::Read(const std::string& path) {
   return Parse(text, path, SeparatorFromHeader(text));
 }
 
-CsvTable CsvTable::Read(const std::string& path, char separator) { return Parse(ReadWholeFile(path), path, separator); }
+CsvTable CsvTable::Read(const std::string& path, char separator) {
+  return Parse(ReadWholeFile(path), path, separator);
+}
 
 char SeparatorFromHeader(const std::string& text) {
   std::size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;

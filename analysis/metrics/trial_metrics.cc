@@ -101,7 +101,8 @@ TrialSeries ComputeTrialMetrics(const StudyModels& models, const MetricsParams& 
     if (std::find(seen[i].begin(), seen[i].end(), 1) != seen[i].end()) continue;
     never_seen += (never_seen.empty() ? "" : ", ") + set.markers[i].name;
   }
-  if (!never_seen.empty()) never_seen = "markers of the marker set never seen in this trial: " + never_seen + "; ";
+  if (!never_seen.empty())
+    never_seen = "markers of the marker set never seen in this trial: " + never_seen + "; ";
   for (int i = 0; i < nm; ++i) {
     const auto runs = ValidRuns(seen[i], ut, max_gap_us);
     for (int c = 0; c < 3; ++c) FilterRuns(tf, params.pad, runs, &pos[i][c], &seen[i]);
@@ -241,8 +242,8 @@ TrialSeries ComputeTrialMetrics(const StudyModels& models, const MetricsParams& 
   s.cop_sup_mean_m = s.cop_valid > 0 ? cop_sum / s.cop_valid : kNaN;
   if (s.com_valid == 0 || s.com_valid < needed) {
     s.com_excluded = true;
-    s.com_reason = (arm_problem.empty() ? std::string() : arm_problem + "; ") + never_seen + "CoM-SUP: " +
-                   Percent(s.com_valid, n);
+    s.com_reason = (arm_problem.empty() ? std::string() : arm_problem + "; ") + never_seen +
+                   "CoM-SUP: " + Percent(s.com_valid, n);
     s.com_sup_mean_m = s.com_sup_max_m = kNaN;
   }
   if (s.cop_valid == 0 || s.cop_valid < needed) {

@@ -1,8 +1,8 @@
 // WriteReport: stats.json, figures, report.md and the self-contained index.html.
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 
@@ -142,13 +142,15 @@ void PosthocFloor(Doc* doc, int n, int pairs) {
   if (holm_min <= kAlpha) return;
   int needed = n + 1;
   while (needed < 50 && pairs * SmallestSignedRankP(needed) > kAlpha) ++needed;
-  doc->Para("With n = " + std::to_string(n) + " and " + std::to_string(pairs) +
-                " post-hoc pairs no pair can reach \u03b1 = .05 after Holm's correction, whatever the data: the "
-                "smallest p a Wilcoxon signed-rank test can give for " + std::to_string(n) + " pairs is p " +
-                FormatP(p_min) + " (every difference of one sign), and Holm's smallest adjusted p is " +
-                std::to_string(pairs) + " \u00d7 that, p " + FormatP(holm_min) + ". A pair can reach .05 from n = " +
-                std::to_string(needed) + ".",
-            "warning");
+  doc->Para(
+      "With n = " + std::to_string(n) + " and " + std::to_string(pairs) +
+          " post-hoc pairs no pair can reach \u03b1 = .05 after Holm's correction, whatever the data: the "
+          "smallest p a Wilcoxon signed-rank test can give for " +
+          std::to_string(n) + " pairs is p " + FormatP(p_min) +
+          " (every difference of one sign), and Holm's smallest adjusted p is " + std::to_string(pairs) +
+          " \u00d7 that, p " + FormatP(holm_min) +
+          ". A pair can reach .05 from n = " + std::to_string(needed) + ".",
+      "warning");
 }
 
 void MetricSection(Doc* doc, const std::string& label, const nlohmann::json& m, const std::vector<std::string>& conditions) {
@@ -314,7 +316,8 @@ int WriteReport(const StudyMetrics& study, const nlohmann::json& stats, const Re
   doc.Para(slb::VersionText() + ", written " + UtcNow() + "; database " + summary.database + "; analysis " +
            (summary.analysis_id ? std::to_string(*summary.analysis_id) : std::string("not stored")) + " (" +
            summary.provenance + ").");
-  doc.Para(Plural(study.trials.size(), "completed trial") + ", " + Plural(study.participants.size(), "participant") +
+  doc.Para(Plural(study.trials.size(), "completed trial") + ", " +
+           Plural(study.participants.size(), "participant") +
            ". Distances in the tables and figures in mm (stats.json: m).");
   if (!summary.notes.empty()) {
     doc.Heading(2, "Excluded data and warnings");
@@ -354,7 +357,8 @@ int WriteReport(const StudyMetrics& study, const nlohmann::json& stats, const Re
       "td:first-child,th:first-child,table.text td,table.text th{text-align:left}"
       "th{background:#eee}p.warning{color:#8a4b00}figure{margin:1em 0}img{max-width:100%;height:auto}"
       "figcaption{font-size:90%;color:#333}</style>\n"
-      "</head><body>\n" + doc.html + "</body></html>\n";
+      "</head><body>\n" +
+      doc.html + "</body></html>\n";
   WriteFile(out_dir / "index.html", html);
   return static_cast<int>(figures.size());
 }

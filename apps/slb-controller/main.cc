@@ -20,18 +20,26 @@ int main(int argc, char** argv) {
     std::string lab_config;
     Options opts("slb-controller", "[options]", "The 1 kHz balance controller over LCM.");
     opts.Value("lcm-url", &o.lcm_url, "URL", "LCM provider URL (empty: udpm://239.255.76.67:7667?ttl=0)")
-        .Flag("allow-lcm-ttl", &o.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
-        .Value("duration", &o.duration_s, "S",
-               "seconds to run (0 = until SIGINT/SIGTERM; --session: 0 unless given, it serves until stopped)")
+        .Flag("allow-lcm-ttl", &o.allow_lcm_ttl,
+              "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
+        .Value(
+            "duration", &o.duration_s, "S",
+            "seconds to run (0 = until SIGINT/SIGTERM; --session: 0 unless given, it serves until stopped)")
         .Range(0, 1e7)
-        .Value("height", &o.height_m, "M", "participant height, m (the controller's model)").Range(0.5, 2.5)
-        .Value("mass", &o.mass_kg, "KG", "participant mass, kg").Range(20, 300)
-        .Value("horizon", &o.horizon, "N", "MPC stages (0 = data/mpc.toml's)").Range(0, model::kMaxHorizon)
-        .Value("rt-priority", &o.rt_priority, "P", "SCHED_FIFO priority when permitted").Range(1, 99)
-        .Flag("session", &o.session, "serve `slb session run --lab lcm`: idle until the runner starts a Comp trial")
+        .Value("height", &o.height_m, "M", "participant height, m (the controller's model)")
+        .Range(0.5, 2.5)
+        .Value("mass", &o.mass_kg, "KG", "participant mass, kg")
+        .Range(20, 300)
+        .Value("horizon", &o.horizon, "N", "MPC stages (0 = data/mpc.toml's)")
+        .Range(0, model::kMaxHorizon)
+        .Value("rt-priority", &o.rt_priority, "P", "SCHED_FIFO priority when permitted")
+        .Range(1, 99)
+        .Flag("session", &o.session,
+              "serve `slb session run --lab lcm`: idle until the runner starts a Comp trial")
         .Choice("arm-backend", &o.arm_backend, lab::kArmBackends, lab::ArmBackendName,
                 "the lab's arms over LCM (sim) or Gen3 arms driven here over Kortex (kortex)")
-        .Value("lab-config", &lab_config, "FILE", "--arm-backend kortex: the arms' lab config (empty: data/lab/gen3_arms.toml)")
+        .Value("lab-config", &lab_config, "FILE",
+               "--arm-backend kortex: the arms' lab config (empty: data/lab/gen3_arms.toml)")
         .Flag("summary-json", &summary, "print a JSON summary at exit");
     if (!opts.Parse(std::vector<std::string>(argv + 1, argv + argc))) return 0;
     if (o.session && !opts.Given("duration")) o.duration_s = 0;  // a session's controller runs until stopped

@@ -23,22 +23,32 @@ int main(int argc, char** argv) {
     std::string lab_config, addresses;
     Options opts("slb-lab", "[options]", "The virtual lab in real time over LCM: one trial, or a session's lab (--session).");
     opts.Value("lcm-url", &o.lcm_url, "URL", "LCM provider URL (empty: udpm://239.255.76.67:7667?ttl=0)")
-        .Flag("allow-lcm-ttl", &o.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
-        .Flag("session", &o.session, "serve `slb session run --lab lcm`: idle until the runner starts a trial")
+        .Flag("allow-lcm-ttl", &o.allow_lcm_ttl,
+              "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
+        .Flag("session", &o.session,
+              "serve `slb session run --lab lcm`: idle until the runner starts a trial")
         .Value("duration", &o.duration_s, "S",
-               "seconds to run (one trial: simulated time; --session: lifetime, 0 unless given; 0 = until a signal)")
+               "seconds to run (one trial: simulated time; --session: lifetime, 0 unless given; 0 = until a "
+               "signal)")
         .Range(0, 1e7)
         .Choice("task", &o.task, model::kTasks, model::TaskName, "the bow (one trial)")
-        .Choice("condition", &o.condition, model::kConditions, model::ConditionName, "the condition (one trial)")
-        .Value("participant", &o.participant, "ID", "participant id (one trial)").Printable()
-        .Value("height", &o.height_m, "M", "participant height, m (one trial)").Range(0.5, 2.5)
-        .Value("mass", &o.mass_kg, "KG", "participant mass, kg (one trial)").Range(20, 300)
+        .Choice("condition", &o.condition, model::kConditions, model::ConditionName,
+                "the condition (one trial)")
+        .Value("participant", &o.participant, "ID", "participant id (one trial)")
+        .Printable()
+        .Value("height", &o.height_m, "M", "participant height, m (one trial)")
+        .Range(0.5, 2.5)
+        .Value("mass", &o.mass_kg, "KG", "participant mass, kg (one trial)")
+        .Range(20, 300)
         .Value("seed", &o.seed, "N", "participant and device noise seed (one trial)")
-        .Value("start-belt", &start_belt, "MPS", "start the belt at this backward speed without a command").Range(0, 0.5)
+        .Value("start-belt", &start_belt, "MPS", "start the belt at this backward speed without a command")
+        .Range(0, 0.5)
         .Choice("arms", &arms, lab::kArmBackends, lab::ArmBackendName,
                 "the arms over LCM (sim) or each served over Kinova's Kortex protocol (kortex)")
-        .Value("lab-config", &lab_config, "FILE", "--arms kortex: the arms' lab config (empty: data/lab/gen3_arms_virtual.toml)")
-        .Value("kortex-address", &addresses, "A,B", "--arms kortex: the arms' IPv4 addresses in the backpack's order (empty: the lab config's)")
+        .Value("lab-config", &lab_config, "FILE",
+               "--arms kortex: the arms' lab config (empty: data/lab/gen3_arms_virtual.toml)")
+        .Value("kortex-address", &addresses, "A,B",
+               "--arms kortex: the arms' IPv4 addresses in the backpack's order (empty: the lab config's)")
         .Flag("summary-json", &summary, "print a JSON summary at exit");
     if (!opts.Parse(std::vector<std::string>(argv + 1, argv + argc))) return 0;
     if (o.session && !opts.Given("duration")) o.duration_s = 0;  // a session's lab runs until stopped

@@ -28,18 +28,24 @@ int RunCommand(const std::vector<std::string>& args) {
             "prompt quits; SIGTERM and SIGHUP end the run. The session is closed in every case.\n"
             "Exit 0 when the protocol is done or the operator quit, 1 when trials remain after faults,\n"
             "2 for bad input (the database is left unchanged), 128 + N after signal N (SIGTERM, SIGHUP).");
-  o.Value("db", &r.db_path, "FILE", "study database").Required()
-      .Value("participant", &r.participant, "ID", "participant id").Required().Printable()
+  o.Value("db", &r.db_path, "FILE", "study database")
+      .Required()
+      .Value("participant", &r.participant, "ID", "participant id")
+      .Required()
+      .Printable()
       .Value("protocol", &protocol_file, "FILE", "protocol file (default protocols/balance_study.toml)")
-      .Choice("lab", &r.lab, lab::kLabKinds, lab::LabKindName,
-              "sim: the virtual lab in this process; lcm: the lab's processes over LCM (slb-lab --session and "
-              "slb-controller --session, or the real lab's bridges); this process records every stream")
+      .Choice(
+          "lab", &r.lab, lab::kLabKinds, lab::LabKindName,
+          "sim: the virtual lab in this process; lcm: the lab's processes over LCM (slb-lab --session and "
+          "slb-controller --session, or the real lab's bridges); this process records every stream")
       .Value("lcm-url", &r.lcm_url, "URL", "LCM URL of the lcm lab (empty: udpm://239.255.76.67:7667?ttl=0)")
-      .Flag("allow-lcm-ttl", &r.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
+      .Flag("allow-lcm-ttl", &r.allow_lcm_ttl,
+            "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
       .Flag("fast", &r.fast, "do not pace the virtual lab, the countdown and the rest at real time")
-      .Flag("yes", &r.yes,
-            "no questions, for the virtual lab only (refused with --lab lcm): start every trial; after a fault "
-            "retry once, then go on")
+      .Flag(
+          "yes", &r.yes,
+          "no questions, for the virtual lab only (refused with --lab lcm): start every trial; after a fault "
+          "retry once, then go on")
       .Value("seed", &r.seed, "S", "random seed of the virtual lab, stored with the session");
   if (!o.Parse(args)) return 0;
   r.protocol_path = protocol_file;

@@ -470,9 +470,10 @@ void ControllerProcess::Loop() {
   }
   if (o_.session && StopRequested() && phase_.condition) {
     signal_in_trial_ = LastStopSignal();
-    Say("stopped by signal %d during trial %d: the arms hold (%s); exiting", signal_in_trial_, phase_.trial + 1,
+    Say("stopped by signal %d during trial %d: the arms hold (%s); exiting", signal_in_trial_,
+        phase_.trial + 1,
         o_.arm_backend == ArmBackend::kKortex ? "braked to rest over Kortex"
-                                               : "the lab's drivers brake on the stale commands");
+                                              : "the lab's drivers brake on the stale commands");
   }
   overruns_ = loop.overruns();
   loop_ = nullptr;
@@ -504,7 +505,8 @@ void ControllerProcess::StartTrial(const comm::TrialStart& start) {
   phase_.condition = start.condition;
   phase_.drive = model::ControllerOn(start.condition);
   // One line per trial, numbered as the runner's prompt numbers it (1-based protocol index).
-  Say("trial %d (%s %s, participant %s): %s", start.trial + 1, std::string(model::TaskName(start.task)).c_str(),
+  Say("trial %d (%s %s, participant %s): %s", start.trial + 1,
+      std::string(model::TaskName(start.task)).c_str(),
       std::string(model::ConditionName(start.condition)).c_str(), start.participant.c_str(),
       phase_.drive ? "the controller drives the arms" : "no controller in this condition, the arms hold");
   if (!phase_.drive) return;

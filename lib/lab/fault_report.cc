@@ -24,11 +24,16 @@ std::string FormatDuration(double seconds) {
 
 std::string ArmStateWord(int state) {
   switch (state) {
-    case 0: return "unconfigured";
-    case 1: return "inactive";
-    case 2: return "active";
-    case 3: return "fault";
-    default: return "unknown (" + std::to_string(state) + ")";
+    case 0:
+      return "unconfigured";
+    case 1:
+      return "inactive";
+    case 2:
+      return "active";
+    case 3:
+      return "fault";
+    default:
+      return "unknown (" + std::to_string(state) + ")";
   }
 }
 
@@ -61,9 +66,12 @@ std::string Arms(const FaultState& s) {
 std::string Next(const FaultState& s) {
   const std::string retry = "then Enter to retry (n = leave it for later, q = quit).";
   switch (s.source) {
-    case FaultSource::kLab: return " Next: start or restart `slb-lab --session`, " + retry;
-    case FaultSource::kController: return " Next: start or restart `slb-controller --session`, " + retry;
-    case FaultSource::kOther: break;
+    case FaultSource::kLab:
+      return " Next: start or restart `slb-lab --session`, " + retry;
+    case FaultSource::kController:
+      return " Next: start or restart `slb-controller --session`, " + retry;
+    case FaultSource::kOther:
+      break;
   }
   return " Next: Enter to retry (n = leave it for later, q = quit).";
 }

@@ -28,18 +28,18 @@ enum class FaultSource {
 
 /// The state at the end of a faulted trial, from the trial's own messages.
 struct FaultState {
-  std::string what;      // what happened, e.g. "slb-controller stopped publishing its status"
+  std::string what;  // what happened, e.g. "slb-controller stopped publishing its status"
   FaultSource source{FaultSource::kOther};
-  double at_s{-1};       // seconds into the trial (after the belt command); < 0: before the belt started
-  std::string where;     // " (nothing for 0.5 s on URL)" and the like; may be empty
+  double at_s{-1};    // seconds into the trial (after the belt command); < 0: before the belt started
+  std::string where;  // " (nothing for 0.5 s on URL)" and the like; may be empty
   bool belt_started{false};
   bool belt_stop_confirmed{false};  // the treadmill's status said |v| < 5 mm/s after the stop
   model::Condition condition{model::Condition::kHOnly};
-  bool controller_heard{false};     // the controller's status was heard in this trial
-  bool controller_silent{false};    // ... and then stopped (or the fault is the controller's)
+  bool controller_heard{false};   // the controller's status was heard in this trial
+  bool controller_silent{false};  // ... and then stopped (or the fault is the controller's)
   int num_arms{0};
   std::array<int, model::kMaxArms> arm_state{};  // per arm: the last arm_status_t.state (-1: none heard)
-  double arm_status_age_s{-1};      // since the last arm status at the end (< 0: none heard)
+  double arm_status_age_s{-1};                   // since the last arm status at the end (< 0: none heard)
 };
 
 /// "0.5 s", "3.2 s", "12 s", "120 ms": one or two significant digits as a person writes them.

@@ -458,17 +458,17 @@ class LabProcess {
     c_.stop = "none";
     // One line per trial, numbered as the runner's prompt numbers it (1-based protocol index).
     std::fprintf(stderr, "slb-lab: trial %d (%s %s, participant %s): on the belt\n", start.trial + 1,
-                 std::string(model::TaskName(start.task)).c_str(), std::string(model::ConditionName(start.condition)).c_str(),
-                 start.participant.c_str());
+                 std::string(model::TaskName(start.task)).c_str(),
+                 std::string(model::ConditionName(start.condition)).c_str(), start.participant.c_str());
     LabTrialRun run(&bus_, &h_, res_, trial, start.max_duration_s + 10.0, start.trial, rack_.get(), &c_);
     run.Run();
     if (run.interrupted()) {
       c_.signal_in_trial = LastStopSignal();
-      std::fprintf(stderr, "slb-lab: trial %d %s: the belt stopped, the arms hold; exiting\n", start.trial + 1,
-                   run.end().c_str());
+      std::fprintf(stderr, "slb-lab: trial %d %s: the belt stopped, the arms hold; exiting\n",
+                   start.trial + 1, run.end().c_str());
     } else {
-      std::fprintf(stderr, "slb-lab: trial %d ended (%s%s): the belt stopped\n", start.trial + 1, run.end().c_str(),
-                   c_.stop == "none" ? "" : (", stop rule " + c_.stop).c_str());
+      std::fprintf(stderr, "slb-lab: trial %d ended (%s%s): the belt stopped\n", start.trial + 1,
+                   run.end().c_str(), c_.stop == "none" ? "" : (", stop rule " + c_.stop).c_str());
     }
     if (h_.events.nonce == start.nonce) {  // not when the runner's next trial_start ended it
       h_.events.ended = true;

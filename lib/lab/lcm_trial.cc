@@ -21,8 +21,8 @@
 #include "common/realtime.h"
 #include "control/status_codes.h"
 #include "lab/fault_report.h"
-#include "lab/stop_rules.h"
 #include "lab/live_com_sup.h"
+#include "lab/stop_rules.h"
 #include "lab/wire_record.h"
 #include "slb_lcm/button_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
@@ -76,7 +76,7 @@ struct LcmTrialExecutor::Receiver {
     bool have_frame{false}, new_frame{false};  // the last frame was plausible; a plausible one came
     std::array<model::FullJoints, model::kMaxArms> arm_q;
     std::array<int, model::kMaxArms> arm_state{-1, -1, -1, -1};  // the last arm_status_t.state per arm
-    std::int64_t last_arm_status_us{0};                           // wall clock of the last arm status
+    std::int64_t last_arm_status_us{0};                          // wall clock of the last arm status
     long rejected{0}, foreign{0}, implausible{0};
     std::string first_implausible;
     // The belt's stop, confirmed by this trial's treadmill status after `stop_us`.
@@ -305,13 +305,15 @@ class LcmTrialExecutor::Trial {
       if (Aborted()) return Ending{model::StopReason::kOperatorAbort, "", true, 0.0};
       Pump(10);
     }
-    if (!t.lab_fault.empty()) return Fault("the lab refused the trial: " + t.lab_fault, 0.0, FaultSource::kLab);
+    if (!t.lab_fault.empty())
+      return Fault("the lab refused the trial: " + t.lab_fault, 0.0, FaultSource::kLab);
     while (comp_ && t.controller_mode != static_cast<int>(control::ControllerMode::kActive)) {
       if (!t.lab_fault.empty()) return ProcessFault(t.lab_fault, 0.0);
       if (BusClockUs() - asked_us_ > (ex_.options_.lab_timeout_s + ex_.options_.controller_timeout_s) * 1e6) {
         return Fault("the controller did not become active", 0.0, FaultSource::kController,
-                     where_ + (t.controller_mode < 0 ? " (no controller status: is `slb-controller --session` running?)"
-                                                     : " (it holds: stale inputs or rejected solutions)"));
+                     where_ + (t.controller_mode < 0
+                                   ? " (no controller status: is `slb-controller --session` running?)"
+                                   : " (it holds: stale inputs or rejected solutions)"));
       }
       Pump(10);
     }
@@ -343,7 +345,8 @@ class LcmTrialExecutor::Trial {
       }
       if (comp_ && now - t.last_controller_us > silence_us) {
         controller_silent_ = true;
-        return Fault("slb-controller stopped publishing its status", since * 1e-6, FaultSource::kController, nothing);
+        return Fault("slb-controller stopped publishing its status", since * 1e-6, FaultSource::kController,
+                     nothing);
       }
       if (live_) line.Update(since, &t, live_);
     }

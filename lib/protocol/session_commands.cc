@@ -31,8 +31,10 @@ RunSummary RunSession(const SessionRunRequest& r, const std::function<void(const
   // Everything that can be refused is checked before the database is opened for writing.
   if (r.yes && r.lab == lab::LabKind::kLcm) {
     throw Error(
-        "--yes is refused with --lab lcm: the lab's processes drive a real belt and real arms, and a real lab "
-        "is never unattended (each trial starts with the experimenter's Enter at the prompt); --yes is for the "
+        "--yes is refused with --lab lcm: the lab's processes drive a real belt and real arms, and a real "
+        "lab "
+        "is never unattended (each trial starts with the experimenter's Enter at the prompt); --yes is for "
+        "the "
         "virtual lab (--lab sim)");
   }
   RequirePrintable(r.participant, "--participant");
@@ -170,8 +172,8 @@ std::string SessionStatusText(const SessionStatusReport& s) {
                 s.participant.c_str(), s.protocol.c_str(), s.completed, s.trials.size(), s.skipped, s.incomplete,
                 s.remaining);
   out += line;
-  std::snprintf(line, sizeof(line), "%5s %-12s %-7s %4s %7s %-11s %-15s %s\n", "trial", "task", "cond", "rep", "attempt",
-                "status", "stop_reason", "duration_s");
+  std::snprintf(line, sizeof(line), "%5s %-12s %-7s %4s %7s %-11s %-15s %s\n", "trial", "task", "cond", "rep",
+                "attempt", "status", "stop_reason", "duration_s");
   out += line;
   for (const TrialIndexStatus& t : s.trials) {
     const std::string reason = t.stop_reason ? std::string(model::StopReasonName(*t.stop_reason)) : "-";
@@ -183,8 +185,9 @@ std::string SessionStatusText(const SessionStatusReport& s) {
       duration = text;
     }
     std::snprintf(line, sizeof(line), "%5d %-12s %-7s %4d %7d %-11s %-15s %s\n", t.index + 1,
-                  std::string(model::TaskName(t.task)).c_str(), std::string(model::ConditionName(t.condition)).c_str(),
-                  t.repetition, t.attempt, status.c_str(), reason.c_str(), duration.c_str());
+                  std::string(model::TaskName(t.task)).c_str(),
+                  std::string(model::ConditionName(t.condition)).c_str(), t.repetition, t.attempt,
+                  status.c_str(), reason.c_str(), duration.c_str());
     out += line;
   }
   return out;

@@ -264,11 +264,13 @@ void SessionRunner::SayWhereTheRunResumes(Loop* loop) {
   if (loop->cursor < 0) return;
   const IndexProgress& at = loop->At(loop->cursor);
   if (loop->cursor == 0 && !at.latest) return;  // a fresh start
-  std::string text = "resuming at trial " + std::to_string(loop->cursor + 1) + " of " + std::to_string(loop->total);
+  std::string text =
+      "resuming at trial " + std::to_string(loop->cursor + 1) + " of " + std::to_string(loop->total);
   if (at.latest) {
     text += "; its last attempt (" + std::to_string(at.latest->spec.attempt) + ") ended " +
             std::string(model::TrialStatusName(at.latest->status));
-    if (at.latest->stop_reason) text += " (" + std::string(model::StopReasonName(*at.latest->stop_reason)) + ")";
+    if (at.latest->stop_reason)
+      text += " (" + std::string(model::StopReasonName(*at.latest->stop_reason)) + ")";
   }
   console_->OnMessage(text);
 }

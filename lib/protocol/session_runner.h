@@ -119,7 +119,7 @@ class SessionRunner {
   //   kSkip       the trial stored as skipped; back to kPrompt
   //   kRedo       the done attempt superseded (the one redo path); back to kPrompt, which offers it
   //   kRun        preflight (the lab answers), countdown, the attempt, its result noted; kRest
-//               (a lab that does not answer, or an interrupted countdown: kPrompt, nothing started)
+  //               (a lab that does not answer, or an interrupted countdown: kPrompt, nothing started)
   //   kRest       the rest before the next trial (none when the belt did not run); then kPrompt
   //   kEnd        quit, end of protocol or a terminating signal
   enum class LoopState { kPrompt, kLastChance, kSkip, kRedo, kRun, kRest, kEnd };

@@ -23,8 +23,8 @@ TerminalConsole::TerminalConsole(const Protocol& protocol, bool ask, const std::
       tty_out_(::isatty(::fileno(out)) != 0) {}
 
 std::string TerminalConsole::Describe(const lab::TrialPlan& plan) const {
-  return protocol_.TaskLabel(plan.task) + " / " + protocol_.ConditionLabel(plan.condition) + " / repetition " +
-         std::to_string(plan.repetition) + " of " + std::to_string(plan.repetitions);
+  return protocol_.TaskLabel(plan.task) + " / " + protocol_.ConditionLabel(plan.condition) +
+         " / repetition " + std::to_string(plan.repetition) + " of " + std::to_string(plan.repetitions);
 }
 
 std::string TerminalConsole::Banner(model::Condition c) const {
@@ -246,9 +246,10 @@ void TerminalConsole::OnRest(const lab::TrialPlan* next, int left) {
     DiscardTypeAhead();  // an Enter typed during the trial does not end the rest
     resting_ = true;
   }
-  const std::string what = "  rest " + std::to_string(left) + " s" +
-                           (next ? ", next: trial " + std::to_string(next->index + 1) + " (" + Describe(*next) + ")" : "") +
-                           (tty_in_ ? " (Enter or Ctrl-C ends the rest)" : " (Ctrl-C ends the rest)");
+  const std::string what =
+      "  rest " + std::to_string(left) + " s" +
+      (next ? ", next: trial " + std::to_string(next->index + 1) + " (" + Describe(*next) + ")" : "") +
+      (tty_in_ ? " (Enter or Ctrl-C ends the rest)" : " (Ctrl-C ends the rest)");
   if (tty_out_) {
     Status(what);
   } else if (!announced_) {
@@ -277,8 +278,8 @@ void TerminalConsole::OnTrialStarted(const lab::TrialPlan& plan, std::int64_t tr
   EndStatus();
   announced_ = false;
   limit_s_ = plan.max_duration_s;
-  std::fprintf(out_, "  running trial %d, attempt %d (Ctrl-C aborts; stored as database id %lld)\n", plan.index + 1,
-               attempt, static_cast<long long>(trial_id));
+  std::fprintf(out_, "  running trial %d, attempt %d (Ctrl-C aborts; stored as database id %lld)\n",
+               plan.index + 1, attempt, static_cast<long long>(trial_id));
   std::fflush(out_);
 }
 

@@ -1,10 +1,10 @@
 // End-to-end: a small simulated study (2 participants x the short demo protocol, 3 trials each) is
 // exported with `slb export bids` and judged by the BIDS validator (npm bids-validator 1.15.0,
 // pinned in tests/tools/bids, installed by scripts/setup-tools): zero errors and no MISSING_SESSION;
-// and a visit with a redo, a quit and a resume exported as one session without the superseded attempt. The validator must
-// be able to fail here: a copy of the dataset with TaskName removed from one sidecar must give an
-// error. The exported values are checked against the database: as many motion.tsv rows as stored
-// mocap frames, and a marker coordinate read back equal.
+// and a visit with a redo, a quit and a resume exported as one session without the superseded attempt. The
+// validator must be able to fail here: a copy of the dataset with TaskName removed from one sidecar must give
+// an error. The exported values are checked against the database: as many motion.tsv rows as stored mocap
+// frames, and a marker coordinate read back equal.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -96,7 +96,8 @@ TEST_F(BidsValidatorTest, ExportPassesTheValidatorWithZeroErrors) {
   ASSERT_TRUE(v.contains("issues")) << v.dump().substr(0, 2000);
   EXPECT_TRUE(v["issues"]["errors"].empty()) << Describe(v["issues"]["errors"]);
   // Each subject's one visit is ses-1 (the database's session ids, 1 and 2, gave MISSING_SESSION).
-  for (const auto& w : v["issues"]["warnings"]) EXPECT_NE(w.value("key", ""), "MISSING_SESSION") << Describe({w});
+  for (const auto& w : v["issues"]["warnings"])
+    EXPECT_NE(w.value("key", ""), "MISSING_SESSION") << Describe({w});
   // The validator saw our motion files (its summary lists the datatypes and tasks).
   EXPECT_NE(v["summary"].dump().find("motion"), std::string::npos) << v["summary"].dump();
   EXPECT_NE(v["summary"]["tasks"].dump().find("frontal_bow"), std::string::npos) << v["summary"].dump();
@@ -131,8 +132,8 @@ TEST_F(BidsValidatorTest, ExportedMocapEqualsTheDatabase) {
   const store::Trial& t = trials[0];  // HOnly, run 1
   const auto frames = store::ReadMocapFrames(&db, t.id);
   ASSERT_FALSE(frames.empty());
-  const fs::path stem =
-      Out() / "sub-sim01" / "ses-1" / "motion" / "sub-sim01_ses-1_task-frontalbow_tracksys-mocap_acq-honly_run-1";
+  const fs::path stem = Out() / "sub-sim01" / "ses-1" / "motion" /
+                        "sub-sim01_ses-1_task-frontalbow_tracksys-mocap_acq-honly_run-1";
   // Headerless data: prepend the channel names and read it as a TSV table.
   const CsvTable channels = CsvTable::Read(stem.string() + "_channels.tsv");
   std::string header;
@@ -158,13 +159,14 @@ TEST_F(BidsValidatorTest, AResumedVisitWithARedoIsOneSessionAndValidates) {
   fs::create_directories(dir);
   const std::string db = (dir / "visit.db").string();
   const std::string protocol = std::string(SLB_TEST_PROTOCOLS_DIR) + "/short_demo.toml";
-  ASSERT_EQ(RunCommand(kSlb + " participant add --db " + db + " --id P01 --height 1.74 --mass 73.7").exit_code, 0);
+  ASSERT_EQ(
+      RunCommand(kSlb + " participant add --db " + db + " --id P01 --height 1.74 --mass 73.7").exit_code, 0);
   // Trial 1, trial 2, r + y (redo trial 2: back at the prompt with it), Enter (trial 2 again), quit.
   const auto first = RunCommand("printf '\\n\\nr\\ny\\n\\nq\\n' | " + kSlb + " session run --db " + db +
                                 " --participant P01 --protocol " + protocol + " --fast");
   ASSERT_EQ(first.exit_code, 0) << first.out;
-  const auto resume = RunCommand(kSlb + " session run --db " + db + " --participant P01 --protocol " + protocol +
-                                 " --fast --yes");
+  const auto resume = RunCommand(kSlb + " session run --db " + db + " --participant P01 --protocol " +
+                                 protocol + " --fast --yes");
   ASSERT_EQ(resume.exit_code, 0) << resume.out;
   {
     store::OpenOptions ro;
@@ -177,7 +179,8 @@ TEST_F(BidsValidatorTest, AResumedVisitWithARedoIsOneSessionAndValidates) {
   ASSERT_EQ(exp.exit_code, 0) << exp.out;
   EXPECT_NE(exp.out.find("superseded by a redo, not exported"), std::string::npos) << exp.out;
   std::vector<std::string> sessions;
-  for (const auto& e : fs::directory_iterator(out / "sub-P01")) sessions.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(out / "sub-P01"))
+    sessions.push_back(e.path().filename().string());
   EXPECT_EQ(sessions, std::vector<std::string>{"ses-1"});
   const CsvTable scans = CsvTable::Read((out / "sub-P01" / "ses-1" / "sub-P01_ses-1_scans.tsv").string());
   std::set<std::string> trials, attempts;
@@ -199,7 +202,8 @@ TEST_F(BidsValidatorTest, AResumedVisitWithARedoIsOneSessionAndValidates) {
   const nlohmann::json v = Validate(out);
   ASSERT_FALSE(v.is_null());
   EXPECT_TRUE(v["issues"]["errors"].empty()) << Describe(v["issues"]["errors"]);
-  for (const auto& w : v["issues"]["warnings"]) EXPECT_NE(w.value("key", ""), "MISSING_SESSION") << Describe({w});
+  for (const auto& w : v["issues"]["warnings"])
+    EXPECT_NE(w.value("key", ""), "MISSING_SESSION") << Describe({w});
 }
 
 }  // namespace

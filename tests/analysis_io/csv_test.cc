@@ -194,9 +194,9 @@ TEST(CsvTest, TabSeparatedFiles) {
   EXPECT_EQ(SeparatorFromHeader("t\tCOPx[cm]\tCOPy[cm]\r\n0\t1,5\t2\r\n"), '\t');
   EXPECT_EQ(SeparatorFromHeader("\xEF\xBB\xBFt;x;y\n0;1,5;2\n"), ';');
   EXPECT_EQ(SeparatorFromHeader("t,x,y\n0;1;2\n"), ',');
-  EXPECT_EQ(SeparatorFromHeader("a b\tc,d\t\"e\tf\"\n"), '\t');          // quoted tab ignored
-  EXPECT_EQ(SeparatorFromHeader("\"x, lateral (m)\";y\n"), ';');            // quoted comma ignored
-  EXPECT_EQ(SeparatorFromHeader("x (m, lateral);y (m)\n"), ';');              // a tie: semicolon
+  EXPECT_EQ(SeparatorFromHeader("a b\tc,d\t\"e\tf\"\n"), '\t');   // quoted tab ignored
+  EXPECT_EQ(SeparatorFromHeader("\"x, lateral (m)\";y\n"), ';');  // quoted comma ignored
+  EXPECT_EQ(SeparatorFromHeader("x (m, lateral);y (m)\n"), ';');  // a tie: semicolon
   EXPECT_EQ(SeparatorFromHeader("only\n1\n"), ',');
   EXPECT_EQ(SeparatorFromHeader(""), ',');
 }

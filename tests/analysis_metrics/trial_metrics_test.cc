@@ -203,7 +203,8 @@ TEST_F(TrialMetricsTest, AnExclusionNamesTheMarkersTheTrialNeverHad) {
   ASSERT_TRUE(r.series.com_excluded);
   ASSERT_TRUE(r.series.cop_excluded);
   for (const std::string& reason : {r.series.com_reason, r.series.cop_reason}) {
-    EXPECT_NE(reason.find("markers of the marker set never seen in this trial: "), std::string::npos) << reason;
+    EXPECT_NE(reason.find("markers of the marker set never seen in this trial: "), std::string::npos)
+        << reason;
     EXPECT_NE(reason.find("LHIP"), std::string::npos) << reason;
     EXPECT_NE(reason.find("BP_C"), std::string::npos) << reason;
     EXPECT_EQ(reason.find("RHIP"), std::string::npos) << "RHIP was seen: " << reason;

@@ -103,7 +103,8 @@ TEST_F(SwayCliTest, ReadsAnySeparatorWithCrlfAndBomWhateverTheExtension) {
       const std::string path = Path("cop" + std::to_string(n++) + ext);
       {
         std::ofstream out(path, std::ios::binary);
-        out << "\xEF\xBB\xBF" << "t[s]" << sep << "COPx[cm]" << sep << "COPy[cm]\r\n";
+        out << "\xEF\xBB\xBF"
+            << "t[s]" << sep << "COPx[cm]" << sep << "COPy[cm]\r\n";
         for (int i = 0; i < 256; ++i)
           out << FormatNumber(i / 100.0) << sep << FormatNumber(x[i]) << sep << FormatNumber(y[i]) << "\r\n";
       }

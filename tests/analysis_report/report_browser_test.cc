@@ -56,37 +56,39 @@ struct Rendered {
   std::string png;
 };
 
-Rendered Render(const std::string& chromium, const std::filesystem::path& dir, const std::string& html, int width) {
+Rendered Render(const std::string& chromium, const std::filesystem::path& dir, const std::string& html,
+                int width) {
   // The probe: after load, the widths the page needs and every number (a run of digits with its
   // decimal point) whose text lies on more than one line, written into the DOM --dump-dom prints.
   std::string probe = html;
   const std::size_t end = probe.rfind("</body>");
   EXPECT_NE(end, std::string::npos);
-  probe.insert(end,
-               "<script>window.addEventListener('load', () => { let right = 0, widest = '';"
-               " for (const e of document.querySelectorAll('body *')) { const r = e.getBoundingClientRect().right;"
-               "  if (r > right) { right = r; widest = e.tagName + ': ' + e.textContent.slice(0, 60); } }"
-               " document.body.setAttribute('data-widest', widest.replace(/\\W+/g, ' '));"
-               " let broken = 0, examples = [];"
-               " const walk = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);"
-               " for (let n = walk.nextNode(); n; n = walk.nextNode()) {"
-               "  for (const m of n.data.matchAll(/[0-9][0-9.]*[0-9]/g)) {"
-               "   const r = document.createRange(); r.setStart(n, m.index); r.setEnd(n, m.index + m[0].length);"
-               "   const tops = new Set([...r.getClientRects()].map(q => Math.round(q.top)));"
-               "   if (tops.size > 1) { broken++; if (examples.length < 5) examples.push(m[0]); } } }"
-               " document.body.setAttribute('data-probe', document.documentElement.scrollWidth + ' ' + "
-               "window.innerWidth + ' ' + Math.ceil(right) + ' ' + document.images.length + ' ' + broken);"
-               " document.body.setAttribute('data-broken', examples.join('|')); });</script>");
+  probe.insert(
+      end,
+      "<script>window.addEventListener('load', () => { let right = 0, widest = '';"
+      " for (const e of document.querySelectorAll('body *')) { const r = e.getBoundingClientRect().right;"
+      "  if (r > right) { right = r; widest = e.tagName + ': ' + e.textContent.slice(0, 60); } }"
+      " document.body.setAttribute('data-widest', widest.replace(/\\W+/g, ' '));"
+      " let broken = 0, examples = [];"
+      " const walk = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);"
+      " for (let n = walk.nextNode(); n; n = walk.nextNode()) {"
+      "  for (const m of n.data.matchAll(/[0-9][0-9.]*[0-9]/g)) {"
+      "   const r = document.createRange(); r.setStart(n, m.index); r.setEnd(n, m.index + m[0].length);"
+      "   const tops = new Set([...r.getClientRects()].map(q => Math.round(q.top)));"
+      "   if (tops.size > 1) { broken++; if (examples.length < 5) examples.push(m[0]); } } }"
+      " document.body.setAttribute('data-probe', document.documentElement.scrollWidth + ' ' + "
+      "window.innerWidth + ' ' + Math.ceil(right) + ' ' + document.images.length + ' ' + broken);"
+      " document.body.setAttribute('data-broken', examples.join('|')); });</script>");
   const auto probe_path = dir / ("probe" + std::to_string(width) + ".html");
   std::ofstream(probe_path) << probe;
   const auto shot = dir / ("report" + std::to_string(width) + ".png");
-  const std::string headless = std::regex_replace(Headless(chromium, dir / ("profile" + std::to_string(width))),
-                                                  std::regex("--window-size=600,900"),
-                                                  "--window-size=" + std::to_string(width) + ",900");
+  const std::string headless = std::regex_replace(
+      Headless(chromium, dir / ("profile" + std::to_string(width))), std::regex("--window-size=600,900"),
+      "--window-size=" + std::to_string(width) + ",900");
   // One run prints the DOM after load and takes the screenshot (the probe adds nothing visible).
-  const slb::testing::CommandResult run = slb::testing::RunCommand(
-      headless + "--virtual-time-budget=5000 --screenshot='" + shot.string() + "' --dump-dom 'file://" +
-      probe_path.string() + "'");
+  const slb::testing::CommandResult run =
+      slb::testing::RunCommand(headless + "--virtual-time-budget=5000 --screenshot='" + shot.string() +
+                               "' --dump-dom 'file://" + probe_path.string() + "'");
   EXPECT_EQ(run.exit_code, 0) << run.out.substr(0, 2000);
   Rendered out;
   std::smatch m;

@@ -136,12 +136,13 @@ TEST_F(ReportTest, WritesEveryFileSelfContainedAndStoresTheFirstAnalysis) {
   EXPECT_NE(html.find("Friedman"), std::string::npos);
   EXPECT_NE(html.find("<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">"), std::string::npos);
   // Numbered captions, a parameter table, descriptive statistics and results sentences.
-  for (const char* text : {"<b>Figure 1.</b> Frontal bow trials.", "<b>Figure 2.</b> Lateral bow trials.",
-                           "<b>Figure 3.</b> CoP-SUP distance.", "<th>parameter</th><th>value</th>",
-                           "<td>cutoff_hz</td><td>2</td>", "mean \u00b1 SD (mm)", "median [IQR] (mm)",
-                           "Friedman test, 4 participants with every condition: \u03c7\u00b2(2) = ",
-                           "Warning: with n = 4 participants an exact Wilcoxon signed-rank test cannot give p below 0.125",
-                           "HOnly vs Comp: V = ", "4 participants."}) {
+  for (const char* text :
+       {"<b>Figure 1.</b> Frontal bow trials.", "<b>Figure 2.</b> Lateral bow trials.",
+        "<b>Figure 3.</b> CoP-SUP distance.", "<th>parameter</th><th>value</th>",
+        "<td>cutoff_hz</td><td>2</td>", "mean \u00b1 SD (mm)", "median [IQR] (mm)",
+        "Friedman test, 4 participants with every condition: \u03c7\u00b2(2) = ",
+        "Warning: with n = 4 participants an exact Wilcoxon signed-rank test cannot give p below 0.125",
+        "HOnly vs Comp: V = ", "4 participants."}) {
     EXPECT_NE(html.find(text), std::string::npos) << text;
   }
   EXPECT_EQ(html.find("\"parameters\": {"), std::string::npos);  // no raw JSON line
@@ -337,15 +338,18 @@ TEST_F(ReportTest, ThePageSaysWhatItIsResultsFirstAndWhenNoPairCanBeSignificant)
   const std::string first = md.substr(24, md.find('\n', 24) - 24);
   EXPECT_EQ(first.rfind("slbalance ", 0), 0u) << first;
   EXPECT_NE(first.find(", written 20"), std::string::npos) << first;
-  EXPECT_NE(first.find(" UTC; database " + std::filesystem::path(Db()).filename().string() + "; analysis 1 ("),
-            std::string::npos)
+  EXPECT_NE(
+      first.find(" UTC; database " + std::filesystem::path(Db()).filename().string() + "; analysis 1 ("),
+      std::string::npos)
       << first;
   EXPECT_LT(md.find("## Task frontal_bow"), md.find("## Parameters and conventions"));
-  EXPECT_NE(md.find("With n = 4 and 3 post-hoc pairs no pair can reach \u03b1 = .05 after Holm's correction, "
-                    "whatever the data: the smallest p a Wilcoxon signed-rank test can give for 4 pairs is p = .125 "
-                    "(every difference of one sign), and Holm's smallest adjusted p is 3 \u00d7 that, p = .375. A "
-                    "pair can reach .05 from n = 7."),
-            std::string::npos)
+  EXPECT_NE(
+      md.find(
+          "With n = 4 and 3 post-hoc pairs no pair can reach \u03b1 = .05 after Holm's correction, "
+          "whatever the data: the smallest p a Wilcoxon signed-rank test can give for 4 pairs is p = .125 "
+          "(every difference of one sign), and Holm's smallest adjusted p is 3 \u00d7 that, p = .375. A "
+          "pair can reach .05 from n = 7."),
+      std::string::npos)
       << md;
 }
 

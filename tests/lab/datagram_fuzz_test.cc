@@ -268,9 +268,10 @@ TEST(DatagramFuzz, TheLabsProcessesSurviveHostileDatagramsDuringACompSession) {
   usleep(500000);
   // The experimenter's Enter for each trial (--yes is refused with --lab lcm), with a spare one
   // per trial for a retry after a fault.
-  slb::testutil::WriteBytes(dir.File("enters.txt"), std::string(static_cast<std::size_t>(2 * Trials()), '\n'));
-  const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+  slb::testutil::WriteBytes(dir.File("enters.txt"),
+                            std::string(static_cast<std::size_t>(2 * Trials()), '\n'));
+  const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant",
+                              "P01", "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
                              dir.File("runner.out"), dir.File("enters.txt"));
   RawSender send(url);
   std::map<std::string, long> per_case;

@@ -33,11 +33,13 @@ TEST(FaultReport, AControllerKilledMidTrialSaysTheBeltTheArmsAndWhatToDo) {
   s.num_arms = 2;
   s.arm_state = {2, 2, -1, -1};
   s.arm_status_age_s = 0.004;
-  EXPECT_EQ(DescribeFault(s),
-            "slb-controller stopped publishing its status (nothing for 0.5 s on udpm://239.255.76.67:7667?ttl=0), "
-            "3.2 s into the trial. Belt: stopped, confirmed by its status. Arms: no commands from slb-controller, so "
-            "their drivers brake and hold; last arm status: active, active (4 ms before the end). Next: start or "
-            "restart `slb-controller --session`, then Enter to retry (n = leave it for later, q = quit).");
+  EXPECT_EQ(
+      DescribeFault(s),
+      "slb-controller stopped publishing its status (nothing for 0.5 s on udpm://239.255.76.67:7667?ttl=0), "
+      "3.2 s into the trial. Belt: stopped, confirmed by its status. Arms: no commands from slb-controller, "
+      "so "
+      "their drivers brake and hold; last arm status: active, active (4 ms before the end). Next: start or "
+      "restart `slb-controller --session`, then Enter to retry (n = leave it for later, q = quit).");
 }
 
 TEST(FaultReport, NoLabBeforeTheBeltInHOnlyNamesNoArmsAndNoTreadmillStop) {
@@ -47,9 +49,11 @@ TEST(FaultReport, NoLabBeforeTheBeltInHOnlyNamesNoArmsAndNoTreadmillStop) {
   s.source = FaultSource::kLab;
   s.condition = model::Condition::kHOnly;
   const std::string text = DescribeFault(s);
-  EXPECT_EQ(text,
-            "no lab answered the trial start within 3.0 s on memq://, before the belt started. Belt: never started. "
-            "Next: start or restart `slb-lab --session`, then Enter to retry (n = leave it for later, q = quit).");
+  EXPECT_EQ(
+      text,
+      "no lab answered the trial start within 3.0 s on memq://, before the belt started. Belt: never "
+      "started. "
+      "Next: start or restart `slb-lab --session`, then Enter to retry (n = leave it for later, q = quit).");
   EXPECT_EQ(text.find("treadmill"), std::string::npos);  // the treadmill sentence only when the belt ran
 }
 
@@ -67,9 +71,10 @@ TEST(FaultReport, AnUnconfirmedStopTellsTheOperatorToStopTheTreadmill) {
   EXPECT_NE(text.find("Belt: its stop was NOT confirmed within 2 s: stop the treadmill at its own controls."),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("Arms: held still (no controller in NoComp); last arm status: active, fault (0.6 s before "
-                      "the end)."),
-            std::string::npos)
+  EXPECT_NE(
+      text.find("Arms: held still (no controller in NoComp); last arm status: active, fault (0.6 s before "
+                "the end)."),
+      std::string::npos)
       << text;
   EXPECT_NE(text.find("restart `slb-lab --session`"), std::string::npos) << text;
 }

@@ -154,8 +154,8 @@ TEST(LcmSafety, RunnerKilledOrFrozenStopsTheBeltAndHoldsTheArms) {
       }
       // One Enter: the one trial (--yes is refused with --lab lcm); then the end of input quits.
       testutil::WriteBytes(dir.File("enter.txt"), "\n");
-      const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant", "P01",
-                                  "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+      const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant",
+                                  "P01", "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
                                  dir.File("runner.out"), dir.File("enter.txt"));
       t_kill = t_lab = t_ctl = t_hold = t_rest = 0;
       const std::int64_t started = NowUs();
@@ -224,8 +224,8 @@ TEST(LcmSafety, ImplausibleAndForeignMessagesAreNotRecorded) {
   });
   usleep(500000);
   testutil::WriteBytes(dir.File("enter.txt"), "\n");  // the one trial's Enter
-  const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+  const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant",
+                              "P01", "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
                              dir.File("runner.out"), dir.File("enter.txt"));
   const std::int64_t started = NowUs();
   while (std::abs(belt) < 0.01 && NowUs() - started < 10000000) listen.Pump(2);
@@ -298,7 +298,8 @@ TEST(LcmSafety, AnLcmUrlWithTtlAboveZeroIsRefused) {
   for (const std::string& command :
        {AppsDir() + "slb-lab/slb-lab --session --duration 1 --lcm-url " + url,
         AppsDir() + "slb-controller/slb-controller --duration 1 --lcm-url " + url,
-        AppsDir() + "slb/slb session run --db " + db_path + " --participant P01 --lab lcm --lcm-url " + url}) {
+        AppsDir() + "slb/slb session run --db " + db_path + " --participant P01 --lab lcm --lcm-url " +
+            url}) {
     const slb::testing::CommandResult r = slb::testing::RunCommand(command);
     EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.out;
     EXPECT_NE(r.out.find("ttl=1"), std::string::npos) << r.out;

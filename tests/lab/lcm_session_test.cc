@@ -165,7 +165,8 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
 }
 
 // Starts `argv` with stderr into `err_file` (and stdout into `out_file`).
-pid_t SpawnWithStderr(const std::vector<std::string>& argv, const std::string& out_file, const std::string& err_file) {
+pid_t SpawnWithStderr(const std::vector<std::string>& argv, const std::string& out_file,
+                      const std::string& err_file) {
   std::string command = "exec";
   for (const std::string& a : argv) command += " '" + a + "'";
   return Spawn({"/bin/sh", "-c", command + " 2>'" + err_file + "'"}, out_file);
@@ -184,7 +185,8 @@ bool WaitForText(const std::string& file, const std::string& text, double second
 int ExitWithin(pid_t pid, double seconds) {
   for (int i = 0; i < static_cast<int>(seconds * 50); ++i) {
     int status = 0;
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (waitpid(pid, &status, WNOHANG) == pid)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     usleep(20000);
   }
   kill(pid, SIGKILL);
@@ -201,8 +203,8 @@ TEST_F(LcmSession, AControllerStoppedMidTrialHoldsAndTheRunnerSaysTheBeltTheArms
   const std::string protocol = dir_.File("lcm_comp.toml");
   WriteProtocol(protocol, "\"Comp\"");
   const std::string lab_err = dir_.File("lab.err"), ctl_err = dir_.File("ctl.err");
-  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url}, dir_.File("lab.out"),
-                                    lab_err);
+  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
+                                    dir_.File("lab.out"), lab_err);
   const pid_t ctl = SpawnWithStderr({kApps + "slb-controller/slb-controller", "--session", "--lcm-url", url},
                                     dir_.File("ctl.out"), ctl_err);
   usleep(300000);
@@ -210,35 +212,45 @@ TEST_F(LcmSession, AControllerStoppedMidTrialHoldsAndTheRunnerSaysTheBeltTheArms
   const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
                               "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
                              dir_.File("runner.out"), dir_.File("enter.txt"));
-  ASSERT_TRUE(WaitForText(ctl_err, "slb-controller: trial 1 (frontal_bow Comp, participant P01): the controller drives "
-                                   "the arms", 10))
+  ASSERT_TRUE(
+      WaitForText(ctl_err,
+                  "slb-controller: trial 1 (frontal_bow Comp, participant P01): the controller drives "
+                  "the arms",
+                  10))
       << testutil::ReadBytes(ctl_err);
   usleep(800000);  // the belt runs (the trial's limit is 2 s)
   kill(ctl, SIGTERM);
   EXPECT_EQ(ExitWithin(ctl, 5), 128 + SIGTERM) << "a controller stopped mid-trial does not end cleanly";
   const std::string ctl_said = testutil::ReadBytes(ctl_err);
-  EXPECT_NE(ctl_said.find("slb-controller: stopped by signal 15 during trial 1: the arms hold (the lab's drivers "
-                          "brake on the stale commands); exiting"),
-            std::string::npos)
+  EXPECT_NE(
+      ctl_said.find("slb-controller: stopped by signal 15 during trial 1: the arms hold (the lab's drivers "
+                    "brake on the stale commands); exiting"),
+      std::string::npos)
       << ctl_said;
-  EXPECT_NE(ctl_said.find("until SIGINT/SIGTERM/SIGHUP"), std::string::npos) << "--session runs until stopped: " << ctl_said;
+  EXPECT_NE(ctl_said.find("until SIGINT/SIGTERM/SIGHUP"), std::string::npos)
+      << "--session runs until stopped: " << ctl_said;
 
   EXPECT_EQ(ExitWithin(runner, 15), 0) << "the end of input quit after the fault";
   const std::string out = testutil::ReadBytes(dir_.File("runner.out"));
   EXPECT_NE(out.find("slb-controller stopped publishing its status (nothing for 0.5 s on " + url + "), "),
             std::string::npos)
       << out;
-  EXPECT_NE(out.find(" into the trial. Belt: stopped, confirmed by its status. Arms: no commands from slb-controller, "
-                     "so their drivers brake and hold; last arm status: active, active ("),
-            std::string::npos)
+  EXPECT_NE(
+      out.find(
+          " into the trial. Belt: stopped, confirmed by its status. Arms: no commands from slb-controller, "
+          "so their drivers brake and hold; last arm status: active, active ("),
+      std::string::npos)
       << out;
-  EXPECT_NE(out.find("Next: start or restart `slb-controller --session`, then Enter to retry"), std::string::npos)
+  EXPECT_NE(out.find("Next: start or restart `slb-controller --session`, then Enter to retry"),
+            std::string::npos)
       << out;
   EXPECT_EQ(out.find("rest "), std::string::npos) << "no rest offered when nothing is left to run: " << out;
 
   const std::string lab_said = testutil::ReadBytes(lab_err);
-  EXPECT_NE(lab_said.find("until SIGINT/SIGTERM/SIGHUP"), std::string::npos) << "--session runs until stopped";
-  EXPECT_NE(lab_said.find("slb-lab: trial 1 (frontal_bow Comp, participant P01): on the belt"), std::string::npos)
+  EXPECT_NE(lab_said.find("until SIGINT/SIGTERM/SIGHUP"), std::string::npos)
+      << "--session runs until stopped";
+  EXPECT_NE(lab_said.find("slb-lab: trial 1 (frontal_bow Comp, participant P01): on the belt"),
+            std::string::npos)
       << lab_said;
   EXPECT_TRUE(WaitForText(lab_err, "slb-lab: trial 1 ended (the runner's trial_end): the belt stopped", 5))
       << testutil::ReadBytes(lab_err);
@@ -253,8 +265,8 @@ TEST_F(LcmSession, ALabStoppedMidTrialStopsTheBeltSaysSoAndExitsNonZero) {
   const std::string protocol = dir_.File("lcm_nocomp.toml");
   WriteProtocol(protocol, "\"NoComp\"");
   const std::string lab_err = dir_.File("lab.err");
-  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url}, dir_.File("lab.out"),
-                                    lab_err);
+  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
+                                    dir_.File("lab.out"), lab_err);
   usleep(300000);
   testutil::WriteBytes(dir_.File("enter.txt"), "\n");
   const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
@@ -271,7 +283,8 @@ TEST_F(LcmSession, ALabStoppedMidTrialStopsTheBeltSaysSoAndExitsNonZero) {
       << lab_said;
   EXPECT_EQ(ExitWithin(runner, 15), 0);
   const std::string out = testutil::ReadBytes(dir_.File("runner.out"));
-  EXPECT_NE(out.find("Next: start or restart `slb-lab --session`, then Enter to retry"), std::string::npos) << out;
+  EXPECT_NE(out.find("Next: start or restart `slb-lab --session`, then Enter to retry"), std::string::npos)
+      << out;
 }
 
 TEST_F(LcmSession, NoLabOnTheUrlIsRefusedBeforeTheFirstPrompt) {

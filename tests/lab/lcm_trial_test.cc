@@ -140,7 +140,8 @@ TEST_F(LcmTrialTest, ALabProcesssFaultEndsTheTrialWithItsDetail) {
   const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 5.0));
   EXPECT_EQ(out.reason, model::StopReason::kFault);
   EXPECT_EQ(out.detail.rfind(lab_.script.fault + ", ", 0), 0u) << out.detail;
-  EXPECT_NE(out.detail.find("Next: start or restart `slb-controller --session`"), std::string::npos) << out.detail;
+  EXPECT_NE(out.detail.find("Next: start or restart `slb-controller --session`"), std::string::npos)
+      << out.detail;
   EXPECT_LT(out.duration_s, 1.0);
 }
 
@@ -148,7 +149,8 @@ TEST_F(LcmTrialTest, ALabThatFallsSilentFaultsTheTrialAndNamesTheUrl) {
   lab_.script.silent_from_beat = 2;
   const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 5.0));
   EXPECT_EQ(out.reason, model::StopReason::kFault);
-  EXPECT_EQ(out.detail.rfind("slb-lab stopped publishing (nothing for 0.5 s on memq://", 0), 0u) << out.detail;
+  EXPECT_EQ(out.detail.rfind("slb-lab stopped publishing (nothing for 0.5 s on memq://", 0), 0u)
+      << out.detail;
   EXPECT_NE(out.detail.find("Belt: its stop was NOT confirmed within 2 s"), std::string::npos)
       << "its belt ran: its stop is unconfirmed: " << out.detail;
 }

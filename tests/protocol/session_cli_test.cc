@@ -124,7 +124,8 @@ TEST_F(SessionCliTest, BadInputLeavesTheDatabaseUnchanged) {
   };
   const std::vector<Case> cases = {
       {"session run --db " + db_path_ + " --participant P99 --yes --fast", "no participant 'P99'"},
-      {"session run --db " + db_path_ + " --participant P01 --yes --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+      {"session run --db " + db_path_ + " --participant P01 --yes --protocol " + bad_protocol,
+       "bad.toml:5: conditions: unknown condition"},
       {"session run --db " + db_path_ + " --participant P01 --lab moon", "--lab"},
       // A real lab is never unattended: refused before any lab is asked, naming why.
       {"session run --db " + db_path_ + " --participant P01 --lab lcm --yes",
@@ -133,13 +134,15 @@ TEST_F(SessionCliTest, BadInputLeavesTheDatabaseUnchanged) {
       {"session run --db " + db_path_ + " --participant P01 --bogus", "bogus"},
       {"session run --db " + db_path_, "participant"},
       {"session status --db " + db_path_ + " --participant P99 --json", "no participant 'P99'"},
-      {"session status --db " + db_path_ + " --participant P01 --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+      {"session status --db " + db_path_ + " --participant P01 --protocol " + bad_protocol,
+       "bad.toml:5: conditions: unknown condition"},
       {"session run --db " + not_db + " --participant P01 --yes --fast", "notes.db"},
       {"session status --db " + not_db + " --participant P01", "notes.db"},
       {"session run --db " + dir_.File("missing.db") + " --participant P01", "no such database"},
       {"session frobnicate", "unknown sub-command"},
       {"simulate-study --participants 0 --seed 1 --db " + db_path_, "--participants"},
-      {"simulate-study --participants 2 --seed 1 --db " + db_path_ + " --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+      {"simulate-study --participants 2 --seed 1 --db " + db_path_ + " --protocol " + bad_protocol,
+       "bad.toml:5: conditions: unknown condition"},
   };
   for (const auto& c : cases) {
     const Result r = Slb(c.args);

@@ -266,7 +266,8 @@ TEST_F(SessionPtyTest, SigtermInTheRestAndSighupInATrialCloseTheSession) {
   Terminal t(Command());
   // The menu line ends with the redo offer; a pty read may split it, so wait for that end.
   ASSERT_TRUE(t.WaitFor("Enter = start trial 2")) << t.screen();
-  EXPECT_TRUE(t.WaitFor("r = redo trial 1 (frontal_bow / HOnly / repetition 1 of 1, done in an earlier run) as attempt 2"))
+  EXPECT_TRUE(t.WaitFor(
+      "r = redo trial 1 (frontal_bow / HOnly / repetition 1 of 1, done in an earlier run) as attempt 2"))
       << t.screen();
   t.Drain(0.2);
   t.Type("\r");

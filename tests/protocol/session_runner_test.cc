@@ -630,7 +630,8 @@ TEST_F(RunnerTest, ALabThatDoesNotAnswerBeforeTheCountdownStartsNothing) {
   EXPECT_EQ(AllTrials().size(), 1u) << "nothing stored for the trial that was not started";
   bool said = false;
   for (const std::string& m : console.messages) {
-    said = said || m == "trial 1 not started: no lab answered within 3 s on memq:// (start `slb-lab --session`)";
+    said =
+        said || m == "trial 1 not started: no lab answered within 3 s on memq:// (start `slb-lab --session`)";
   }
   EXPECT_TRUE(said);
 }

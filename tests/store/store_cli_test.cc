@@ -188,7 +188,8 @@ TEST(StoreCliTest, AStudyOnReadOnlyMediaCanBeListedReportedAndExported) {
   EXPECT_EQ(exported.exit_code, 0) << exported.out;
   EXPECT_TRUE(std::filesystem::exists(out + "/csv/metrics.csv"));
   // Writing is refused with the reason.
-  const Result add = Slb({"participant", "add", "--db", db, "--id", "P09", "--height", "1.7", "--mass", "70"}, &*nobody);
+  const Result add =
+      Slb({"participant", "add", "--db", db, "--id", "P09", "--height", "1.7", "--mass", "70"}, &*nobody);
   EXPECT_NE(add.exit_code, 0) << add.out;
   EXPECT_NE(add.out.find("read-only"), std::string::npos) << add.out;
 
