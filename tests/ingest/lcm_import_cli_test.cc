@@ -78,8 +78,9 @@ TEST_F(LcmImportCliTest, LoggedSessionImportsLikeTheLiveRecording) {
   const auto add =
       RunCommand(kApps + "slb/slb participant add --db " + live + " --id P01 --height 1.74 --mass 73.7");
   ASSERT_EQ(add.exit_code, 0) << add.out;
+  // An Enter per trial and one per retry after a fault, as --yes retried once (refused with --lab lcm).
   const auto run = RunCommand(slb::testing::Answering(
-      3, kApps + "slb/slb session run --db " + live + " --participant P01 --protocol " +
+      6, kApps + "slb/slb session run --db " + live + " --participant P01 --protocol " +
              SLB_TEST_PROTOCOLS_DIR + "/short_demo.toml --lab lcm --lcm-url '" + url + "'"));
   usleep(300000);
   Stop(lab, SIGTERM);

@@ -157,7 +157,7 @@ Session RunSession(const testutil::TempDir& dir, const std::string& name, bool k
   const pid_t ctl = testing::Spawn(ctl_argv, dir.File(name + "_ctl.json"));
   usleep(1500000);  // the controller set up (and, over Kortex, its arms activated) before the trial
   const testing::CommandResult run = testing::RunCommand(
-      testing::Answering(1, kApps + "slb/slb session run --db " + db_path + " --participant P01 --protocol " +
+      testing::Answering(2, kApps + "slb/slb session run --db " + db_path + " --participant P01 --protocol " +
                                 protocol + " --lab lcm --lcm-url '" + url + "' --seed 7"));
   s.exit_code = run.exit_code;
   s.out = run.out;

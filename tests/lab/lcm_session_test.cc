@@ -97,9 +97,10 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
                            "--summary-json"},
                           dir_.File("ctl.json"));
   usleep(300000);
-  // Three trials, one Enter each (--yes is refused with --lab lcm).
+  // Three trials, an Enter each and one more each for a retry after a fault, as --yes retried once
+  // (--yes is refused with --lab lcm); Enter at the end finishes.
   const CommandResult run = slb::testing::RunCommand(slb::testing::Answering(
-      3, kApps + "slb/slb session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
+      6, kApps + "slb/slb session run --db " + db_path_ + " --participant P01 --protocol " + protocol +
              " --lab lcm --lcm-url '" + url + "'"));
   const nlohmann::json l = StopAndRead(lab, dir_.File("lab.json"));
   const nlohmann::json c = StopAndRead(ctl, dir_.File("ctl.json"));
