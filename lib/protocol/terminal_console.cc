@@ -23,8 +23,8 @@ TerminalConsole::TerminalConsole(const Protocol& protocol, bool ask, const std::
       tty_out_(::isatty(::fileno(out)) != 0) {}
 
 std::string TerminalConsole::Describe(const lab::TrialPlan& plan) const {
-  return protocol_.TaskLabel(plan.task) + " / " + protocol_.ConditionLabel(plan.condition) + " / trial " +
-         std::to_string(plan.repetition) + " of " + std::to_string(plan.repetitions);
+  return protocol_.TaskLabel(plan.task) + " / " + protocol_.ConditionLabel(plan.condition) +
+         " / repetition " + std::to_string(plan.repetition) + " of " + std::to_string(plan.repetitions);
 }
 
 std::string TerminalConsole::Banner(model::Condition c) const {
@@ -117,36 +117,53 @@ std::string TerminalConsole::TakeNote() {
   return n;
 }
 
+std::string TerminalConsole::RedoOffer(const OperatorPrompt& p) const {
+  if (p.redo_plan == nullptr) return "";
+  return "r = redo trial " + std::to_string(*p.redo_index + 1) + " (" + Describe(*p.redo_plan) +
+         (p.redo_from_earlier_run ? ", done in an earlier run" : "") + ") as attempt " +
+         std::to_string(p.redo_attempt);
+}
+
 OperatorAction TerminalConsole::Decide(const OperatorPrompt& p) {
-  using A = OperatorAction;
   EndStatus();
   note_.clear();
-  const std::string redo =
-      p.redo_plan == nullptr
-          ? ""
-          : "r = redo trial " + std::to_string(*p.redo_index + 1) + " (" + Describe(*p.redo_plan) + (p.redo_from_earlier_run ? ", done in an earlier run" : "") +
-                ") as attempt " + std::to_string(p.redo_attempt);
-  if (p.plan == nullptr) {
-    if (!ask_ || p.redo_plan == nullptr) return A::kQuit;
-    for (;;) {
-      DiscardTypeAhead();
-      std::fprintf(out_, "\nall %d trials done.\n  %s\n  Enter = finish > ", p.total, redo.c_str());
-      std::string line;
-      const Read r = ReadLine(&line);
-      if (r != Read::kLine) {
-        std::fputs(r == Read::kInterrupted ? "\n  interrupted: finish\n" : "\n", out_);
-        return A::kQuit;
-      }
-      if (line.empty()) return A::kQuit;
-      if (line == "r") {
-        bool quit = false;
-        if (Confirm("redo trial " + std::to_string(*p.redo_index + 1), &quit)) return A::kRedo;
-        if (quit) return A::kQuit;
-        continue;
-      }
-      std::fprintf(out_, "  '%s'? ", Escaped(line).c_str());
-    }
+  if (p.plan == nullptr) return DecideAfterLast(p);
+  ShowTrial(p);
+  if (!ask_) {
+    const OperatorAction a = auto_.Decide(p);
+    std::fprintf(out_, "  --yes: %s\n",
+                 a == OperatorAction::kStart  ? "start"
+                 : a == OperatorAction::kNext ? "leave for a later run"
+                                              : "quit");
+    std::fflush(out_);
+    return a;
   }
+  return AskAboutTrial(p);
+}
+
+OperatorAction TerminalConsole::DecideAfterLast(const OperatorPrompt& p) {
+  if (!ask_ || p.redo_plan == nullptr) return OperatorAction::kQuit;
+  for (;;) {
+    DiscardTypeAhead();
+    std::fprintf(out_, "\nall %d trials done.\n  %s\n  Enter = finish > ", p.total, RedoOffer(p).c_str());
+    std::string line;
+    const Read r = ReadLine(&line);
+    if (r != Read::kLine) {
+      std::fputs(r == Read::kInterrupted ? "\n  interrupted: finish\n" : "\n", out_);
+      return OperatorAction::kQuit;
+    }
+    if (line.empty()) return OperatorAction::kQuit;
+    if (line == "r") {
+      bool quit = false;
+      if (Confirm("redo trial " + std::to_string(*p.redo_index + 1), &quit)) return OperatorAction::kRedo;
+      if (quit) return OperatorAction::kQuit;
+      continue;
+    }
+    std::fprintf(out_, "  '%s'? ", Escaped(line).c_str());
+  }
+}
+
+void TerminalConsole::ShowTrial(const OperatorPrompt& p) {
   const auto& plan = *p.plan;
   const std::pair<model::Task, model::Condition> equipment{plan.task, plan.condition};
   if (!banner_ || *banner_ != equipment) {
@@ -162,18 +179,21 @@ OperatorAction TerminalConsole::Decide(const OperatorPrompt& p) {
     }
     banner_ = equipment;
   }
-  std::fprintf(out_, "\n[%d/%d] %s (attempt %d)   %d of %d done\n", plan.index + 1, p.total, Describe(plan).c_str(),
-               p.attempt, p.done, p.total);
+  // One numbering everywhere: "trial N" is the protocol's trial N (what the prompt, the messages,
+  // `session status` and the lab's processes say); the repetition is the task x condition's.
+  std::fprintf(out_, "\ntrial %d of %d: %s, attempt %d   (%d of %d done)\n", plan.index + 1, p.total,
+               Describe(plan).c_str(), p.attempt, p.done, p.total);
   if (p.faults_in_a_row > 0) {
-    std::fprintf(out_, "  the last attempt faulted (%d in a row): %s\n", p.faults_in_a_row, p.last_fault.c_str());
+    std::fprintf(out_, "  the last attempt faulted (%d in a row): %s\n", p.faults_in_a_row,
+                 p.last_fault.c_str());
   }
   if (p.after_abort) std::fputs("  the last attempt was aborted; Enter runs this trial again\n", out_);
-  if (!ask_) {
-    const A a = auto_.Decide(p);
-    std::fprintf(out_, "  --yes: %s\n", a == A::kStart ? "start" : a == A::kNext ? "leave for a later run" : "quit");
-    std::fflush(out_);
-    return a;
-  }
+}
+
+OperatorAction TerminalConsole::AskAboutTrial(const OperatorPrompt& p) {
+  using A = OperatorAction;
+  const auto& plan = *p.plan;
+  const std::string redo = RedoOffer(p);
   for (;;) {
     DiscardTypeAhead();
     std::fprintf(out_, "  Enter = start trial %d, s = skip, n = later, q = quit%s%s\n  > ", plan.index + 1,
@@ -189,10 +209,11 @@ OperatorAction TerminalConsole::Decide(const OperatorPrompt& p) {
     if (line == "q") return A::kQuit;
     if (line == "n") return A::kNext;
     if (line == "s") {
-      if (Confirm("skip trial " + std::to_string(plan.index + 1) + " (" + Describe(plan) + ")", &quit)) return A::kSkip;
+      if (Confirm("skip trial " + std::to_string(plan.index + 1) + " (" + Describe(plan) + ")", &quit))
+        return A::kSkip;
     } else if (line == "r" && p.redo_plan != nullptr) {
-      if (Confirm("redo trial " + std::to_string(*p.redo_index + 1) + " as attempt " + std::to_string(p.redo_attempt) +
-                      " (the earlier attempt is kept as superseded)",
+      if (Confirm("redo trial " + std::to_string(*p.redo_index + 1) + " as attempt " +
+                      std::to_string(p.redo_attempt) + " (the earlier attempt is kept as superseded)",
                   &quit)) {
         return A::kRedo;
       }
@@ -218,11 +239,17 @@ void TerminalConsole::OnRest(const lab::TrialPlan* next, int left) {
   if (left <= 0) {
     if (tty_out_) Status("  rest over");
     announced_ = false;
+    resting_ = false;
     return;
   }
-  const std::string what = "  rest " + std::to_string(left) + " s" +
-                           (next ? ", next: trial " + std::to_string(next->index + 1) + " (" + Describe(*next) + ")" : "") +
-                           " (Ctrl-C ends the rest)";
+  if (!resting_) {
+    DiscardTypeAhead();  // an Enter typed during the trial does not end the rest
+    resting_ = true;
+  }
+  const std::string what =
+      "  rest " + std::to_string(left) + " s" +
+      (next ? ", next: trial " + std::to_string(next->index + 1) + " (" + Describe(*next) + ")" : "") +
+      (tty_in_ ? " (Enter or Ctrl-C ends the rest)" : " (Ctrl-C ends the rest)");
   if (tty_out_) {
     Status(what);
   } else if (!announced_) {
@@ -232,12 +259,27 @@ void TerminalConsole::OnRest(const lab::TrialPlan* next, int left) {
   }
 }
 
+// Only a terminal's Enter ends a rest: scripted input (a pipe, a file) holds the answers to the
+// prompts, one line each, and is left for them.
+bool TerminalConsole::RestEndRequested() {
+  if (!tty_in_ || !resting_) return false;
+  pollfd p{in_fd_, POLLIN, 0};
+  if (::poll(&p, 1, 0) <= 0) return false;
+  char chunk[256];
+  const ssize_t n = ::read(in_fd_, chunk, sizeof(chunk));
+  if (n <= 0) return false;
+  buffer_.append(chunk, static_cast<std::size_t>(n));
+  const bool enter = buffer_.find('\n') != std::string::npos || buffer_.find('\r') != std::string::npos;
+  if (enter) buffer_.clear();  // the Enter that ended the rest answers no prompt
+  return enter;
+}
+
 void TerminalConsole::OnTrialStarted(const lab::TrialPlan& plan, std::int64_t trial_id, int attempt) {
   EndStatus();
   announced_ = false;
   limit_s_ = plan.max_duration_s;
-  std::fprintf(out_, "  running trial %d, attempt %d (trial id %lld; Ctrl-C aborts)\n", plan.index + 1, attempt,
-               static_cast<long long>(trial_id));
+  std::fprintf(out_, "  running trial %d, attempt %d (Ctrl-C aborts; stored as database id %lld)\n",
+               plan.index + 1, attempt, static_cast<long long>(trial_id));
   std::fflush(out_);
 }
 

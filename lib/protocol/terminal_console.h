@@ -30,13 +30,14 @@ class TerminalConsole : public OperatorConsole {
   std::string TakeNote() override;
   void OnCountdown(const lab::TrialPlan& plan, int left) override;
   void OnRest(const lab::TrialPlan* next, int left) override;
+  bool RestEndRequested() override;
   void OnTrialStarted(const lab::TrialPlan& plan, std::int64_t trial_id, int attempt) override;
   void OnLive(const lab::LiveStatus& s) override;
   void OnTrialFinished(const lab::TrialPlan& plan, const TrialResult& r) override;
   void OnSkipped(const lab::TrialPlan& plan) override;
   void OnMessage(const std::string& text) override;
 
-  /// "frontal_bow / NoComp / trial 2 of 5" in the protocol's names.
+  /// "frontal_bow / NoComp / repetition 2 of 5" in the protocol's names.
   std::string Describe(const lab::TrialPlan& plan) const;
   /// "NoComp: backpack on, arms held still" ("Passive (NoComp): ..." for a protocol's own name).
   std::string Banner(model::Condition c) const;
@@ -47,6 +48,14 @@ class TerminalConsole : public OperatorConsole {
   void DiscardTypeAhead();
   /// Asks `question`; "y" (optionally followed by a note) confirms. Interrupt or end of input: no.
   bool Confirm(const std::string& question, bool* quit);
+  /// After the last trial: redo the last one, or finish.
+  OperatorAction DecideAfterLast(const OperatorPrompt& p);
+  /// The equipment banner when it changes, the trial's line and why it is offered again.
+  void ShowTrial(const OperatorPrompt& p);
+  /// Enter / s / r / n / q about the shown trial, skip and redo confirmed.
+  OperatorAction AskAboutTrial(const OperatorPrompt& p);
+  /// "r = redo trial 3 (...) as attempt 2"; empty when there is nothing to redo.
+  std::string RedoOffer(const OperatorPrompt& p) const;
   void Status(const std::string& text);  // a line redrawn in place (terminal only)
   void EndStatus();                      // ends a status line before other output
   bool Interrupted() const { return interrupt_ != nullptr && interrupt_->load(); }
@@ -60,6 +69,7 @@ class TerminalConsole : public OperatorConsole {
   std::string buffer_;  // bytes read past the last line (input from a pipe or file)
   bool status_shown_{false};
   bool announced_{false};  // off a terminal: the countdown / rest line was written
+  bool resting_{false};    // a rest is shown (its first tick discarded the keys typed before)
   std::optional<std::pair<model::Task, model::Condition>> banner_;  // the equipment last announced
   double limit_s_{0};
   std::string note_;

@@ -69,6 +69,7 @@ TEST_F(SessionCliTest, StatusJsonShape) {
     EXPECT_TRUE(t0.contains(key)) << key;
   }
   EXPECT_EQ(t0["index"], 0);
+  EXPECT_EQ(t0["trial"], 1);  // the number the prompt and `session status` show
   EXPECT_EQ(t0["task"], "frontal_bow");
   EXPECT_EQ(t0["condition"], "HOnly");
   EXPECT_EQ(t0["repetition"], 1);
@@ -94,6 +95,10 @@ TEST_F(SessionCliTest, StatusJsonShape) {
   const Result text = Slb("session status --db " + db_path_ + " --participant P01");
   ASSERT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("button_release"), std::string::npos) << text.out;
+  // One numbering: the text's first column is the trial as the prompt numbers it, 1..30.
+  EXPECT_NE(text.out.find("\ntrial task"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("\n    1 frontal_bow"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("\n   30 lateral_bow"), std::string::npos) << text.out;
 }
 
 TEST_F(SessionCliTest, Help) {
@@ -119,19 +124,25 @@ TEST_F(SessionCliTest, BadInputLeavesTheDatabaseUnchanged) {
   };
   const std::vector<Case> cases = {
       {"session run --db " + db_path_ + " --participant P99 --yes --fast", "no participant 'P99'"},
-      {"session run --db " + db_path_ + " --participant P01 --yes --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+      {"session run --db " + db_path_ + " --participant P01 --yes --protocol " + bad_protocol,
+       "bad.toml:5: conditions: unknown condition"},
       {"session run --db " + db_path_ + " --participant P01 --lab moon", "--lab"},
+      // A real lab is never unattended: refused before any lab is asked, naming why.
+      {"session run --db " + db_path_ + " --participant P01 --lab lcm --yes",
+       "--yes is refused with --lab lcm: the lab's processes drive a real belt and real arms"},
       {"session run --db " + db_path_ + " --participant P01 --seed -3", "--seed"},
       {"session run --db " + db_path_ + " --participant P01 --bogus", "bogus"},
       {"session run --db " + db_path_, "participant"},
       {"session status --db " + db_path_ + " --participant P99 --json", "no participant 'P99'"},
-      {"session status --db " + db_path_ + " --participant P01 --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+      {"session status --db " + db_path_ + " --participant P01 --protocol " + bad_protocol,
+       "bad.toml:5: conditions: unknown condition"},
       {"session run --db " + not_db + " --participant P01 --yes --fast", "notes.db"},
       {"session status --db " + not_db + " --participant P01", "notes.db"},
       {"session run --db " + dir_.File("missing.db") + " --participant P01", "no such database"},
       {"session frobnicate", "unknown sub-command"},
       {"simulate-study --participants 0 --seed 1 --db " + db_path_, "--participants"},
-      {"simulate-study --participants 2 --seed 1 --db " + db_path_ + " --protocol " + bad_protocol, "bad.toml:5: conditions: unknown condition"},
+      {"simulate-study --participants 2 --seed 1 --db " + db_path_ + " --protocol " + bad_protocol,
+       "bad.toml:5: conditions: unknown condition"},
   };
   for (const auto& c : cases) {
     const Result r = Slb(c.args);
