@@ -48,6 +48,13 @@ add_library(lcm::lcm UNKNOWN IMPORTED)
 set_target_properties(lcm::lcm PROPERTIES IMPORTED_LOCATION "${LCM_LIBRARY}"
                                           INTERFACE_INCLUDE_DIRECTORIES "${LCM_INCLUDE_DIR}")
 
+# xxHash (Debian's libxxhash-dev) ships no CMake config either: the stream digests' XXH3-64.
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
+add_library(xxhash::xxhash UNKNOWN IMPORTED)
+set_target_properties(xxhash::xxhash PROPERTIES IMPORTED_LOCATION "${XXHASH_LIBRARY}"
+                                                INTERFACE_INCLUDE_DIRECTORIES "${XXHASH_INCLUDE_DIR}")
+
 if(SLB_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

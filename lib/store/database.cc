@@ -3,12 +3,14 @@
 #include <sqlite3.h>
 
 #include <cmath>
+#include <optional>
 #include <type_traits>
 #include <utility>
 #include <vector>
 
 #include "common/error.h"
 #include "store/database_access.h"
+#include "store/digests.h"
 #include "store/sample_io.h"
 
 namespace slb::store {
@@ -103,6 +105,8 @@ void ValidateTrialSpec(const std::string& path, const TrialSpec& spec) {
 Database::Database(const std::string& path, const OpenOptions& options) : options_(options) {
   SLB_DEMAND(!options.secondary, "Database is the primary connection; use OpenDatabase");
   connection_ = OpenDatabase(path, options);
+  Statement version(connection_.get(), "PRAGMA user_version");
+  schema_version_ = version.Step() ? version.ColumnInt(0) : 0;
 }
 
 Database::~Database() = default;
@@ -254,8 +258,13 @@ void Database::FinishTrial(int64_t trial_id, model::TrialStatus status,
   s.Bind(3, duration_s);
   s.Bind(4, UtcNow());
   s.Bind(5, trial_id);
+  // One transaction for the status and the digests (or the caller's, an importer's SampleWriter).
+  std::optional<Transaction> tx;
+  if (sqlite3_get_autocommit(connection_->handle()) != 0) tx.emplace(connection_.get());
   s.Run();
   if (connection_->Changes() != 1) throw Error(where + "no such running trial");
+  WriteTrialDigests(connection_.get(), trial_id);
+  if (tx) tx->Commit();
 }
 
 int64_t Database::AddSkippedTrial(const TrialSpec& spec) {
@@ -275,11 +284,16 @@ int64_t Database::AddSkippedTrial(const TrialSpec& spec) {
   s.Bind(7, now);
   s.Bind(8, now);
   s.Bind(9, spec.start_utime);
+  std::optional<Transaction> tx;
+  if (sqlite3_get_autocommit(connection_->handle()) != 0) tx.emplace(connection_.get());
   if (s.RunAllowingConstraint() != SQLITE_OK) {
     throw Error(path() + ": skip trial idx " + std::to_string(spec.idx) + " attempt " +
                 std::to_string(spec.attempt) + ": this attempt exists already");
   }
-  return connection_->LastInsertRowId();
+  const int64_t id = connection_->LastInsertRowId();
+  WriteTrialDigests(connection_.get(), id);  // no rows: a row added later shows
+  if (tx) tx->Commit();
+  return id;
 }
 
 void Database::SupersedeTrial(int64_t trial_id, int next_attempt, int64_t utime) {
@@ -326,6 +340,11 @@ int Database::RecoverInterruptedTrials() {
   RequireWritable("recover interrupted trials");
   Transaction tx(connection_.get());
   const std::string now = UtcNow();
+  std::vector<int64_t> running;
+  {
+    Statement list(connection_.get(), "SELECT id FROM trials WHERE status = 'running'");
+    while (list.Step()) running.push_back(list.ColumnInt64(0));
+  }
   connection_->Exec(
       "INSERT INTO events(session_id, trial_id, utime, kind, detail) "
       "SELECT session_id, id, coalesce(start_utime, 0), 'recovered_incomplete', "
@@ -336,6 +355,7 @@ int Database::RecoverInterruptedTrials() {
   s.Bind(1, now);
   s.Run();
   const int changed = static_cast<int>(connection_->Changes());
+  for (const int64_t id : running) WriteTrialDigests(connection_.get(), id);  // what survived, kept as it is
   tx.Commit();
   return changed;
 }

@@ -36,6 +36,8 @@ class Database {
   const std::string& path() const { return connection_->path(); }
   bool read_only() const { return options_.read_only; }
   const OpenOptions& options() const { return options_; }
+  /// PRAGMA user_version of the open file: kSchemaVersion, or older for a file opened read-only.
+  int schema_version() const { return schema_version_; }
 
   // Participants. AddParticipant validates (ValidateParticipant) and refuses a duplicate id.
   void AddParticipant(const Participant& participant);
@@ -50,7 +52,9 @@ class Database {
 
   // Trials. A session has at most one running trial; StartTrial refuses a second.
   int64_t StartTrial(const TrialSpec& spec);
-  /// Ends a running trial with `status` (not kRunning); duration_s >= 0 when given.
+  /// Ends a running trial with `status` (not kRunning); duration_s >= 0 when given. In the same
+  /// transaction, the digest of each of its streams as stored now (digests.h): call it after the
+  /// trial's last sample is committed (Recorder::Flush).
   void FinishTrial(int64_t trial_id, model::TrialStatus status, std::optional<model::StopReason> stop_reason,
                    std::optional<double> duration_s);
   /// Records a trial the protocol skipped (status skipped, never ran).
@@ -108,6 +112,7 @@ class Database {
   void RequireWritable(const char* what) const;
 
   OpenOptions options_;
+  int schema_version_{0};
   std::unique_ptr<Connection> connection_;  // holds the writer lock when read-write
   // Declared after connection_: finalised before it closes.
   std::map<const char*, std::unique_ptr<Statement>> statements_;

@@ -4,8 +4,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <vector>
 
 #include "common/error.h"
+#include "store/digests.h"
 #include "store/schema.h"
 #include "store/schema_sql.h"
 #include "store/sqlite.h"
@@ -54,6 +56,21 @@ int MigrateV1ToV2(Connection* db) {
   return relabelled;
 }
 
+// v2 -> v3 inside the caller's transaction; returns the trials digested.
+int MigrateV2ToV3(Connection* db) {
+  db->Exec(StreamDigestsTableSql(), "create stream_digests");
+  std::vector<int64_t> trials;
+  {
+    Statement list(db, "SELECT id FROM trials WHERE status <> 'running' ORDER BY id");
+    while (list.Step()) trials.push_back(list.ColumnInt64(0));
+  }
+  for (const int64_t id : trials) WriteTrialDigests(db, id);
+  Statement note(db, "INSERT OR REPLACE INTO meta(key, value) VALUES ('migrated_2_to_3_utc', ?)");
+  note.Bind(1, UtcNow());
+  note.Run();
+  return static_cast<int>(trials.size());
+}
+
 }  // namespace
 
 std::string BackupPathFor(const std::string& path, int version) {
@@ -80,6 +97,7 @@ MigrationReport MigrateToCurrent(Connection* db, int version) {
     Transaction tx(db);
     for (int v = version; v < kSchemaVersion; ++v) {
       if (v == 1) report.relabelled = MigrateV1ToV2(db);
+      if (v == 2) report.digested = MigrateV2ToV3(db);
     }
     db->Exec("UPDATE meta SET value = '" + std::to_string(kSchemaVersion) + "' WHERE key = 'schema_version'",
              "update meta.schema_version");
@@ -91,10 +109,14 @@ MigrationReport MigrateToCurrent(Connection* db, int version) {
                 " rolled back; the file is unchanged; a copy is at " + report.backup_path + ")");
   }
   db->Exec("PRAGMA foreign_keys = ON", "enable foreign keys");
-  std::fprintf(stderr,
-               "slb store: %s: schema version %d -> %d (trial status 'superseded' for redone attempts: %d "
-               "trial(s) relabelled from 'aborted'); the version-%d file was first copied to %s\n",
-               db->path().c_str(), version, kSchemaVersion, report.relabelled, version, report.backup_path.c_str());
+  std::string changes;
+  if (version < 2) {
+    changes += "trial status 'superseded' for redone attempts: " + std::to_string(report.relabelled) +
+               " trial(s) relabelled from 'aborted'; ";
+  }
+  changes += "stream digests of " + std::to_string(report.digested) + " trial(s) as they are now";
+  std::fprintf(stderr, "slb store: %s: schema version %d -> %d (%s); the version-%d file was first copied to %s\n",
+               db->path().c_str(), version, kSchemaVersion, changes.c_str(), version, report.backup_path.c_str());
   return report;
 }
 

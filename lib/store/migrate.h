@@ -10,6 +10,10 @@
 // indexes and views again, foreign_key_check, all in one transaction); then every 'aborted' trial
 // named by a `superseded` event (the v1 runner wrote one for each superseded attempt, and only for
 // those) becomes 'superseded'. Operator aborts stay 'aborted'.
+//
+// v2 -> v3: the table stream_digests (digests.h), filled for every trial that is not running from its
+// rows as they are at the migration (a version-2 file has no record of what was committed: damage
+// older than the migration is not seen; `PRAGMA integrity_check` before migrating is the one check).
 #pragma once
 
 #include <string>
@@ -23,6 +27,7 @@ struct MigrationReport {
   int to_version{0};
   std::string backup_path;  // the copy of the file as it was before the migration
   int relabelled{0};        // v1 -> v2: trials turned from 'aborted' into 'superseded'
+  int digested{0};          // v2 -> v3: trials whose stream digests were computed
 };
 
 /// Migrates the open read-write database `db` (holding the writer lock) from `version` to

@@ -8,6 +8,8 @@
 #include "common/error.h"
 #include "store/database.h"
 #include "store/database_access.h"
+#include "store/digests.h"
+#include "store/row_hash.h"
 #include "store/sqlite.h"
 
 namespace slb::store {
@@ -43,6 +45,7 @@ struct Table;
 
 template <>
 struct Table<MocapSample> {
+  static constexpr Stream kStream = Stream::kMocap;
   static constexpr const char* kName = "mocap_samples";
   template <class V, class R>
   static void Columns(V& v, R& m) {
@@ -56,6 +59,7 @@ struct Table<MocapSample> {
 
 template <>
 struct Table<ForcePlateSample> {
+  static constexpr Stream kStream = Stream::kForcePlate;
   static constexpr const char* kName = "force_plate_samples";
   template <class V, class R>
   static void Columns(V& v, R& f) {
@@ -69,6 +73,7 @@ struct Table<ForcePlateSample> {
 
 template <>
 struct Table<TreadmillSample> {
+  static constexpr Stream kStream = Stream::kTreadmill;
   static constexpr const char* kName = "treadmill_samples";
   template <class V, class R>
   static void Columns(V& v, R& t) {
@@ -80,6 +85,7 @@ struct Table<TreadmillSample> {
 
 template <>
 struct Table<ButtonSample> {
+  static constexpr Stream kStream = Stream::kButton;
   static constexpr const char* kName = "button_samples";
   template <class V, class R>
   static void Columns(V& v, R& b) {
@@ -98,6 +104,7 @@ void ArmJointColumns(V& v, R& a) {
 
 template <>
 struct Table<ArmStatusSample> {
+  static constexpr Stream kStream = Stream::kArmStatus;
   static constexpr const char* kName = "arm_status_samples";
   template <class V, class R>
   static void Columns(V& v, R& a) {
@@ -109,6 +116,8 @@ struct Table<ArmStatusSample> {
 
 template <>
 struct Table<ArmJointSample> {
+  static constexpr Stream kStream = Stream::kArmStatus;
+  static constexpr bool kPartial = true;  // not every column: no digest of its own (ReadArmJoints)
   static constexpr const char* kName = Table<ArmStatusSample>::kName;
   template <class V, class R>
   static void Columns(V& v, R& a) {
@@ -118,6 +127,7 @@ struct Table<ArmJointSample> {
 
 template <>
 struct Table<ArmCommandSample> {
+  static constexpr Stream kStream = Stream::kArmCommand;
   static constexpr const char* kName = "arm_command_samples";
   template <class V, class R>
   static void Columns(V& v, R& a) {
@@ -132,6 +142,7 @@ struct Table<ArmCommandSample> {
 
 template <>
 struct Table<ControllerSample> {
+  static constexpr Stream kStream = Stream::kController;
   static constexpr const char* kName = "controller_samples";
   template <class V, class R>
   static void Columns(V& v, R& c) {
@@ -253,6 +264,34 @@ class Reader {
   int next_{0};
 };
 
+// Feeds a row's values, in its columns' order, to a RowHasher (row_hash.h: the digest's encoding).
+class Hasher {
+ public:
+  explicit Hasher(RowHasher* h) : h_(h) {}
+  template <class T>
+  void operator()(const char*, const T& v) {
+    h_->Add(v);
+  }
+  template <std::size_t N>
+  void operator()(const Names<N>&, const std::array<double, N>& a) {
+    for (const double x : a) h_->Add(x);
+  }
+  template <std::size_t N>
+  void Nullable(const Names<N>& names, const std::array<double, N>& a) {
+    (*this)(names, a);
+  }
+
+ private:
+  RowHasher* h_;
+};
+
+template <class Row>
+void HashRow(const Row& row, RowHasher* hasher) {
+  Hasher h(hasher);
+  Table<Row>::Columns(h, row);
+  hasher->EndRow();
+}
+
 bool Finish(Statement* s) { return s->RunAllowingConstraint() == 0; }
 
 template <class Row>
@@ -263,22 +302,48 @@ bool InsertRow(Statement* st, const Row& row) {
   return Finish(st);
 }
 
-// The trial's rows of the stream of Row, by the cached SELECT.
+// The trial's rows of the stream of Row, by the cached SELECT, checked against the stream's committed
+// digest as they are read (digests.h) unless the trial has none.
 template <class Row>
 std::vector<Row> ReadTrial(Database* db, int64_t trial_id, std::size_t reserve = 0) {
-  Statement& s = DatabaseAccess::Prepared(db, SelectSql<Row>());
-  ScopedReset reset(&s);
-  s.Bind(1, trial_id);
+  CommittedDigest committed;
+  if constexpr (!requires { Table<Row>::kPartial; }) {
+    committed = ReadCommittedDigest(db, Table<Row>::kStream, trial_id);
+  }
+  const bool verify = committed.state != CommittedDigest::State::kUnverifiable;
+  RowHasher hasher;
   std::vector<Row> out;
-  out.reserve(reserve);
+  {
+    Statement& s = DatabaseAccess::Prepared(db, SelectSql<Row>());
+    ScopedReset reset(&s);
+    s.Bind(1, trial_id);
+    out.reserve(reserve);
+    while (s.Step()) {
+      Row row{};
+      if constexpr (requires { row.trial_id; }) row.trial_id = trial_id;
+      Reader read(s);
+      Table<Row>::Columns(read, row);
+      if (verify) HashRow(row, &hasher);
+      out.push_back(row);
+    }
+  }
+  if (verify) CheckDigest(db, Table<Row>::kStream, trial_id, committed, hasher.Finish());
+  return out;
+}
+
+// The digest of the trial's rows of Row as stored, on a statement of its own.
+template <class Row>
+StreamDigest DigestOf(Connection* db, int64_t trial_id) {
+  Statement s(db, SelectSql<Row>());
+  s.Bind(1, trial_id);
+  RowHasher hasher;
   while (s.Step()) {
     Row row{};
-    if constexpr (requires { row.trial_id; }) row.trial_id = trial_id;
     Reader read(s);
     Table<Row>::Columns(read, row);
-    out.push_back(row);
+    HashRow(row, &hasher);
   }
-  return out;
+  return hasher.Finish();
 }
 
 template <class Row>
@@ -296,10 +361,11 @@ const std::array<std::string, kNumStreams>& CountSqls() {
 }
 
 // The frames' reader joins each row's marker name: a SELECT of its own over the mocap columns
-// above (utime, frame, x, y, z, occluded), with the name in place of marker_id.
+// above (utime, frame, marker_id, x, y, z, occluded) and the name, in the stream's order (utime, then
+// rowid: the digest's order; a frame's rows are inserted together).
 constexpr const char* kMocapFramesSelect =
-    "SELECT m.utime, m.frame, k.name, m.x, m.y, m.z, m.occluded FROM mocap_samples m "
-    "JOIN markers k ON k.id = m.marker_id WHERE m.trial_id = ? ORDER BY m.utime, m.frame, m.rowid";
+    "SELECT m.utime, m.frame, m.marker_id, m.x, m.y, m.z, m.occluded, k.name FROM mocap_samples m "
+    "JOIN markers k ON k.id = m.marker_id WHERE m.trial_id = ? ORDER BY m.utime, m.rowid";
 
 }  // namespace
 
@@ -404,7 +470,16 @@ std::vector<ArmStatusSample> ReadArmStatus(Database* db, int64_t trial_id) {
   return ReadTrial<ArmStatusSample>(db, trial_id);
 }
 std::vector<ArmJointSample> ReadArmJoints(Database* db, int64_t trial_id) {
-  return ReadTrial<ArmJointSample>(db, trial_id, 1 << 14);  // a 7.5 s trial of two arms at 1 kHz: 15 000 rows
+  constexpr std::size_t kReserve = 1 << 14;  // a 7.5 s trial of two arms at 1 kHz: 15 000 rows
+  if (ReadCommittedDigest(db, Stream::kArmStatus, trial_id).state == CommittedDigest::State::kUnverifiable) {
+    return ReadTrial<ArmJointSample>(db, trial_id, kReserve);
+  }
+  // The digest covers every column: read them all (verified), keep the joints.
+  const std::vector<ArmStatusSample> rows = ReadTrial<ArmStatusSample>(db, trial_id, kReserve);
+  std::vector<ArmJointSample> out;
+  out.reserve(rows.size());
+  for (const ArmStatusSample& r : rows) out.push_back(ArmJointSample{r.utime, r.arm, r.q_rad});
+  return out;
 }
 std::vector<ArmCommandSample> ReadArmCommand(Database* db, int64_t trial_id) {
   return ReadTrial<ArmCommandSample>(db, trial_id);
@@ -414,23 +489,55 @@ std::vector<ControllerSample> ReadController(Database* db, int64_t trial_id) {
 }
 
 std::vector<MocapFrame> ReadMocapFrames(Database* db, int64_t trial_id) {
-  Statement& s = DatabaseAccess::Prepared(db, kMocapFramesSelect);
-  ScopedReset reset(&s);
-  s.Bind(1, trial_id);
+  const CommittedDigest committed = ReadCommittedDigest(db, Stream::kMocap, trial_id);
+  const bool verify = committed.state != CommittedDigest::State::kUnverifiable;
+  RowHasher hasher;
   std::vector<MocapFrame> frames;
-  while (s.Step()) {
-    const int64_t utime = s.ColumnInt64(0);
-    const int64_t frame = s.ColumnInt64(1);
-    if (frames.empty() || frames.back().utime != utime || frames.back().frame != frame) {
-      frames.push_back(MocapFrame{utime, frame, {}});
+  {
+    Statement& s = DatabaseAccess::Prepared(db, kMocapFramesSelect);
+    ScopedReset reset(&s);
+    s.Bind(1, trial_id);
+    while (s.Step()) {
+      MocapSample row{};  // the stored columns, as the digest encodes them
+      row.utime = s.ColumnInt64(0);
+      row.frame = s.ColumnInt64(1);
+      row.marker_id = s.ColumnInt64(2);
+      for (int i = 0; i < 3; ++i) row.position_m[static_cast<std::size_t>(i)] = s.ColumnDouble(3 + i);
+      row.occluded = s.ColumnInt64(6) != 0;
+      if (verify) HashRow(row, &hasher);
+      if (frames.empty() || frames.back().utime != row.utime || frames.back().frame != row.frame) {
+        frames.push_back(MocapFrame{row.utime, row.frame, {}});
+      }
+      MarkerPosition marker;
+      marker.name = s.ColumnText(7);
+      marker.position_m = row.position_m;
+      marker.occluded = row.occluded;
+      frames.back().markers.push_back(std::move(marker));
     }
-    MarkerPosition marker;
-    marker.name = s.ColumnText(2);
-    for (int i = 0; i < 3; ++i) marker.position_m[static_cast<std::size_t>(i)] = s.ColumnDouble(3 + i);
-    marker.occluded = s.ColumnInt64(6) != 0;
-    frames.back().markers.push_back(std::move(marker));
   }
+  if (verify) CheckDigest(db, Stream::kMocap, trial_id, committed, hasher.Finish());
   return frames;
+}
+
+StreamDigest ComputeStreamDigest(Connection* db, Stream stream, int64_t trial_id) {
+  switch (stream) {
+    case Stream::kMocap:
+      return DigestOf<MocapSample>(db, trial_id);
+    case Stream::kForcePlate:
+      return DigestOf<ForcePlateSample>(db, trial_id);
+    case Stream::kTreadmill:
+      return DigestOf<TreadmillSample>(db, trial_id);
+    case Stream::kButton:
+      return DigestOf<ButtonSample>(db, trial_id);
+    case Stream::kArmStatus:
+      return DigestOf<ArmStatusSample>(db, trial_id);
+    case Stream::kArmCommand:
+      return DigestOf<ArmCommandSample>(db, trial_id);
+    case Stream::kController:
+      return DigestOf<ControllerSample>(db, trial_id);
+  }
+  SLB_DEMAND(false, "unknown stream");
+  return {};
 }
 
 int64_t CountSamples(Database* db, Stream stream, int64_t trial_id) {

@@ -9,6 +9,7 @@
 #include <memory>
 #include <vector>
 
+#include "store/row_hash.h"
 #include "store/samples.h"
 
 namespace slb::store {
@@ -88,6 +89,10 @@ struct InsertCounts {
 /// (which throws), none. Rows refused by a constraint are counted and skipped.
 InsertCounts InsertSamples(Database* db, const std::vector<AnySample>& samples);
 
+// Every Read* of a finished trial checks what it read against the stream's committed digest
+// (digests.h) and throws DigestMismatch, naming the file, the trial and the stream, when the rows are
+// not the ones committed; a running trial's streams are read as they are.
+
 /// Rows as stored (marker_id, not name).
 std::vector<MocapSample> ReadMocap(Database* db, int64_t trial_id);
 /// The trial's motion capture grouped by frame, markers by name (what the analysis wants).
@@ -100,6 +105,9 @@ std::vector<ArmStatusSample> ReadArmStatus(Database* db, int64_t trial_id);
 std::vector<ArmJointSample> ReadArmJoints(Database* db, int64_t trial_id);
 std::vector<ArmCommandSample> ReadArmCommand(Database* db, int64_t trial_id);
 std::vector<ControllerSample> ReadController(Database* db, int64_t trial_id);
+
+/// lib/store's own (digests.cc): the digest of the rows of `stream` stored for `trial_id` now.
+StreamDigest ComputeStreamDigest(Connection* db, Stream stream, int64_t trial_id);
 
 /// Rows of `stream` stored for `trial_id`.
 int64_t CountSamples(Database* db, Stream stream, int64_t trial_id);

@@ -3,8 +3,8 @@
 namespace slb::store {
 namespace {
 
-// Schema version 2 (SCHEMA.md; a test checks every column is documented there). Version 1 was
-// the same except that trials.status had no 'superseded' (migrate.cc rebuilds that table).
+// Schema version 3 (SCHEMA.md; a test checks every column is documented there). Version 2 was the
+// same without stream_digests; version 1 also had no 'superseded' in trials.status (migrate.cc).
 constexpr const char* kBeforeTrials = R"sql(
 CREATE TABLE meta(
   key   TEXT PRIMARY KEY,
@@ -182,6 +182,20 @@ CREATE VIEW mocap_named AS
   FROM mocap_samples m JOIN markers k ON k.id = m.marker_id;
 )sql";
 
+// Since version 3 (digests.h, row_hash.h): per trial and stream, the rows committed when the trial
+// ended and their XXH3-64.
+constexpr const char* kStreamDigests = R"sql(
+CREATE TABLE stream_digests(
+  trial_id INTEGER NOT NULL REFERENCES trials(id),
+  stream   TEXT NOT NULL CHECK (stream IN ('mocap_samples', 'force_plate_samples', 'treadmill_samples',
+                                           'button_samples', 'arm_status_samples', 'arm_command_samples',
+                                           'controller_samples')),
+  rows     INTEGER NOT NULL CHECK (rows >= 0),
+  xxh3_64  TEXT NOT NULL CHECK (length(xxh3_64) = 16),
+  PRIMARY KEY (trial_id, stream)
+) WITHOUT ROWID;
+)sql";
+
 constexpr const char* kTrialOverview = R"sql(
 CREATE VIEW trial_overview AS
   SELECT t.id AS trial_id, s.participant_id, t.session_id, s.protocol_name, s.lab_backend,
@@ -198,10 +212,12 @@ std::string TrialsTableSql(const std::string& name) {
 }
 const char* TrialsIndexesSql() { return kTrialsIndexes; }
 const char* TrialOverviewViewSql() { return kTrialOverview; }
+const char* StreamDigestsTableSql() { return kStreamDigests; }
 
 const std::string& SchemaSql() {
   static const std::string sql =
-      std::string(kBeforeTrials) + TrialsTableSql("trials") + kTrialsIndexes + kAfterTrials + kTrialOverview;
+      std::string(kBeforeTrials) + TrialsTableSql("trials") + kTrialsIndexes + kAfterTrials + kStreamDigests +
+      kTrialOverview;
   return sql;
 }
 

@@ -1,4 +1,4 @@
-// The SQL text of the current schema (kSchemaVersion, SCHEMA.md), in pieces the v1 -> v2 migration
+// The SQL text of the current schema (kSchemaVersion, SCHEMA.md), in pieces the migrations
 // (migrate.h) reuses so that a migrated file and a new one have the same tables.
 #pragma once
 
@@ -14,5 +14,7 @@ std::string TrialsTableSql(const std::string& name);
 const char* TrialsIndexesSql();
 /// The view trial_overview (it reads trials).
 const char* TrialOverviewViewSql();
+/// The table stream_digests (since version 3).
+const char* StreamDigestsTableSql();
 
 }  // namespace slb::store

@@ -96,7 +96,10 @@ std::optional<FileFingerprint> Fingerprint(const std::string& path) {
 void VerifyDatabase(Connection* db) {
   const std::string& path = db->path();
   const std::optional<FileFingerprint> before = Fingerprint(path);
-  if (before && KnownVerified(path, *before)) return;
+  // A writer checks every time: what it writes must not go into a damaged file, and a fingerprint
+  // (size, mtime) is kept by damage that restores the mtime. A reader may skip a check of the same
+  // state: every stream it reads is checked against its digest (digests.h) as it is read.
+  if (!db->holds_lock() && before && KnownVerified(path, *before)) return;
   std::vector<std::string> problems;
   try {
     Statement check(db, "PRAGMA quick_check");

@@ -101,7 +101,8 @@ TEST_F(MigrationTest, ReadWriteOpenCopiesThenMigrates) {
   { Database db(path_); }
   const std::string said = ::testing::internal::GetCapturedStderr();
   const std::string backup = path_ + ".v1.bak";
-  EXPECT_NE(said.find(path_ + ": schema version 1 -> 2"), std::string::npos) << said;
+  EXPECT_NE(said.find(path_ + ": schema version 1 -> 3"), std::string::npos) << said;
+  EXPECT_NE(said.find("stream digests of 9 trial(s)"), std::string::npos) << said;
   EXPECT_NE(said.find("2 trial(s) relabelled"), std::string::npos) << said;
   EXPECT_NE(said.find("copied to " + backup), std::string::npos) << said;
 
@@ -113,10 +114,16 @@ TEST_F(MigrationTest, ReadWriteOpenCopiesThenMigrates) {
   EXPECT_EQ(RawRows(backup, "SELECT status FROM trials ORDER BY id"), RawRows(kV1, "SELECT status FROM trials ORDER BY id"));
   EXPECT_NE(ReadBytes(path_), bytes_before);
 
-  // The migrated file: version 2, the same content, only the redone attempts relabelled.
-  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "2");
-  EXPECT_EQ(RawOne(path_, "SELECT value FROM meta WHERE key = 'schema_version'"), "2");
+  // The migrated file: version 3, the same content, only the redone attempts relabelled, and a
+  // digest of every stream of every trial (none was running).
+  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "3");
+  EXPECT_EQ(RawOne(path_, "SELECT value FROM meta WHERE key = 'schema_version'"), "3");
   EXPECT_EQ(RawRows(path_, "SELECT count(*) FROM meta WHERE key = 'migrated_1_to_2_utc'"), (std::vector<std::string>{"1"}));
+  EXPECT_EQ(RawRows(path_, "SELECT count(*) FROM meta WHERE key = 'migrated_2_to_3_utc'"), (std::vector<std::string>{"1"}));
+  EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_digests"), "63");  // 9 trials x 7 streams
+  EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_digests d WHERE rows <> (SELECT count(*) FROM "
+                          "treadmill_samples t WHERE t.trial_id = d.trial_id) AND stream = 'treadmill_samples'"),
+            "0");
   EXPECT_EQ(RawOne(path_, "PRAGMA integrity_check"), "ok");
   EXPECT_TRUE(RawRows(path_, "PRAGMA foreign_key_check").empty());
   auto after = Content(path_);
@@ -167,7 +174,7 @@ TEST_F(MigrationTest, SecondOpenDoesNotMigrateAgain) {
   { Database db(path_); }
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
   EXPECT_FALSE(std::filesystem::exists(path_ + ".v1.bak.2"));
-  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "2");
+  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "3");
 }
 
 TEST_F(MigrationTest, ReadOnlyOpenReadsVersionOneAsItIs) {
