@@ -15,6 +15,8 @@ void PrintHelp(std::FILE* out) {
                     "  analyst's commands (slb <command> --help for each one's options).\n\ncommands:\n");
   for (const auto& c : slb::cli::Commands()) std::fprintf(out, "  %-16s %s\n", c.name.c_str(), c.summary.c_str());
   std::fprintf(out, "\noptions:\n  -h, --help        this help\n  --version         the toolkit's version\n");
+  std::fprintf(out, "\nexit codes: 0 success, 1 internal error, 2 bad input (argument, file, damaged database or\n"
+                    "trial), 3 environment failure (disk full, I/O error, SIGBUS), 128+N ended by signal N\n");
 }
 }  // namespace
 

@@ -17,7 +17,7 @@ int RunMain(const std::string& name, const std::function<int()>& body) {
     return body();
   } catch (const Error& e) {
     std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
-    return 2;
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: error: %s\n", name.c_str(), e.what());
     return 1;

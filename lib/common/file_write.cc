@@ -1,6 +1,7 @@
 #include "common/file_write.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -15,21 +16,46 @@ namespace {
 constexpr std::size_t kBufferBytes = 1 << 16;
 
 [[noreturn]] void Fail(const std::filesystem::path& path, const char* what, int err) {
-  throw Error(path.string() + ": " + what + " (" + std::strerror(err) + ")");
+  const bool full = err == ENOSPC || err == EDQUOT;
+  if (full || err == EIO) {
+    throw EnvironmentError(path.string() + ": " + what + " (" + std::strerror(err) + (full ? ": disk full" : "") + ")");
+  }
+  throw Error(path.string() + ": " + what + " (" + std::strerror(err) + (full ? ": disk full" : "") + ")" +
+              (err == ELOOP ? ": it is a symbolic link; outputs are never written through links" : ""));
+}
+
+// System folders no output goes into (an `--out` there is a mistake or an attack: the lab's
+// processes often run as root).
+constexpr const char* kSystemFolders[] = {"/bin", "/boot", "/dev",  "/etc", "/lib", "/lib32", "/lib64",
+                                          "/libx32", "/proc", "/root", "/run", "/sbin", "/sys", "/usr", "/var"};
+constexpr const char* kAllowedUnder[] = {"/var/tmp", "/run/user", "/usr/local/share"};
+
+bool Under(const std::string& path, const std::string& folder) {
+  return path == folder || (path.size() > folder.size() && path.compare(0, folder.size(), folder) == 0 &&
+                            path[folder.size()] == '/');
 }
 
 }  // namespace
 
 FileWriter::FileWriter(std::filesystem::path path) : path_(std::move(path)) {
+  // O_NOFOLLOW: a link planted where an output goes is refused, never written through.
   do {
-    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
   } while (fd_ < 0 && errno == EINTR);
   if (fd_ < 0) Fail(path_, "cannot create the file", errno);
+  struct stat st {};
+  regular_ = ::fstat(fd_, &st) == 0 && S_ISREG(st.st_mode);  // only a regular file is removed on failure
   buffer_.reserve(kBufferBytes);
 }
 
 FileWriter::~FileWriter() {
   if (fd_ >= 0) ::close(fd_);
+}
+
+void FileWriter::Abandon() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  if (regular_) ::unlink(path_.c_str());  // no half (or empty) file is left behind (never a device)
 }
 
 void FileWriter::Write(std::string_view bytes) {
@@ -52,7 +78,11 @@ void FileWriter::WriteAll(std::string_view bytes) {
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) Fail(path_, "write failed", n < 0 ? errno : EIO);
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      Abandon();
+      Fail(path_, "write failed", err);
+    }
     done += static_cast<std::size_t>(n);
   }
 }
@@ -60,23 +90,50 @@ void FileWriter::WriteAll(std::string_view bytes) {
 void FileWriter::Sync() {
   SLB_DEMAND(fd_ >= 0, "FileWriter used after Close()");
   Flush();
-  if (::fsync(fd_) != 0) Fail(path_, "cannot sync the file", errno);
+  if (::fsync(fd_) != 0) {
+    const int err = errno;
+    Abandon();
+    Fail(path_, "cannot sync the file", err);
+  }
 }
 
 void FileWriter::Close() {
   SLB_DEMAND(fd_ >= 0, "FileWriter closed twice");
-  try {
-    Flush();
-  } catch (...) {
-    ::close(fd_);
-    fd_ = -1;
-    throw;
-  }
+  Flush();  // abandons the file when it fails
   const int fd = fd_;
   fd_ = -1;
   // close() reports a deferred write error (NFS, some full disks); EINTR leaves the descriptor
   // closed on Linux, so it is not retried.
-  if (::close(fd) != 0 && errno != EINTR) Fail(path_, "write failed when the file was closed", errno);
+  if (::close(fd) != 0 && errno != EINTR) {
+    const int err = errno;
+    if (regular_) ::unlink(path_.c_str());
+    Fail(path_, "write failed when the file was closed", err);
+  }
+}
+
+void CheckOutputFolder(const std::filesystem::path& folder) {
+  if (folder.empty()) throw Error("the output folder is empty");
+  std::error_code ec;
+  const std::filesystem::path absolute = std::filesystem::weakly_canonical(std::filesystem::absolute(folder, ec), ec);
+  const std::string a = absolute.string();
+  bool allowed = false;
+  for (const char* ok : kAllowedUnder) allowed = allowed || Under(a, ok);
+  if (a == "/" || a.empty()) throw Error(folder.string() + ": refusing to write outputs into the root folder '/'");
+  for (const char* system : kSystemFolders) {
+    if (!allowed && Under(a, system)) {
+      throw Error(folder.string() + ": refusing to write outputs into the system folder " + a + " (under " + system +
+                  "); give a folder of your own");
+    }
+  }
+}
+
+std::filesystem::path MakeOutputFolder(const std::filesystem::path& folder) {
+  CheckOutputFolder(folder);
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw Error(folder.string() + ": cannot create the output folder (" + ec.message() + ")");
+  if (!std::filesystem::is_directory(folder, ec)) throw Error(folder.string() + ": exists and is not a folder");
+  return folder;
 }
 
 void WriteFile(const std::filesystem::path& path, std::string_view bytes) {

@@ -14,6 +14,9 @@ namespace slb {
 
 /// An output file being written: buffered, closed (and checked) by Close(). Destroying a
 /// FileWriter that was not closed closes it without a check (an error is already on its way).
+/// A symbolic link at `path` is refused (O_NOFOLLOW: never written through, issue 22); a write,
+/// sync or close that fails removes the file (no half or 0-byte output), and a full disk says
+/// "disk full".
 class FileWriter {
  public:
   /// Creates or truncates `path` (mode 0644 before the umask).
@@ -32,8 +35,10 @@ class FileWriter {
  private:
   void Flush();
   void WriteAll(std::string_view bytes);
+  void Abandon();  // closes and removes the file
   std::filesystem::path path_;
   int fd_{-1};
+  bool regular_{false};  // a regular file (removed when a write fails), not a device such as /dev/full
   std::string buffer_;
 };
 
@@ -44,6 +49,13 @@ void WriteFile(const std::filesystem::path& path, std::string_view bytes);
 /// file beside it, synced, renamed over `path` and the folder synced, so a kill or a power cut
 /// leaves either the old file or the new one (a sweep shard's result, read again by --resume).
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view bytes);
+
+/// An `--out` folder: created (with its parents) and returned; refuses, before creating anything,
+/// the root folder and the system folders (/etc, /usr, /var, /proc, ... except /var/tmp), by the
+/// folder's absolute path with links resolved.
+std::filesystem::path MakeOutputFolder(const std::filesystem::path& folder);
+/// MakeOutputFolder's refusal alone, creating nothing (before the work that fills the folder).
+void CheckOutputFolder(const std::filesystem::path& folder);
 
 /// The indent of every JSON file the toolkit writes.
 inline constexpr int kJsonIndent = 2;

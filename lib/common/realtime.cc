@@ -3,11 +3,14 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <csignal>
 #include <cstring>
 #include <thread>
+
+#include "common/error.h"
 
 namespace slb {
 namespace {
@@ -21,6 +24,19 @@ void OnSignal(int signal) {
   if (signal != SIGINT) g_terminate.store(true);
   g_stop.store(true);
 }
+// SIGBUS: a memory-mapped file went away under the process (SQLite's -shm or a mapped database
+// truncated, made immutable, its disk removed). Nothing mapped can be trusted any more: say so
+// (write(2) only: async-signal-safe) and exit with the environment-failure code; the trial that was
+// running is recovered as incomplete when the database is next opened (lib/store crash recovery).
+void OnBusError(int) {
+  static const char kMessage[] =
+      "slb: fatal: SIGBUS: a memory-mapped file (the study database's -shm or -wal) became unreadable: "
+      "truncated, made immutable, or its disk removed. Committed trials are kept; the running trial is "
+      "marked incomplete when the database is next opened.\n";
+  const ssize_t ignored = ::write(2, kMessage, sizeof kMessage - 1);
+  (void)ignored;
+  ::_exit(kExitEnvironment);
+}
 }  // namespace
 
 void InstallStopHandlers() {
@@ -32,6 +48,14 @@ void InstallStopHandlers() {
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   sigaction(SIGHUP, &sa, nullptr);
+  // A closed stdout (`slb session run ... | head`) is a failed write (EPIPE), never a kill with the
+  // session open: the run goes on and closes the session.
+  std::signal(SIGPIPE, SIG_IGN);
+  struct sigaction bus;
+  std::memset(&bus, 0, sizeof bus);
+  bus.sa_handler = OnBusError;
+  sigemptyset(&bus.sa_mask);
+  sigaction(SIGBUS, &bus, nullptr);
 }
 
 bool StopRequested() { return g_stop.load(); }

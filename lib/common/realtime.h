@@ -16,7 +16,9 @@ namespace slb {
 /// Installs SIGINT, SIGTERM and SIGHUP handlers (without SA_RESTART, so a blocking read or poll
 /// returns EINTR). Each sets StopFlag(); SIGTERM and SIGHUP also set TerminateFlag() and SIGINT
 /// only StopFlag(), so a session can treat Ctrl-C as "abort this trial" and the others as "end the
-/// whole run". The processes stop on any of them.
+/// whole run". The processes stop on any of them. Also: SIGPIPE is ignored (a closed stdout makes
+/// writes fail with EPIPE instead of killing a session with its database open), and SIGBUS (a
+/// memory-mapped database file gone bad) prints what happened and exits with kExitEnvironment.
 void InstallStopHandlers();
 bool StopRequested();
 /// Set by any of the three signals; a session runner clears it once it has handled a Ctrl-C.

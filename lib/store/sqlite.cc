@@ -61,6 +61,8 @@ void Connection::Fail(std::string_view what, int rc) const {
                std::string(sqlite3_errstr(rc)) + ")";
   } else if (primary == SQLITE_NOTADB) {
     message += "the file is not an SQLite database";
+  } else if (primary == SQLITE_FULL) {
+    message += "disk full (" + std::string(sqlite3_errmsg(db_.get())) + ")";
   } else {
     message += sqlite3_errmsg(db_.get());
   }

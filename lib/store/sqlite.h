@@ -33,6 +33,10 @@ class SqliteError : public Error {
   int primary() const { return code_ & 0xff; }
   /// SQLITE_BUSY or SQLITE_LOCKED: another connection holds a lock; trying again may succeed.
   bool busy() const { return primary() == 5 || primary() == 6; }
+  /// SQLITE_FULL (13), SQLITE_IOERR (10), SQLITE_NOMEM (7): the environment failed, not the input.
+  int exit_code() const override {
+    return primary() == 13 || primary() == 10 || primary() == 7 ? kExitEnvironment : kExitBadInput;
+  }
 
  private:
   int code_;

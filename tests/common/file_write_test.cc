@@ -50,6 +50,57 @@ TEST(FileWriteTest, AFullDiskIsAnErrorAtTheCloseNamingTheFile) {
             std::string::npos);
 }
 
+// Issue 22 finding 7: report and export wrote through links planted where their outputs go
+// (stats.json, metrics.csv, the c3d file) and overwrote the links' targets; `--out /` was taken.
+TEST(FileWriteTest, ALinkWhereAnOutputGoesIsRefusedAndItsTargetUntouched) {
+  testutil::TempDir dir;
+  const std::string target = dir.File("precious.txt");
+  WriteFile(target, "keep me\n");
+  const std::string link = dir.File("stats.json");
+  std::filesystem::create_symlink(target, link);
+  const std::string e = ErrorOf([&] { WriteFile(link, "{}\n"); });
+  EXPECT_NE(e.find(link + ": cannot create the file"), std::string::npos) << e;
+  EXPECT_NE(e.find("symbolic link"), std::string::npos) << e;
+  EXPECT_EQ(testutil::ReadBytes(target), "keep me\n");
+  // An atomic write renames its temporary over the link: the link is replaced, its target untouched.
+  EXPECT_EQ(ErrorOf([&] { WriteFileAtomically(link, "{}\n"); }), "");
+  EXPECT_EQ(testutil::ReadBytes(target), "keep me\n");
+  EXPECT_FALSE(std::filesystem::is_symlink(link));
+}
+
+TEST(FileWriteTest, OutputFoldersRefuseTheRootAndSystemFolders) {
+  for (const char* bad : {"/", "/etc", "/usr/lib/x", "/var/lib/slb", "/proc/self", "/boot/../etc"}) {
+    const std::string e = ErrorOf([&] { CheckOutputFolder(bad); });
+    EXPECT_NE(e.find("refusing"), std::string::npos) << bad << ": " << e;
+  }
+  testutil::TempDir dir;
+  const std::filesystem::path ok = std::filesystem::path(dir.File("report")) / "sub";
+  EXPECT_EQ(MakeOutputFolder(ok), ok);
+  EXPECT_TRUE(std::filesystem::is_directory(ok));
+  CheckOutputFolder("/var/tmp/slb_report");  // a scratch folder under /var is fine
+}
+
+TEST(FileWriteTest, AFailedWriteLeavesNoFile) {
+  testutil::TempDir dir;
+  const std::string path = dir.File("figure.png");
+  {
+    FileWriter out(path);
+    out.Write("x");
+    out.Close();
+  }
+  EXPECT_TRUE(std::filesystem::exists(path));
+  // /dev/full stands for the disk that fills: the device itself is never removed.
+  if (std::filesystem::exists("/dev/full")) {
+    FileWriter full("/dev/full");
+    EXPECT_NE(ErrorOf([&] {
+                full.Write(std::string(1 << 17, 'x'));
+                full.Close();
+              }).find("disk full"),
+              std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists("/dev/full"));
+  }
+}
+
 TEST(FileWriteTest, AFileThatCannotBeCreatedIsAnErrorNamingIt) {
   testutil::TempDir dir;
   const std::filesystem::path path = std::filesystem::path(dir.File("no_such_folder")) / "out.json";
