@@ -17,7 +17,7 @@ namespace slb::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: slb import lcm LOG --db FILE --participant ID [--protocol NAME]\n"
+    "usage: slb import lcm LOG --db FILE --participant ID [--protocol NAME] [--partial]\n"
     "       slb import c3d FILE... --db FILE --participant ID --task T --condition C [--map MAP.toml]\n"
     "  (slb import lcm --help, slb import c3d --help)\n";
 
@@ -26,7 +26,7 @@ int RunImportLcm(const std::vector<std::string>& args) {
   std::string db_path;
   ingest::LcmImportOptions options;
   Options o(
-      "slb import lcm", "LOG --db FILE --participant ID [--protocol NAME]",
+      "slb import lcm", "LOG --db FILE --participant ID [--protocol NAME] [--partial]",
       "An lcm-logger log of the lab's channels into the study database: one new session, a trial for\n"
       "every trial_start ... treadmill_on ... trial_end of the participant on SLB_TRIAL_EVENT, with every\n"
       "sample channel recorded between treadmill_on and trial_end (the lab's utimes). The participant is\n"
@@ -37,7 +37,10 @@ int RunImportLcm(const std::vector<std::string>& args) {
       .Required()
       .Value("participant", &options.participant, "ID", "whose trials to import")
       .Required()
-      .Value("protocol", &options.protocol_name, "NAME", "the session's protocol name");
+      .Value("protocol", &options.protocol_name, "NAME", "the session's protocol name")
+      .Flag("partial", &options.partial,
+            "a damaged or cut log: import the events before the damage (the trial it cuts incomplete) "
+            "instead of refusing the log");
   if (!o.Parse(args)) return 0;
   options.software_version = analysis::SoftwareVersion();
   store::Database db(db_path);
@@ -56,10 +59,9 @@ int RunImportLcm(const std::vector<std::string>& args) {
     std::printf("  problem: %s\n", s.problems[i].c_str());
   if (s.problems.size() > kShown) std::printf("  ... and %zu more problems\n", s.problems.size() - kShown);
   for (const std::int64_t id : s.trial_ids) std::printf("  trial %lld\n", static_cast<long long>(id));
-  if (!s.damage.empty()) {  // what came before the damage is stored; the rest of the file is not read
-    std::fprintf(stderr, "slb import lcm: %s is damaged at %s; the events before it were imported\n",
+  if (!s.damage.empty()) {  // --partial: what came before the damage is stored; the rest is not read
+    std::fprintf(stderr, "slb import lcm: %s is damaged at %s; --partial: the events before it were imported\n",
                  logs[0].c_str(), s.damage.c_str());
-    return 2;
   }
   return 0;
 }
@@ -69,7 +71,7 @@ int RunImportC3d(const std::vector<std::string>& args) {
   std::string db_path, map_path;
   ingest::C3dImportOptions options;
   Options o(
-      "slb import c3d", "FILE... --db FILE --participant ID --task T --condition C [--map MAP.toml]",
+      "slb import c3d", "FILE... --db FILE --participant ID --task T --condition C [--map MAP.toml] [--partial]",
       "C3D files into the study database, one trial per file in one new session: every point at its own\n"
       "rate (invalid points occluded), every computable force plate per analog sample as the force on\n"
       "the plate and its moment about the surface centre, the events. --map names the marker set's\n"
@@ -86,7 +88,9 @@ int RunImportC3d(const std::vector<std::string>& args) {
       .Choice("condition", &options.condition, model::kConditions, model::ConditionName, "the files' condition")
       .Required()
       .Value("map", &map_path, "MAP.toml", "label mapping file")
-      .Value("protocol", &options.protocol_name, "NAME", "the session's protocol name");
+      .Value("protocol", &options.protocol_name, "NAME", "the session's protocol name")
+      .Flag("partial", &options.partial,
+            "a file cut short: import the frames present as an incomplete trial instead of refusing it");
   if (!o.Parse(args)) return 0;
   if (!map_path.empty()) options.map = ingest::LoadC3dMap(map_path);
   options.software_version = analysis::SoftwareVersion();

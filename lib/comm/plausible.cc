@@ -79,4 +79,9 @@ bool PlausibleBelt(double speed_mps, const PlausibleBounds& b, std::string* why)
   return true;
 }
 
+bool PlausibleDuration(double seconds, const PlausibleBounds& b, std::string* why) {
+  if (!std::isfinite(seconds) || seconds < 0 || seconds > b.trial_s) return Fail(why, "trial duration (s)", -1, seconds);
+  return true;
+}
+
 }  // namespace slb::comm

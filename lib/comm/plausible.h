@@ -26,12 +26,15 @@ struct PlausibleBounds {
   double plate_force_n{20000.0};       // |F| of one plate (300 kg x 9.81 m/s^2 x ~7 of impact)
   double plate_moment_nm{20000.0};
   double belt_mps{0.6};                // |belt speed| (the protocols' maximum, 0.5 m/s, + margin)
+  double trial_s{3600.0};              // a trial's duration (the protocols' trials last seconds; an hour is no trial)
 };
 
 bool PlausibleArm(const drivers::ArmState& s, const model::ArmModel& arm, const PlausibleBounds& b, std::string* why);
 bool PlausibleMarkers(const model::MarkerFrame& f, const PlausibleBounds& b, std::string* why);
 bool PlausiblePlate(const model::PlateReading& r, const PlausibleBounds& b, std::string* why);
 bool PlausibleBelt(double speed_mps, const PlausibleBounds& b, std::string* why);
+/// A trial's duration: finite, >= 0, at most b.trial_s (a recorder's or importer's, issue 22).
+bool PlausibleDuration(double seconds, const PlausibleBounds& b, std::string* why);
 /// An arm command the controller may publish: finite, positions inside the joint limits (plus
 /// the bounds' margin), velocities inside the plausible band.
 bool PlausibleCommand(const drivers::ArmCommand& c, const model::ArmModel& arm, const PlausibleBounds& b,

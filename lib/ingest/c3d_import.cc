@@ -10,6 +10,7 @@
 
 #include "analysis/io/c3d/c3d_reader.h"
 #include "analysis/io/c3d/force_plates.h"
+#include "comm/plausible.h"
 #include "common/config_fields.h"
 #include "common/data_file.h"
 #include "common/error.h"
@@ -50,11 +51,61 @@ struct Prepared {
   std::vector<std::string> warnings;
 };
 
+// The live recorder's bounds (comm/plausible.h, one definition): a file whose points or plates
+// cannot be measurements of a lab, or that holds no sample at all, is refused before anything is
+// written, naming the file, the frame (or analog sample), the point or plate and the value.
+void CheckPlausible(const Prepared& p, const Eigen::Matrix3d& rot) {
+  const c3d::C3dFile& f = p.c3d;
+  const comm::PlausibleBounds bounds;
+  std::string why;
+  const double duration_s = f.num_frames / f.point_rate_hz;
+  if (!comm::PlausibleDuration(duration_s, bounds, &why)) {
+    throw Error(p.file + ": " + std::to_string(f.num_frames) + " frames at " + std::to_string(f.point_rate_hz) +
+                " Hz: " + why + " (at most " + std::to_string(bounds.trial_s) + " s); refusing the file");
+  }
+  if (f.num_points == 0 && p.plates.empty()) {
+    throw Error(p.file + ": no samples to import (0 points and no computable force plate); refusing the file");
+  }
+  model::MarkerFrame one(1);
+  for (int k = 0; k < f.num_frames; ++k) {
+    for (int pt = 0; pt < f.num_points; ++pt) {
+      if (!f.Valid(k, pt)) continue;
+      one.position.col(0) = rot * f.Point(k, pt);
+      one.occluded[0] = 0;
+      if (!comm::PlausibleMarkers(one, bounds, &why)) {
+        throw Error(p.file + ": frame " + std::to_string(f.first_frame + k) + ", point '" + f.point_labels[pt] +
+                    "': " + why.substr(0, why.find(" of marker")) + " " + why.substr(why.rfind(' ') + 1) +
+                    " is outside the lab (|x|, |y| <= " + std::to_string(bounds.lab_half_width_m) +
+                    " m, z in [-0.5, " + std::to_string(bounds.lab_height_m) +
+                    "] m, comm/plausible.h): not a measurement; refusing the file");
+      }
+    }
+  }
+  const int ns = f.num_analog_samples();
+  for (const c3d::ForcePlate& plate : p.plates) {
+    for (int s = 0; s < ns; ++s) {
+      const c3d::PlateSample w = c3d::ComputePlateSample(plate, &f.analog[static_cast<std::size_t>(s) * f.num_analog]);
+      model::PlateReading r;
+      r.force_n = rot * w.force_n;
+      r.moment_nm = rot * w.moment_nm;
+      r.origin_m = rot * plate.centre_m;
+      if (!comm::PlausiblePlate(r, bounds, &why)) {
+        throw Error(p.file + ": plate " + std::to_string(plate.index) + ", analog sample " + std::to_string(s) + ": " +
+                    why + " (comm/plausible.h): not a measurement; refusing the file");
+      }
+    }
+  }
+}
+
 Prepared Prepare(const std::string& file, const C3dImportOptions& options, const Eigen::Matrix3d& rot) {
   Prepared p;
   p.file = file;
   p.c3d = c3d::ReadC3d(file);
   const c3d::C3dFile& f = p.c3d;
+  if (f.cut_at_byte >= 0 && !options.partial)
+    throw Error(file + ": cut short at byte " + std::to_string(f.cut_at_byte) + " (" + std::to_string(f.num_frames) +
+                " whole frames of those its header claims); nothing imported (--partial imports the frames "
+                "present as an incomplete trial)");
   if (f.num_frames <= 0 || !(f.point_rate_hz > 0)) throw Error(file + ": no frames to import");
   p.warnings = f.warnings;
   for (c3d::ForcePlate& plate : c3d::ReadForcePlates(f, false, &p.warnings)) {
@@ -64,6 +115,7 @@ Prepared Prepare(const std::string& file, const C3dImportOptions& options, const
       p.warnings.push_back("plate " + std::to_string(plate.index) + " left out: " + plate.problem);
     }
   }
+  CheckPlausible(p, rot);
   if (p.plates.size() > static_cast<std::size_t>(model::kMaxPlates))
     p.warnings.push_back(std::to_string(p.plates.size()) + " plates stored; the trial metrics use at most " +
                          std::to_string(model::kMaxPlates) + " (slb report refuses the trial)");
@@ -336,7 +388,14 @@ C3dImportSummary ImportC3dFiles(const std::vector<std::string>& files, store::Da
     }
     db->AddEvent(summary.session_id, out.trial_id, start, model::EventKind::kC3dImport, detail.dump());
     const double duration_s = f.num_frames / f.point_rate_hz;
-    db->FinishTrial(out.trial_id, model::TrialStatus::kCompleted, std::nullopt, duration_s);
+    if (f.cut_at_byte >= 0) {  // --partial: the frames present, never a completed trial
+      db->AddEvent(summary.session_id, out.trial_id, last, model::StopReason::kFault,
+                   p.file + " cut short at byte " + std::to_string(f.cut_at_byte) + ": " +
+                       std::to_string(f.num_frames) + " frames imported");
+      db->FinishTrial(out.trial_id, model::TrialStatus::kIncomplete, model::StopReason::kFault, duration_s);
+    } else {
+      db->FinishTrial(out.trial_id, model::TrialStatus::kCompleted, std::nullopt, duration_s);
+    }
     summary.trials.push_back(std::move(out));
     t0 = (last / 1'000'000 + 2) * 1'000'000;  // the last sample + 1 s, rounded up to a whole second
   }

@@ -72,6 +72,9 @@ struct C3dImportOptions {
   std::optional<C3dMap> map;
   std::string protocol_name{"c3d_import"};
   std::string software_version;
+  /// A file cut short (fewer frames than its header claims): false (the default) refuses it, naming
+  /// the byte; true imports the frames present and stores the trial incomplete (stop reason fault).
+  bool partial{false};
 };
 
 struct C3dTrialImport {

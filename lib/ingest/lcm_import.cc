@@ -7,9 +7,11 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <type_traits>
 
 #include "comm/channels.h"
 #include "comm/lcm_log.h"
+#include "comm/plausible.h"
 #include "comm/safe_decode.h"
 #include "comm/trial_wire.h"
 #include "common/error.h"
@@ -83,11 +85,19 @@ class Importer {
     std::string why;
     if (!Decode(e, &m, &why)) return Malformed(e, why);
     last_sample_utime_ = std::max(last_sample_utime_, m.utime);
-    if (!convert(m)) Malformed(e, "values out of range or not finite");
+    why_.clear();
+    if (!convert(m)) Malformed(e, why_.empty() ? "values out of range or not finite" : why_ + " (comm/plausible.h)");
   }
 
   void OnMocap(const comm::LcmLogEvent& e) {
     OnSample<slb_lcm::mocap_frame_t>(e, [&](const slb_lcm::mocap_frame_t& m) {
+      // The live recorder's bounds (comm/plausible.h) on the frame as sent.
+      model::MarkerFrame frame(m.num_markers);
+      for (int i = 0; i < m.num_markers; ++i) {
+        frame.occluded[static_cast<std::size_t>(i)] = m.occluded[static_cast<std::size_t>(i)] ? 1 : 0;
+        for (int c = 0; c < 3; ++c) frame.position(c, i) = m.position[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)];
+      }
+      if (!comm::PlausibleMarkers(frame, bounds_, &why_)) return false;
       const auto id = [&](const std::string& name) {
         auto it = marker_ids_.find(name);
         if (it == marker_ids_.end()) it = marker_ids_.emplace(name, db_->MarkerId(name)).first;
@@ -103,6 +113,13 @@ class Importer {
     OnSample<Message>(e, [&](const Message& m) {
       Row row;
       if (!lab::ToSample(m, open_->trial_id, m.utime, &row)) return false;
+      if constexpr (std::is_same_v<Row, store::ForcePlateSample>) {  // the live recorder's bounds
+        model::PlateReading r;
+        r.force_n = model::Vec3(row.force_n[0], row.force_n[1], row.force_n[2]);
+        r.moment_nm = model::Vec3(row.moment_nm[0], row.moment_nm[1], row.moment_nm[2]);
+        r.origin_m = model::Vec3(row.origin_m[0], row.origin_m[1], row.origin_m[2]);
+        if (!comm::PlausiblePlate(r, bounds_, &why_)) return false;
+      }
       Insert(row, e.channel);
       return true;
     });
@@ -110,6 +127,7 @@ class Importer {
   void OnTreadmillStatus(const comm::LcmLogEvent& e) {
     OnSample<slb_lcm::treadmill_t>(e, [&](const slb_lcm::treadmill_t& m) {
       store::TreadmillSample row;
+      if (!comm::PlausibleBelt(m.belt_speed, bounds_, &why_)) return false;
       if (!lab::ToSample(m, belt_command_mps_, open_->trial_id, m.utime, &row)) return false;
       Insert(row, e.channel);
       return true;
@@ -176,23 +194,39 @@ class Importer {
                       " " + std::to_string(spec.repetition) + " attempt " +
                       std::to_string(spec.attempt) + " (lcm log)");
     writer_.emplace(db_);
+    mocap_and_plate_rows_ = 0;
   }
 
   void EndTrial(std::int64_t end_utime, std::optional<model::StopReason> reason, const std::string& problem) {
     writer_->Finish();
     writer_.reset();
     rows_in_tx_ = 0;
-    const double duration_s = std::max<std::int64_t>(0, end_utime - open_->t0) * 1e-6;
+    std::optional<double> duration_s = std::max<std::int64_t>(0, end_utime - open_->t0) * 1e-6;
+    // Nothing is completed that is not whole: no samples, or a duration no trial has (a flipped bit).
+    std::string why;
+    std::string problems = problem;
+    auto add = [&problems](const std::string& p) { problems += (problems.empty() ? "" : "; ") + p; };
+    if (!comm::PlausibleDuration(*duration_s, bounds_, &why)) {
+      add(why + " (trial_end " + std::to_string(end_utime) + " us, treadmill_on " + std::to_string(open_->t0) +
+          " us): duration not stored");
+      duration_s.reset();
+      reason.reset();
+    }
+    if (mocap_and_plate_rows_ == 0) {
+      add("no motion-capture or force-plate sample stored");
+      reason.reset();
+    }
     const model::StopReason r = reason.value_or(model::StopReason::kFault);
     char after[64];
-    std::snprintf(after, sizeof after, "after %.3f s", duration_s);
-    std::string detail = after;
-    if (!problem.empty()) {
-      detail += "; " + problem;
-      summary_->problems.push_back("trial " + std::to_string(open_->trial_id) + ": " + problem);
+    std::snprintf(after, sizeof after, "after %.3f s", duration_s.value_or(0.0));
+    std::string detail = duration_s ? after : "duration unknown";
+    if (!problems.empty()) {
+      detail += "; " + problems;
+      summary_->problems.push_back("trial " + std::to_string(open_->trial_id) + ": " + problems);
     }
     db_->AddEvent(summary_->session_id, open_->trial_id, end_utime, r, detail);
     db_->FinishTrial(open_->trial_id, reason ? model::StatusFor(r) : model::TrialStatus::kIncomplete, r, duration_s);
+    mocap_and_plate_rows_ = 0;
     open_.reset();
   }
 
@@ -203,6 +237,9 @@ class Importer {
       return;
     }
     ++summary_->channels[channel].stored;
+    if constexpr (std::is_same_v<Row, store::MocapSample> || std::is_same_v<Row, store::ForcePlateSample>) {
+      ++mocap_and_plate_rows_;
+    }
     if (++rows_in_tx_ >= kRowsPerCommit) {
       writer_->Commit();
       rows_in_tx_ = 0;
@@ -223,6 +260,9 @@ class Importer {
   std::vector<store::MocapSample> mocap_rows_;
   double belt_command_mps_{0.0};
   std::int64_t last_sample_utime_{0};  // the latest message time stamp of the open trial
+  long mocap_and_plate_rows_{0};       // of the open trial
+  const comm::PlausibleBounds bounds_;
+  std::string why_;
 };
 
 }  // namespace
@@ -248,6 +288,10 @@ LcmImportSummary ImportLcmLog(const std::string& log_path, store::Database* db,
     if (events == 0)
       throw Error(log_path + ": no LCM log event could be read (not an lcm-logger file, or empty" +
                   (log.damage().empty() ? std::string(")") : "; " + log.damage() + ")"));
+    if (!log.damage().empty() && !options.partial)
+      throw Error(log_path + ": damaged at " + log.damage() + " (after " + std::to_string(events) +
+                  " readable events); nothing imported (--partial imports the events before the damage, the "
+                  "trial it cuts stored incomplete)");
   }
   if (!participants.count(options.participant)) {
     std::string list;
@@ -288,7 +332,11 @@ LcmImportSummary ImportLcmLog(const std::string& log_path, store::Database* db,
   summary.damage = log.damage();
   if (!summary.damage.empty()) summary.problems.push_back("the log is damaged at " + summary.damage);
   importer.Finish(summary.damage);
-  if (summary.session_id != 0) db->EndSession(summary.session_id);
+  if (summary.session_id == 0)
+    throw Error(log_path + ": no trial of participant '" + options.participant +
+                "' starts (a trial_start followed by its treadmill_on): nothing imported (" +
+                std::to_string(summary.events) + " events; a log in the wrong order?)");
+  db->EndSession(summary.session_id);
   return summary;
 }
 

@@ -32,6 +32,9 @@ struct LcmImportOptions {
   std::string participant;               // only this participant's trials are imported
   std::string protocol_name{"lcm_log"};  // sessions.protocol_name of the new session
   std::string software_version;
+  /// A log damaged or cut short at byte N: false (the default) refuses it before anything is written,
+  /// naming the byte; true imports the events before it, the trial cut there incomplete (a fault).
+  bool partial{false};
 };
 
 struct ChannelCount {
@@ -51,10 +54,16 @@ struct LcmImportSummary {
   std::string damage;  // "byte N: what" where the log stopped being readable (comm/lcm_log.h); empty if whole
 };
 
-/// Imports `log_path` into `db`. Throws slb::Error when the file is not an LCM log (cannot be
-/// opened, or no event could be read), or when it holds no trial of `options.participant` (the
-/// message lists the participants it does hold). The participant is created from the first
+/// Imports `log_path` into `db`. Throws slb::Error, before anything is written, when the file is not
+/// an LCM log (cannot be opened, or no event could be read), is damaged (unless options.partial:
+/// the message names the byte), holds no trial of `options.participant` (the message lists the
+/// participants it does hold), or none of its trials of the participant starts (no treadmill_on
+/// after its trial_start: e.g. a reversed log). The participant is created from the first
 /// trial_start's height and mass when the database does not have it.
+/// Samples are checked as the live recorder checks them (comm/plausible.h: markers, plates, belt;
+/// counted as malformed when outside the device's bounds); a trial with no motion-capture and no
+/// force-plate row, or an implausible duration (comm::PlausibleDuration), is stored incomplete
+/// (stop reason fault), never completed.
 LcmImportSummary ImportLcmLog(const std::string& log_path, store::Database* db,
                               const LcmImportOptions& options);
 

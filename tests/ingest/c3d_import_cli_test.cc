@@ -441,6 +441,58 @@ TEST_F(C3dImportCliTest, RecordedTrialExportsAndReadsBackEqual) {
   EXPECT_EQ(store::CountSamples(&b, store::Stream::kMocap, 1), 200);
 }
 
+// Issue 22 finding 6: `slb import c3d` stored a marker 300 km away as a completed trial (and the
+// report gave CoP-SUP = 85 km), and a file with 0 points as a completed trial without samples. Now
+// the live recorder's bounds (comm/plausible.h) refuse the file, naming the frame and the point, and
+// a file without samples is refused; a file cut short is an error naming the byte. Nothing written.
+TEST_F(C3dImportCliTest, AbsurdEmptyOrCutFilesAreRefused) {
+  AddParticipant();
+  analysis::c3d::C3dWriteData d;
+  d.num_frames = 50;
+  d.point_labels = {"LASI", "RASI"};
+  for (int k = 0; k < d.num_frames; ++k) {
+    for (int p = 0; p < 2; ++p) {
+      d.xyz_m.push_back(0.01 * k);
+      d.xyz_m.push_back(p == 0 ? 0.12 : -0.12);
+      d.xyz_m.push_back(0.95);
+    }
+  }
+  d.xyz_m[(20 * 2 + 1) * 3 + 0] = 3e5;  // frame 20 (as stored, from 0), RASI at x = 300 km
+  const std::string far = (dir_ / "far.c3d").string();
+  analysis::c3d::WriteC3d(far, d);
+  auto r = Slb("import c3d " + far + " --db " + db_ + " --participant P01 --task frontal_bow --condition HOnly");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find(far + ": frame 20, point 'RASI': implausible x (m) 300000 is outside the lab"),
+            std::string::npos)
+      << r.out;
+
+  // No point and no force plate: an analog channel (an EMG, say) only.
+  analysis::c3d::C3dWriteData none;
+  none.num_frames = 50;
+  none.analog_labels = {"EMG1"};
+  none.analog_units = {"V"};
+  none.analog.assign(50, 0.001);
+  const std::string empty = (dir_ / "empty.c3d").string();
+  analysis::c3d::WriteC3d(empty, none);
+  r = Slb("import c3d " + empty + " --db " + db_ + " --participant P01 --task frontal_bow --condition HOnly");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("no samples to import"), std::string::npos) << r.out;
+
+  const std::string cut = (dir_ / "cut.c3d").string();
+  d.xyz_m[(20 * 2 + 1) * 3 + 0] = 0.2;
+  analysis::c3d::WriteC3d(cut, d);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(cut) - 1200);  // into the frames, past the padding
+  r = Slb("import c3d " + cut + " --db " + db_ + " --participant P01 --task frontal_bow --condition HOnly");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("cut.c3d"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("byte"), std::string::npos) << r.out;
+
+  store::OpenOptions ro;
+  ro.read_only = true;
+  store::Database db(db_, ro);
+  EXPECT_TRUE(db.ListSessions("P01").empty());
+}
+
 TEST_F(C3dImportCliTest, BadInputChangesNothing) {
   AddParticipant();
   const std::string bad_map = (dir_ / "bad.toml").string();

@@ -215,6 +215,19 @@ TEST_F(LcmImportTest, ALogCutShortKeepsWhatItHas) {
   store::Database db(Path("cut.db"));
   LcmImportOptions options;
   options.participant = "P01";
+  // Issue 22 finding 6: by default a damaged log is an error naming the byte, and nothing is written.
+  try {
+    ImportLcmLog(log, &db, options);
+    ADD_FAILURE() << "a cut log was imported";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(log + ": damaged at byte "), std::string::npos) << what;
+    EXPECT_NE(what.find("cut short by the end of the file"), std::string::npos) << what;
+    EXPECT_NE(what.find("nothing imported"), std::string::npos) << what;
+  }
+  EXPECT_TRUE(db.ListParticipants().empty());
+  // --partial: what comes before the damage, the trial cut there incomplete.
+  options.partial = true;
   const LcmImportSummary s = ImportLcmLog(log, &db, options);
   ASSERT_EQ(s.trial_ids.size(), 1u);
   const store::Trial t = db.GetTrial(s.trial_ids[0]);
@@ -225,6 +238,74 @@ TEST_F(LcmImportTest, ALogCutShortKeepsWhatItHas) {
   // Where the log stops being whole, with the byte offset of the cut event (comm/lcm_log.h).
   EXPECT_EQ(s.damage.rfind("byte ", 0), 0u) << s.damage;
   EXPECT_NE(s.damage.find("cut short by the end of the file"), std::string::npos) << s.damage;
+}
+
+// Issue 22 finding 6: nothing imports as completed that is not whole. A log of trial events only
+// (no sample) gave a completed trial with 0 samples; a flipped bit in trial_end's utime gave
+// duration_s = 1.15e12 s; a marker 300 km away and a plate force of 1e36 N were stored; a reversed
+// log (treadmill_on before trial_start) imported nothing with exit 0.
+TEST_F(LcmImportTest, NothingIncompleteOrImplausibleImportsAsCompleted) {
+  const std::string log = Path("odd.lcm");
+  const std::int64_t t0 = 1'700'000'000'000'000;
+  {
+    LogWriter w(log);
+    // Trial 0: events only.
+    w.Write(comm::kTrialEventChannel, comm::ToMessage(t0 - 1000, Start(0, "P01", model::Condition::kHOnly)));
+    w.Write(comm::kTrialEventChannel, comm::MakeEvent(t0, 0, comm::kEventTreadmillOn, ""));
+    w.Write(comm::kTrialEventChannel, comm::MakeEvent(t0 + 7'500'000, 0, comm::kEventTrialEnd, "timeout"));
+    // Trial 1: samples, an absurd marker and plate, and a trial_end 1.15e12 s later (bit 60 flipped).
+    const std::int64_t t1 = t0 + 10'000'000;
+    w.Write(comm::kTrialEventChannel, comm::ToMessage(t1 - 1000, Start(1, "P01", model::Condition::kHOnly)));
+    w.Write(comm::kTrialEventChannel, comm::MakeEvent(t1, 1, comm::kEventTreadmillOn, ""));
+    for (int i = 0; i < 10; ++i) {
+      w.Write(comm::kMocapChannel, Frame(t1 + 10'000 * i));
+      w.Write(comm::kForcePlateChannel, Plate(t1 + 10'000 * i, 0, -500));
+    }
+    slb_lcm::mocap_frame_t far = Frame(t1 + 100'000);
+    far.position[0][0] = 3e5;  // 300 km
+    w.Write(comm::kMocapChannel, far);
+    w.Write(comm::kForcePlateChannel, Plate(t1 + 100'000, 0, -1e36));
+    w.Write(comm::kTrialEventChannel,
+            comm::MakeEvent(t1 + 7'500'000 + (std::int64_t{1} << 60), 1, comm::kEventTrialEnd, "timeout"));
+  }
+  store::Database db(Path("odd.db"));
+  LcmImportOptions options;
+  options.participant = "P01";
+  const LcmImportSummary s = ImportLcmLog(log, &db, options);
+  ASSERT_EQ(s.trial_ids.size(), 2u);
+  const store::Trial empty = db.GetTrial(s.trial_ids[0]);
+  EXPECT_EQ(empty.status, model::TrialStatus::kIncomplete);
+  EXPECT_EQ(empty.stop_reason, model::StopReason::kFault);
+  const store::Trial absurd = db.GetTrial(s.trial_ids[1]);
+  EXPECT_EQ(absurd.status, model::TrialStatus::kIncomplete);
+  EXPECT_FALSE(absurd.duration_s.has_value());
+  EXPECT_EQ(store::ReadMocapFrames(&db, absurd.id).size(), 10u);  // the far frame refused
+  EXPECT_EQ(store::ReadForcePlate(&db, absurd.id).size(), 10u);   // the 1e36 N sample refused
+  EXPECT_EQ(s.channels.at(comm::kMocapChannel).malformed, 1);
+  EXPECT_EQ(s.channels.at(comm::kForcePlateChannel).malformed, 1);
+  std::string all;
+  for (const std::string& p : s.problems) all += p + "\n";
+  EXPECT_NE(all.find("no motion-capture or force-plate sample stored"), std::string::npos) << all;
+  EXPECT_NE(all.find("implausible trial duration (s)"), std::string::npos) << all;
+  EXPECT_NE(all.find("implausible x (m) of marker 0: 300000"), std::string::npos) << all;
+  EXPECT_NE(all.find("implausible plate force |F| (N): 1e+36"), std::string::npos) << all;
+
+  // Reversed: treadmill_on before its trial_start. An error, nothing written.
+  const std::string reversed = Path("reversed.lcm");
+  {
+    LogWriter w(reversed);
+    w.Write(comm::kTrialEventChannel, comm::MakeEvent(t0, 0, comm::kEventTreadmillOn, ""));
+    w.Write(comm::kForcePlateChannel, Plate(t0 + 10'000, 0, -500));
+    w.Write(comm::kTrialEventChannel, comm::ToMessage(t0 + 20'000, Start(0, "P02", model::Condition::kHOnly)));
+  }
+  options.participant = "P02";
+  try {
+    ImportLcmLog(reversed, &db, options);
+    ADD_FAILURE() << "a reversed log was imported";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nothing imported"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(db.GetParticipant("P02").has_value());
 }
 
 TEST_F(LcmImportTest, RefusesFilesThatAreNotLogsAndAbsentParticipants) {

@@ -378,9 +378,10 @@ class Reader {
       const long long missing_bytes =
           (frames - available) * static_cast<long long>(frame_bytes) -
           static_cast<long long>(data_begin_ < size ? (size - data_begin_) % frame_bytes : 0);
-      Warn("data section: the file holds " + std::to_string(available) + " whole frames of the " +
-           std::to_string(frames) + " its header claims (" + std::to_string(missing_bytes) +
-           " bytes missing); the frames present are read");
+      f_.cut_at_byte = static_cast<long long>(data_begin_) + available * static_cast<long long>(frame_bytes);
+      Warn("data section: byte " + std::to_string(f_.cut_at_byte) + ": the file holds " + std::to_string(available) +
+           " whole frames of the " + std::to_string(frames) + " its header claims (" +
+           std::to_string(missing_bytes) + " bytes missing); the frames present are read");
       frames = available;
     }
     f_.num_frames = static_cast<int>(frames);

@@ -68,6 +68,7 @@ struct C3dFile {
   // Points (markers and model outputs), frames x points.
   int num_points{0};
   int num_frames{0};      // frames actually read (<= the count the file claims)
+  long long cut_at_byte{-1};  // the file ends before the frames its header claims: the first missing byte; -1 when whole
   int claimed_frames{0};  // frames the header / parameters promise
   int first_frame{0};     // 0-based
   double point_rate_hz{0.0};
