@@ -89,6 +89,7 @@ std::string SexLevel(const std::optional<std::string>& sex) {
 }
 
 void EnsureEmptyFolder(const fs::path& out) {
+  CheckOutputFolder(out);  // `/` and system folders refused
   std::error_code ec;
   if (fs::exists(out, ec)) {
     if (!fs::is_directory(out, ec)) throw Error(out.string() + ": exists and is not a folder");

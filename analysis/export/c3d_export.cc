@@ -1,5 +1,7 @@
 #include "analysis/export/c3d_export.h"
 
+#include "common/file_write.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -7,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/error.h"
+#include "common/file_write.h"
 #include "common/sample_step.h"
 #include "model/study.h"
 #include "store/sample_io.h"
@@ -232,8 +235,10 @@ c3d::C3dWriteData TrialC3dData(store::Database* db, std::int64_t trial_id, C3dEx
 
 C3dExportSummary ExportTrialC3d(store::Database* db, std::int64_t trial_id, const std::string& out_path) {
   C3dExportSummary summary;
+  const std::filesystem::path out(out_path);
+  CheckOutputFolder(out.has_parent_path() ? out.parent_path() : std::filesystem::path("."));
   const c3d::C3dWriteData d = TrialC3dData(db, trial_id, &summary);
-  c3d::WriteC3d(out_path, d);
+  c3d::WriteC3d(out_path, d);  // through FileWriter: a link at out_path is refused
   return summary;
 }
 

@@ -12,6 +12,7 @@
 
 #include "common/error.h"
 #include "model/study.h"
+#include "store/digests.h"
 #include "store/sample_io.h"
 
 namespace slb::analysis {
@@ -67,7 +68,7 @@ std::vector<std::string> OrderNames(const std::vector<std::string>& names, const
   return out;
 }
 
-StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
+StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, DamagedTrials damaged) {
   params.Validate();
   StudyMetrics study;
   study.params = params;
@@ -111,6 +112,7 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
   std::vector<TrialRecord> records(work.size());
   std::vector<std::string> errors(work.size());
   std::vector<std::string> clock_notes(work.size());
+  std::vector<std::string> damage(work.size());  // a trial whose data do not verify, left out
 
   // One worker per Database: the trials are independent, so a file database is read by up to
   // two threads, each through its own read-only Database (an in-memory database by the caller's).
@@ -137,6 +139,7 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
         // first frame, not after the last); otherwise (absent, or a recorder that restarted its
         // clock) at the first frame, and the report says so.
         in.start_utime = in.mocap.empty() ? 0 : in.mocap.front().utime;
+        in.duration_s = sel.trial.duration_s;
         if (sel.trial.spec.start_utime && !in.mocap.empty()) {
           const std::int64_t s0 = *sel.trial.spec.start_utime;
           if (s0 >= in.mocap.front().utime - 1'000'000 && s0 <= in.mocap.back().utime) {
@@ -148,6 +151,13 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
           }
         }
         rec.series = ComputeTrialMetrics(models, params, p.height_m, p.mass_kg, with_backpack, in);
+      } catch (const store::DigestMismatch& e) {
+        if (damaged == DamagedTrials::kLeaveOut) {
+          damage[i] = Describe(rec) + ": left out: " + e.what();
+        } else {
+          errors[i] = std::string(e.what()) + " (" + Describe(rec) +
+                      "; --leave-out-damaged computes the study without such trials and lists them)";
+        }
       } catch (const std::exception& e) {
         errors[i] = db->path() + ": " + Describe(rec) + ": " + e.what();
       }
@@ -179,7 +189,13 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params) {
   for (const std::string& n : clock_notes) {
     if (!n.empty()) study.notes.push_back(n);
   }
-  for (TrialRecord& rec : records) {
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    TrialRecord& rec = records[i];
+    if (!damage[i].empty()) {
+      study.damaged.push_back(damage[i]);
+      study.notes.push_back(damage[i]);
+      continue;
+    }
     if (const auto d = dropped.find(rec.trial_id); d != dropped.end()) {
       study.notes.push_back(Describe(rec) + ": flagged: the recorder dropped samples (" + d->second +
                             "); its metrics use the samples that were stored");
@@ -282,7 +298,7 @@ std::vector<store::AnalysisResult> ResultRows(const StudyMetrics& study, std::in
   auto value = [](double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; };
   for (const TrialRecord& t : study.trials) {
     const TrialSeries& s = t.series;
-    const double frames = s.frames > 0 ? s.frames : kNaN;
+    const double frames = s.frames_expected > 0 ? s.frames_expected : kNaN;  // the frames it should have
     const std::pair<const char*, double> metrics[] = {
         {"com_sup_mean_m", s.com_sup_mean_m},       {"cop_sup_mean_m", s.cop_sup_mean_m},
         {"com_sup_max_m", s.com_sup_max_m},         {"cop_sup_max_m", s.cop_sup_max_m},

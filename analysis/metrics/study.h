@@ -71,10 +71,21 @@ struct StudyMetrics {
   std::map<model::Task, std::map<std::string, std::map<model::Condition, std::map<std::string, Curve>>>> curves;
   std::map<model::Task, std::map<model::Condition, GrfScatter>> grf;  // [task][condition]
   std::vector<std::string> notes;  // excluded trials and metrics, with the reason
+  /// Trials left out because their data do not verify (DamagedTrials::kLeaveOut), each with the
+  /// store's reason (trial, stream, what differs); also in `notes`.
+  std::vector<std::string> damaged;
 };
 
-/// Reads every completed trial of `db` and computes the study's metrics with `params`.
-StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params);
+/// What ComputeStudy does with a trial whose streams are not the ones committed (store/digests.h).
+enum class DamagedTrials {
+  kRefuse,    // throw: the store's message names the file, the trial and the stream
+  kLeaveOut,  // leave the trial out and list it in StudyMetrics::damaged
+};
+
+/// Reads every completed trial of `db` (each stream checked against its digest) and computes the
+/// study's metrics with `params`.
+StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params,
+                          DamagedTrials damaged = DamagedTrials::kRefuse);
 
 /// The per-trial rows of one trial series ("com_sup_mean_m", "cop_sup_mean_m", "com_valid_fraction",
 /// ...) and the per participant x condition rows, as analysis_results for `analysis_id`.

@@ -83,7 +83,8 @@ nlohmann::json Conventions(const StudyMetrics& study, const WilcoxonOptions& opt
   c["occlusions"] = "a frame whose needed markers are occluded is dropped from the metric (never interpolated); "
                     "each run of visible samples is filtered separately; runs no longer than the filter padding are "
                     "dropped; a trial metric with fewer than " + nlohmann::json(100.0 * p.min_valid_fraction).dump() +
-                    "% valid frames is excluded and listed in \"excluded\"";
+                    "% valid frames (of the frames its duration implies at the mocap rate, or of those present when more) "
+                    "is excluded and listed in \"excluded\"";
   c["com"] = "system CoM: trunk + legs (Winter), backpack fixed parts with the trunk, arms' moving links from "
              "arm_status; backpack and arms not counted in conditions without backpack";
   c["means"] = "per-trial mean over valid frames; per participant x condition the mean over its completed trials";

@@ -36,6 +36,12 @@ std::string Percent(int count, int total) {
   return buf;
 }
 
+std::string Fixed2(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
 }  // namespace
 
 StudyModels LoadStudyModels(const MetricsParams& params) {
@@ -54,6 +60,7 @@ TrialSeries ComputeTrialMetrics(const StudyModels& models, const MetricsParams& 
   const int n = static_cast<int>(inputs.mocap.size());
   const int nm = set.size();
   s.frames = n;
+  s.frames_expected = n;
   s.t_s.resize(n);
   for (auto* v : {&s.sup_x, &s.sup_y, &s.com_x, &s.com_y, &s.cop_x, &s.cop_y, &s.com_sup_m, &s.cop_sup_m,
                   &s.grf_x_n, &s.grf_y_n}) {
@@ -228,18 +235,30 @@ TrialSeries ComputeTrialMetrics(const StudyModels& models, const MetricsParams& 
     ++s.cop_valid;
   }
 
-  const double needed = params.min_valid_fraction * n;
+  // Against the frames the trial should have, not only those present.
+  s.frames_expected = n;
+  if (inputs.duration_s && std::isfinite(*inputs.duration_s) && *inputs.duration_s > 0) {
+    const double implied = std::round(*inputs.duration_s * s.fs_hz);
+    if (implied > n) s.frames_expected = implied < 1e9 ? static_cast<int>(implied) : 1'000'000'000;
+  }
+  const int expected = s.frames_expected;
+  const std::string missing =
+      expected > n ? "; " + std::to_string(expected - n) + " of the " + std::to_string(expected) + " frames its " +
+                         Fixed2(*inputs.duration_s) + " s imply are missing"
+                   : std::string();
+  const double needed = params.min_valid_fraction * expected;
   s.com_sup_mean_m = s.com_valid > 0 ? com_sum / s.com_valid : kNaN;
   s.cop_sup_mean_m = s.cop_valid > 0 ? cop_sum / s.cop_valid : kNaN;
   if (s.com_valid == 0 || s.com_valid < needed) {
     s.com_excluded = true;
-    s.com_reason = (arm_problem.empty() ? std::string() : arm_problem + "; ") + "CoM-SUP: " + Percent(s.com_valid, n);
+    s.com_reason =
+        (arm_problem.empty() ? std::string() : arm_problem + "; ") + "CoM-SUP: " + Percent(s.com_valid, expected) + missing;
     s.com_sup_mean_m = s.com_sup_max_m = kNaN;
   }
   if (s.cop_valid == 0 || s.cop_valid < needed) {
     s.cop_excluded = true;
     s.cop_reason = (plates.empty() ? std::string("no force-plate samples; ") : std::string()) + "CoP-SUP: " +
-                   Percent(s.cop_valid, n);
+                   Percent(s.cop_valid, expected) + missing;
     s.cop_sup_mean_m = s.cop_sup_max_m = kNaN;
   }
   return s;

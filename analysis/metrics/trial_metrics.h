@@ -16,12 +16,14 @@
 // A frame is valid for CoM-SUP when both hips, >= 3 backpack markers and (with a backpack) every
 // arm's joints are available; for CoP-SUP when both hips are seen and some plate is loaded.
 // Invalid frames are dropped from the means (NaN in the series), never filled in. A metric whose
-// valid frames are fewer than min_valid_fraction of the trial's frames is excluded (its mean is
-// NaN and the reason says why). Units: m, N, s.
+// valid frames are fewer than min_valid_fraction of the frames the trial should have (its duration
+// x the mocap rate, or the frames present when more) is excluded (its mean is NaN and the reason
+// says why, with the frames missing). Units: m, N, s.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +53,9 @@ struct TrialInputs {
   std::vector<store::ForcePlateSample> plates;
   std::vector<ArmJointSample> arms;
   std::int64_t start_utime{0};  // t = 0 of the series (trial start, or the first frame)
+  /// The trial's stored duration: the frames it should have are duration x the mocap rate, and the
+  /// valid fractions count against those, not only the frames present (issue 22 finding 4).
+  std::optional<double> duration_s;
 };
 
 struct TrialSeries {
@@ -60,6 +65,7 @@ struct TrialSeries {
   std::vector<double> cop_sup_m;  // |CoP - SUP|, NaN when invalid
   std::vector<double> grf_x_n, grf_y_n;  // horizontal GRF on the body, N; NaN when invalid
   int frames{0};
+  int frames_expected{0};         // max(frames, round(duration_s x fs_hz)): the valid fractions' denominator
   int com_valid{0}, cop_valid{0}, grf_valid{0};
   double fs_hz{0.0};              // mocap rate estimated from the median frame step
   double com_sup_mean_m{0.0};     // NaN when excluded

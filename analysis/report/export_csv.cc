@@ -18,6 +18,7 @@
 #include "analysis/metrics/analysis_store.h"
 #include "analysis/report/report.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "store/database.h"
 
 namespace slb::analysis {
@@ -104,11 +105,13 @@ const char* kMetricNames[2][2] = {{kComSup, "com_sup_mean_m"}, {kCopSup, "cop_su
 
 int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
               std::optional<std::int64_t> analysis_id) {
+  CheckOutputFolder(out_dir);  // `/` and system folders refused before any work
   store::OpenOptions ro;
   ro.read_only = true;
   store::Database db(db_path, ro);
   const MetricsParams params = analysis_id ? AnalysisParams(&db, *analysis_id) : MetricsParams{};
   const StudyMetrics study = ComputeStudy(&db, params);
+  MakeOutputFolder(out_dir);
   std::filesystem::create_directories(out_dir / "trials");
   std::filesystem::create_directories(out_dir / "participant_means");
 
@@ -138,8 +141,8 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
         stored.stop_reason ? std::string(model::StopReasonName(*stored.stop_reason)) : "", std::to_string(s.frames),
         Fixed(s.com_sup_mean_m, kDecimalsM), Fixed(s.cop_sup_mean_m, kDecimalsM), Fixed(s.com_sup_max_m, kDecimalsM),
         Fixed(s.cop_sup_max_m, kDecimalsM),
-        s.frames ? Fixed(static_cast<double>(s.com_valid) / s.frames, kDecimalsFraction) : "",
-        s.frames ? Fixed(static_cast<double>(s.cop_valid) / s.frames, kDecimalsFraction) : "",
+        s.frames_expected ? Fixed(static_cast<double>(s.com_valid) / s.frames_expected, kDecimalsFraction) : "",
+        s.frames_expected ? Fixed(static_cast<double>(s.cop_valid) / s.frames_expected, kDecimalsFraction) : "",
         s.com_excluded ? s.com_reason : "", s.cop_excluded ? s.cop_reason : "", name};
     metrics.AddRow(row);
   }

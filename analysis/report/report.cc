@@ -7,6 +7,7 @@
 #include "analysis/metrics/analysis_store.h"
 #include "analysis/metrics/study_stats.h"
 #include "common/error.h"
+#include "common/file_write.h"
 #include "store/database.h"
 
 namespace slb::analysis {
@@ -42,9 +43,14 @@ void CheckStored(store::Database* db, std::int64_t id, const StudyMetrics& study
   }
 }
 
+DamagedTrials Damaged(const ReportRequest& request) {
+  return request.leave_out_damaged ? DamagedTrials::kLeaveOut : DamagedTrials::kRefuse;
+}
+
 }  // namespace
 
 ReportSummary GenerateReport(const ReportRequest& request) {
+  CheckOutputFolder(request.out_dir);  // `/` and system folders refused before any work
   const auto start = std::chrono::steady_clock::now();
   ReportSummary summary;
   StudyMetrics study;
@@ -53,15 +59,19 @@ ReportSummary GenerateReport(const ReportRequest& request) {
     const std::vector<AnalysisInfo> analyses = ListAnalyses(db.get());
     if (request.analysis_id) {
       const MetricsParams params = AnalysisParams(db.get(), *request.analysis_id);
-      study = ComputeStudy(db.get(), params);
+      study = ComputeStudy(db.get(), params, Damaged(request));
       summary.analysis_id = *request.analysis_id;
       summary.provenance = "parameters of stored analysis " + std::to_string(*request.analysis_id) + " (created " +
                            GetAnalysis(db.get(), *request.analysis_id).created_utc + ")";
       CheckStored(db.get(), *request.analysis_id, study, &summary.notes);
     } else {
       const MetricsParams defaults;
-      study = ComputeStudy(db.get(), defaults);
-      if (analyses.empty()) {
+      study = ComputeStudy(db.get(), defaults, Damaged(request));
+      if (analyses.empty() && !study.damaged.empty()) {
+        // Never an analysis stored into a database that fails its digests.
+        summary.provenance = "default parameters; not stored (" + std::to_string(study.damaged.size()) +
+                             " trial(s) of the database do not verify)";
+      } else if (analyses.empty()) {
         db.reset();  // reopen read-write to store the first analysis
         try {
           store::Database rw(request.db_path);

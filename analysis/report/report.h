@@ -26,6 +26,9 @@ struct ReportRequest {
   std::filesystem::path out_dir;
   std::optional<std::int64_t> analysis_id;  // reuse this analysis's parameters
   RenderOptions render;
+  /// A trial whose data do not verify (store/digests.h) is left out and listed instead of failing
+  /// the report; nothing is then stored in the database.
+  bool leave_out_damaged{false};
 };
 
 struct ReportSummary {

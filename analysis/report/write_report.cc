@@ -255,7 +255,7 @@ std::string Base64(const std::string& bytes) {
 
 int WriteReport(const StudyMetrics& study, const nlohmann::json& stats, const ReportSummary& summary,
                 const std::filesystem::path& out_dir, const RenderOptions& render, std::vector<std::string>* messages) {
-  std::filesystem::create_directories(out_dir);
+  MakeOutputFolder(out_dir);
   WriteJsonFile(out_dir / "stats.json", stats);
   const std::vector<FigureSpec> figures = StudyFigures(study);
   const std::filesystem::path figures_dir = out_dir / "figures";

@@ -13,7 +13,7 @@ int Run(const std::vector<std::string>& args) {
   analysis::ReportRequest request;
   std::string db, out;
   std::optional<long> analysis_id;
-  Options o("slb report", "--db FILE --out DIR [--analysis ID] [--png-terminal pngcairo|png] [--gnuplot CMD]",
+  Options o("slb report", "--db FILE --out DIR [--analysis ID] [--leave-out-damaged] [--png-terminal pngcairo|png] [--gnuplot CMD]",
             "Recomputes the metrics from the raw streams of FILE and writes DIR/index.html (self-contained),\n"
             "DIR/report.md, DIR/stats.json and DIR/figures/*.png|svg. Without --analysis: default parameters\n"
             "(2 Hz, order 1, MATLAB padding), stored as analysis 1 when the database has no analysis yet.");
@@ -21,7 +21,9 @@ int Run(const std::vector<std::string>& args) {
       .Value("out", &out, "DIR", "report folder").Required()
       .Value("analysis", &analysis_id, "ID", "use the parameters of stored analysis ID (see slb reanalyze)").Range(1, 1e15)
       .Value("png-terminal", &request.render.png_terminal, "NAME", "gnuplot PNG terminal")
-      .Value("gnuplot", &request.render.gnuplot, "CMD", "command that starts gnuplot");
+      .Value("gnuplot", &request.render.gnuplot, "CMD", "command that starts gnuplot")
+      .Flag("leave-out-damaged", &request.leave_out_damaged,
+            "a trial whose data do not verify is left out and listed (default: refused, exit 2)");
   if (!o.Parse(args)) return 0;
   request.db_path = db;
   request.out_dir = out;

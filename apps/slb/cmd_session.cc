@@ -67,7 +67,7 @@ int StatusCommand(const std::vector<std::string>& args) {
   } else {
     std::fputs(protocol::SessionStatusText(status).c_str(), stdout);
   }
-  return 0;
+  return status.damaged > 0 ? 2 : 0;  // a trial whose data do not verify (listed above)
 }
 
 int Run(const std::vector<std::string>& args) {

@@ -1,5 +1,7 @@
 #include "protocol/session_commands.h"
 
+#include "store/digests.h"
+
 #include <cstdio>
 
 #include "common/data_file.h"
@@ -11,6 +13,7 @@
 #include "protocol/protocol.h"
 #include "protocol/terminal_console.h"
 #include "store/database.h"
+#include "store/digests.h"
 #include "store/recorder.h"
 
 namespace slb::protocol {
@@ -125,6 +128,12 @@ SessionStatusReport SessionStatus(const SessionStatusRequest& r) {
       row.status = t.latest->status;
       row.stop_reason = t.latest->stop_reason;
       row.duration_s = t.latest->duration_s;
+      // Every stream of the attempt against its digest: a status never vouches for damaged data.
+      const std::vector<store::StreamProblem> problems = store::VerifyTrial(&db, t.latest->id);
+      if (!problems.empty()) {
+        row.damaged = problems.front().message;
+        ++out.damaged;
+      }
     }
     out.trials.push_back(row);
   }
@@ -144,6 +153,7 @@ nlohmann::json SessionStatusReport::ToJson() const {
                        {"duration_s", nullptr}};
     if (t.stop_reason) row["stop_reason"] = model::StopReasonName(*t.stop_reason);
     if (t.duration_s) row["duration_s"] = *t.duration_s;
+    row["damaged"] = t.damaged.empty() ? nlohmann::json(nullptr) : nlohmann::json(t.damaged);
     rows.push_back(std::move(row));
   }
   return nlohmann::json{{"participant", participant},
@@ -153,6 +163,7 @@ nlohmann::json SessionStatusReport::ToJson() const {
                         {"skipped", skipped},
                         {"incomplete", incomplete},
                         {"remaining", remaining},
+                        {"damaged", damaged},
                         {"trials", rows}};
 }
 
@@ -179,6 +190,9 @@ std::string SessionStatusText(const SessionStatusReport& s) {
                   std::string(model::TaskName(t.task)).c_str(), std::string(model::ConditionName(t.condition)).c_str(),
                   t.repetition, t.attempt, status.c_str(), reason.c_str(), duration.c_str());
     out += line;
+  }
+  for (const TrialIndexStatus& t : s.trials) {
+    if (!t.damaged.empty()) out += "damaged: index " + std::to_string(t.index) + ": " + t.damaged + "\n";
   }
   return out;
 }

@@ -50,6 +50,7 @@ struct TrialIndexStatus {
   std::optional<model::TrialStatus> status;   // none: pending (never attempted)
   std::optional<model::StopReason> stop_reason;
   std::optional<double> duration_s;
+  std::string damaged;  // the latest attempt's data do not verify (store/digests.h): the first problem; empty when whole
 };
 
 /// Where a participant stands in a protocol (progress.h), as `slb session status` shows it.
@@ -57,10 +58,11 @@ struct SessionStatusReport {
   std::string participant, protocol;
   int completed{0}, skipped{0}, incomplete{0}, remaining{0};
   std::vector<TrialIndexStatus> trials;  // one per protocol trial index; total = trials.size()
+  int damaged{0};                        // trials whose latest attempt does not verify (`slb session status` exits 2)
 
   /// {participant, protocol, total, completed, skipped, incomplete, remaining, trials[{index, task,
   /// condition, repetition, attempt, status ("pending" when never attempted), stop_reason,
-  /// duration_s}]}: what `slb session status --json` prints.
+  /// duration_s, damaged (null or the problem)}], damaged}: what `slb session status --json` prints.
   nlohmann::json ToJson() const;
 };
 

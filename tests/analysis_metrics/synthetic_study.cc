@@ -39,6 +39,7 @@ std::int64_t WriteTrial(store::Database* db, std::int64_t session_id, int idx, c
     auto insert = [&samples](const store::AnySample& s) { samples.push_back(s); };
     const auto period_us = static_cast<std::int64_t>(std::llround(1e6 / trial.fs_hz));
     for (int f = 0; f < trial.frames; ++f) {
+      if (trial.lost_frames.count(f)) continue;
       const std::int64_t utime = trial.start_utime + f * period_us;
       const double t = 1e-6 * static_cast<double>(utime - trial.start_utime);
       const model::Pose trunk = TrunkPose(trial, t);

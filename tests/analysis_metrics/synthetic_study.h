@@ -43,6 +43,7 @@ struct SyntheticTrial {
   double hip_width_m{0.33};
   std::function<double(double)> shift_x;              // whole body moved along x by shift_x(t), m
   std::set<std::pair<std::string, int>> occluded;     // (marker name, frame index)
+  std::set<int> lost_frames;                          // frames (and their plate samples) never stored; the duration stays frames / fs_hz
   std::vector<PlateLoad> plates{PlateLoad{{0.0, 0.1, 0.0}}, PlateLoad{{0.0, -0.1, 0.0}}};
   std::function<model::Vec2(int)> grf_of_frame;       // optional extra horizontal force on plate 0
   bool arm_samples{true};                             // write arm_status when a backpack is worn

@@ -191,6 +191,29 @@ TEST_F(TrialMetricsTest, ATrialWithFewerThanHalfItsFramesValidIsExcludedAndRepor
   EXPECT_TRUE(study_.means.empty() || study_.means.at(model::Task::kFrontalBow).empty());
 }
 
+// Issue 22 finding 4: a trial that lost 40 % of its frames (every marker and plate of frames 60-139
+// never stored; its duration is still 2 s) had valid fraction 1.0 against the frames present. Now
+// the fraction counts against the 200 frames its duration implies, and below the threshold the
+// trial's metrics are excluded, saying how many frames are missing.
+TEST_F(TrialMetricsTest, TheValidFractionCountsTheFramesTheDurationImplies) {
+  SyntheticTrial trial;
+  for (int f = 60; f < 140; ++f) trial.lost_frames.insert(f);
+  const TrialRecord& r = Run(trial);
+  EXPECT_EQ(r.series.frames, 120);
+  EXPECT_EQ(r.series.frames_expected, 200);
+  EXPECT_EQ(r.series.com_valid, 120);
+  EXPECT_FALSE(r.series.com_excluded);  // 60 % >= the default 50 %
+  params_.min_valid_fraction = 0.7;
+  study_ = ComputeStudy(db_.get(), params_);
+  const TrialRecord& strict = study_.trials.back();
+  EXPECT_TRUE(strict.series.com_excluded);
+  EXPECT_TRUE(strict.series.cop_excluded);
+  ASSERT_EQ(Excluded(study_).size(), 2u);
+  EXPECT_NE(Excluded(study_)[0].find("120 of 200 frames valid (60%); 80 of the 200 frames its 2.00 s imply are missing"),
+            std::string::npos)
+      << Excluded(study_)[0];
+}
+
 TEST_F(TrialMetricsTest, MarkersAreFilteredPerRunBeforeTheSupIsDerived) {
   SyntheticTrial trial;
   trial.tilt_rad = 0.1;

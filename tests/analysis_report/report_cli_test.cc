@@ -7,6 +7,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include "tests/analysis_report/report_fixture.h"
 
@@ -111,6 +112,67 @@ TEST_F(ReportCliTest, ReportReanalyzeExport) {
   r = RunSlb("report --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("--analysis"), std::string::npos);
+}
+
+// Runs `sql` on `path` through SQLite's own API, as another tool (or damage) would.
+void RawExec(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+  char* message = nullptr;
+  EXPECT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message), SQLITE_OK) << (message ? message : "");
+  sqlite3_free(message);
+  sqlite3_close(db);
+}
+
+// Issue 22 finding 3 at the tools: 3 s of one trial's mocap deleted behind slbalance's back. Before,
+// report, reanalyze and the exports exited 0 with changed results. Now every reader of that trial
+// exits 2 naming the trial and the stream; --leave-out-damaged leaves it out and lists it (and then
+// stores no analysis); store verify finds it; store recover copies every other trial into a new file
+// that verifies whole and reports as before without the damaged trial.
+TEST_F(ReportCliTest, ADamagedTrialIsRefusedByEveryReaderOrLeftOutAndListed) {
+  const std::string db = Path("damaged.db");
+  slb::testing::WriteSmallStudy(db, 3, 80, 1);
+  constexpr int kTrial = 5;  // a completed trial of P01 (ids 1-18: 3 participants x 2 tasks x 3 conditions)
+  const std::string where = "trial " + std::to_string(kTrial) + ", stream mocap_samples";
+  RawExec(db, "DELETE FROM mocap_samples WHERE trial_id = " + std::to_string(kTrial) +
+                  " AND utime >= (SELECT min(utime) + 300000 FROM mocap_samples WHERE trial_id = " +
+                  std::to_string(kTrial) + ")");
+  Result r = RunSlb("store verify --db " + db);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find(where), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 damaged"), std::string::npos) << r.out;
+  r = RunSlb("store verify --db " + db + " --full --json");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("\"integrity_check\": [\n    \"ok\""), std::string::npos) << r.out;  // SQLite sees no damage
+  EXPECT_NE(r.out.find("\"whole\": false"), std::string::npos) << r.out;
+
+  for (const std::string& cmd : {"report --db " + db + " --out " + Path("damaged_rep"), "reanalyze --db " + db,
+                                 "export csv --db " + db + " --out " + Path("damaged_csv"),
+                                 "export bids --db " + db + " --out " + Path("damaged_bids"),
+                                 "export c3d --db " + db + " --trial " + std::to_string(kTrial) + " --out " +
+                                     Path("damaged.c3d")}) {
+    r = RunSlb(cmd);
+    EXPECT_EQ(r.code, 2) << cmd << "\n" << r.out;
+    EXPECT_NE(r.out.find(where), std::string::npos) << cmd << "\n" << r.out;
+  }
+  EXPECT_EQ(RunSlb("reanalyze --db " + db).code, 2);
+  r = RunSlb("report --db " + db + " --out " + Path("damaged_rep2") + " --leave-out-damaged");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("left out: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(where), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("not stored"), std::string::npos) << r.out;  // no analysis into a failing file
+
+  const std::string fresh = Path("recovered.db");
+  r = RunSlb("store recover --db " + db + " --out " + fresh);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("1 left behind"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(where), std::string::npos) << r.out;
+  r = RunSlb("store verify --db " + fresh + " --full");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("0 damaged"), std::string::npos) << r.out;
+  r = RunSlb("report --db " + fresh + " --out " + Path("recovered_rep"));
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_EQ(RunSlb("store recover --db " + db + " --out " + fresh).code, 2);  // never over an existing file
 }
 
 }  // namespace

@@ -5,6 +5,6 @@ slb_add_test(NAME protocol_test
 
 # Runs the built `slb` binary (session status, bad input) on temporary databases.
 slb_add_test(NAME session_cli_test SOURCES session_cli_test.cc
-  DEPS slb_protocol nlohmann_json::nlohmann_json LABELS protocol NEEDS slb)
+  DEPS slb_protocol SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS protocol NEEDS slb)
 # `slb session run` on a pseudo-terminal (forkpty): type-ahead, rest countdown, Ctrl-C, signals.
 slb_add_test(NAME session_pty_test SOURCES session_pty_test.cc DEPS slb_store util LABELS protocol NEEDS slb)

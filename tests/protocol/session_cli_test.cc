@@ -4,9 +4,11 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <nlohmann/json.hpp>
 
 #include "protocol/session_runner.h"
@@ -207,6 +209,57 @@ TEST(SimulateStudyCliTest, DeterministicAcrossJobs) {
   ASSERT_EQ(again.exit_code, 0) << again.out;
   EXPECT_NE(again.out.find("0 trial(s) run"), std::string::npos) << again.out;
   EXPECT_EQ(summary(one), rows);
+}
+
+// Issue 22 finding 8: `slb session run ... | head` died of SIGPIPE (exit 141) with the session open.
+// Now a closed stdout is a failed write: the run goes on, every trial is stored and the session is
+// closed, and the exit code is the run's own.
+TEST_F(SessionCliTest, AClosedStdoutDoesNotKillTheSession) {
+  const std::string cmd = "bash -c '" + kSlb + " session run --db " + db_path_ +
+                          " --participant P02 --yes --fast --protocol " + kProtocolsDir +
+                          "/short_demo.toml 2>/dev/null | head -c 1 >/dev/null; exit ${PIPESTATUS[0]}'";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  store::OpenOptions ro;
+  ro.read_only = true;
+  store::Database db(db_path_, ro);
+  const std::vector<store::Session> sessions = db.ListSessions("P02");
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_TRUE(sessions[0].ended_utc.has_value()) << "the session was left open";
+  int completed = 0;
+  for (const store::Trial& t : db.ListTrials(sessions[0].id)) completed += t.status == model::TrialStatus::kCompleted;
+  EXPECT_EQ(completed, 3);
+}
+
+// Issue 22: `slb session status` vouches for no damaged trial: rows deleted behind its back make it
+// exit 2, naming the trial and the stream.
+TEST_F(SessionCliTest, StatusNamesADamagedTrial) {
+  Result r = Slb("session status --db " + db_path_ + " --participant P01");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  int64_t completed = 0;
+  {
+    store::OpenOptions ro;
+    ro.read_only = true;
+    store::Database db(db_path_, ro);
+    for (const store::Trial& t : db.ListTrials(db.ListSessions("P01").front().id)) {
+      if (t.status == model::TrialStatus::kCompleted) completed = t.id;
+    }
+  }
+  ASSERT_GT(completed, 0);
+  sqlite3* raw = nullptr;
+  ASSERT_EQ(sqlite3_open(db_path_.c_str(), &raw), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(raw, ("DELETE FROM treadmill_samples WHERE rowid IN (SELECT rowid FROM treadmill_samples "
+                               "WHERE trial_id = " + std::to_string(completed) + " LIMIT 1)").c_str(),
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(raw);
+  r = Slb("session status --db " + db_path_ + " --participant P01");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("trial " + std::to_string(completed) + ", stream treadmill_samples"), std::string::npos) << r.out;
+  r = Slb("session status --db " + db_path_ + " --participant P01 --json");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("\"damaged\": 1"), std::string::npos) << r.out;
 }
 
 }  // namespace
