@@ -49,12 +49,18 @@ struct CommittedDigest {
   StreamDigest digest;
 };
 
-/// The committed digest of `stream` of `trial_id` (a cached statement of `db`).
-CommittedDigest ReadCommittedDigest(Database* db, Stream stream, int64_t trial_id);
+/// What a digest covers: a whole stream, or of arm_status only the columns the analysis reads
+/// (utime, arm, q1..q7: ReadArmJoints), so that reading the joints is verified without reading the
+/// velocities and torques (stored as stream `arm_status_joints`).
+enum class Digested { kWholeStream, kArmJoints };
+
+/// The committed digest of `stream` (or its `part`) of `trial_id` (a cached statement of `db`).
+CommittedDigest ReadCommittedDigest(Database* db, Stream stream, int64_t trial_id,
+                                    Digested part = Digested::kWholeStream);
 
 /// Throws DigestMismatch when `read` is not `committed` (kCommitted) or the digest is kMissing.
 void CheckDigest(Database* db, Stream stream, int64_t trial_id, const CommittedDigest& committed,
-                 const StreamDigest& read);
+                 const StreamDigest& read, Digested part = Digested::kWholeStream);
 
 /// Computes the digests of every stream of `trial_id` from its stored rows and stores them (replacing
 /// any), on `db`, inside the caller's transaction. lib/store's own (Database, migration).

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -55,7 +56,12 @@ class RowHasher {
  private:
   void Put(uint64_t word) {
     if (used_ + 8 > buffer_.size()) Flush();
-    for (int i = 0; i < 8; ++i) buffer_[used_++] = static_cast<unsigned char>(word >> (8 * i));
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(buffer_.data() + used_, &word, 8);  // already little-endian
+      used_ += 8;
+    } else {
+      for (int i = 0; i < 8; ++i) buffer_[used_++] = static_cast<unsigned char>(word >> (8 * i));
+    }
   }
   void Flush();
 

@@ -117,7 +117,7 @@ struct Table<ArmStatusSample> {
 template <>
 struct Table<ArmJointSample> {
   static constexpr Stream kStream = Stream::kArmStatus;
-  static constexpr bool kPartial = true;  // not every column: no digest of its own (ReadArmJoints)
+  static constexpr Digested kPart = Digested::kArmJoints;  // its own digest (digests.h)
   static constexpr const char* kName = Table<ArmStatusSample>::kName;
   template <class V, class R>
   static void Columns(V& v, R& a) {
@@ -306,10 +306,11 @@ bool InsertRow(Statement* st, const Row& row) {
 // digest as they are read (digests.h) unless the trial has none.
 template <class Row>
 std::vector<Row> ReadTrial(Database* db, int64_t trial_id, std::size_t reserve = 0) {
-  CommittedDigest committed;
-  if constexpr (!requires { Table<Row>::kPartial; }) {
-    committed = ReadCommittedDigest(db, Table<Row>::kStream, trial_id);
-  }
+  constexpr Digested part = [] {
+    if constexpr (requires { Table<Row>::kPart; }) return Table<Row>::kPart;
+    return Digested::kWholeStream;
+  }();
+  const CommittedDigest committed = ReadCommittedDigest(db, Table<Row>::kStream, trial_id, part);
   const bool verify = committed.state != CommittedDigest::State::kUnverifiable;
   RowHasher hasher;
   std::vector<Row> out;
@@ -327,7 +328,7 @@ std::vector<Row> ReadTrial(Database* db, int64_t trial_id, std::size_t reserve =
       out.push_back(row);
     }
   }
-  if (verify) CheckDigest(db, Table<Row>::kStream, trial_id, committed, hasher.Finish());
+  if (verify) CheckDigest(db, Table<Row>::kStream, trial_id, committed, hasher.Finish(), part);
   return out;
 }
 
@@ -470,16 +471,7 @@ std::vector<ArmStatusSample> ReadArmStatus(Database* db, int64_t trial_id) {
   return ReadTrial<ArmStatusSample>(db, trial_id);
 }
 std::vector<ArmJointSample> ReadArmJoints(Database* db, int64_t trial_id) {
-  constexpr std::size_t kReserve = 1 << 14;  // a 7.5 s trial of two arms at 1 kHz: 15 000 rows
-  if (ReadCommittedDigest(db, Stream::kArmStatus, trial_id).state == CommittedDigest::State::kUnverifiable) {
-    return ReadTrial<ArmJointSample>(db, trial_id, kReserve);
-  }
-  // The digest covers every column: read them all (verified), keep the joints.
-  const std::vector<ArmStatusSample> rows = ReadTrial<ArmStatusSample>(db, trial_id, kReserve);
-  std::vector<ArmJointSample> out;
-  out.reserve(rows.size());
-  for (const ArmStatusSample& r : rows) out.push_back(ArmJointSample{r.utime, r.arm, r.q_rad});
-  return out;
+  return ReadTrial<ArmJointSample>(db, trial_id, 1 << 14);  // a 7.5 s trial of two arms at 1 kHz: 15 000 rows
 }
 std::vector<ArmCommandSample> ReadArmCommand(Database* db, int64_t trial_id) {
   return ReadTrial<ArmCommandSample>(db, trial_id);
@@ -518,6 +510,8 @@ std::vector<MocapFrame> ReadMocapFrames(Database* db, int64_t trial_id) {
   if (verify) CheckDigest(db, Stream::kMocap, trial_id, committed, hasher.Finish());
   return frames;
 }
+
+StreamDigest ComputeArmJointsDigest(Connection* db, int64_t trial_id) { return DigestOf<ArmJointSample>(db, trial_id); }
 
 StreamDigest ComputeStreamDigest(Connection* db, Stream stream, int64_t trial_id) {
   switch (stream) {

@@ -108,6 +108,8 @@ std::vector<ControllerSample> ReadController(Database* db, int64_t trial_id);
 
 /// lib/store's own (digests.cc): the digest of the rows of `stream` stored for `trial_id` now.
 StreamDigest ComputeStreamDigest(Connection* db, Stream stream, int64_t trial_id);
+/// lib/store's own: the digest of the joint positions of arm_status (what ReadArmJoints reads).
+StreamDigest ComputeArmJointsDigest(Connection* db, int64_t trial_id);
 
 /// Rows of `stream` stored for `trial_id`.
 int64_t CountSamples(Database* db, Stream stream, int64_t trial_id);

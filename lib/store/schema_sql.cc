@@ -189,7 +189,7 @@ CREATE TABLE stream_digests(
   trial_id INTEGER NOT NULL REFERENCES trials(id),
   stream   TEXT NOT NULL CHECK (stream IN ('mocap_samples', 'force_plate_samples', 'treadmill_samples',
                                            'button_samples', 'arm_status_samples', 'arm_command_samples',
-                                           'controller_samples')),
+                                           'controller_samples', 'arm_status_joints')),
   rows     INTEGER NOT NULL CHECK (rows >= 0),
   xxh3_64  TEXT NOT NULL CHECK (length(xxh3_64) = 16),
   PRIMARY KEY (trial_id, stream)

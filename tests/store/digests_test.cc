@@ -154,7 +154,7 @@ TEST_F(DigestsTest, AWholeTrialReadsAndEveryStreamHasItsDigest) {
                                 " AND stream = 'mocap_samples'"),
             std::to_string(kFrames * kMarkers));
   EXPECT_EQ(RawQuery(path_, "SELECT count(*) FROM stream_digests WHERE trial_id = " + std::to_string(trials_[0])),
-            std::to_string(kNumStreams));
+            std::to_string(kNumStreams + 1));  // + arm_status_joints
 }
 
 // Finding 1: one index's entries say another trial (the table rows unchanged). quick_check passes,
@@ -218,7 +218,7 @@ TEST_F(DigestsTest, AddedRowsAndAMissingDigestAreRefused) {
             "");
   ExpectMismatch(Stream::kForcePlate, trials_[0], "1500 rows read, 750 committed");
   ASSERT_EQ(RawExec(path_, "DELETE FROM stream_digests WHERE trial_id = " + std::to_string(trials_[1]) +
-                               " AND stream = 'arm_status_samples'"),
+                               " AND stream IN ('arm_status_samples', 'arm_status_joints')"),
             "");
   ExpectMismatch(Stream::kArmStatus, trials_[1], "its digest is missing");
 }

@@ -120,7 +120,7 @@ TEST_F(MigrationTest, ReadWriteOpenCopiesThenMigrates) {
   EXPECT_EQ(RawOne(path_, "SELECT value FROM meta WHERE key = 'schema_version'"), "3");
   EXPECT_EQ(RawRows(path_, "SELECT count(*) FROM meta WHERE key = 'migrated_1_to_2_utc'"), (std::vector<std::string>{"1"}));
   EXPECT_EQ(RawRows(path_, "SELECT count(*) FROM meta WHERE key = 'migrated_2_to_3_utc'"), (std::vector<std::string>{"1"}));
-  EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_digests"), "63");  // 9 trials x 7 streams
+  EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_digests"), "72");  // 9 trials x (7 streams + arm joints)
   EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_digests d WHERE rows <> (SELECT count(*) FROM "
                           "treadmill_samples t WHERE t.trial_id = d.trial_id) AND stream = 'treadmill_samples'"),
             "0");
