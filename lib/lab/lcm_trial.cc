@@ -76,6 +76,12 @@ struct LcmTrialExecutor::Receiver {
     std::array<model::FullJoints, model::kMaxArms> arm_q;
     long rejected{0}, foreign{0}, implausible{0};
     std::string first_implausible;
+    // Motion capture while recording, by the capture system's frame counter (issue 22): one sender
+    // counts up by one per frame; a counter that repeats or goes back is a second publisher of the
+    // stream (a second lab, a spoofer) and ends the trial; counters skipped are frames lost.
+    long mocap_frames{0}, mocap_repeated{0}, mocap_gaps{0};
+    std::int64_t first_mocap_frame{0}, last_mocap_frame{0}, mocap_missing{0}, longest_mocap_gap{0};
+    std::string first_repeat;
     // The belt's stop, confirmed by this trial's treadmill status after `stop_us`.
     std::int64_t stop_us{0};
     bool belt_stopped{false};
@@ -140,6 +146,22 @@ struct LcmTrialExecutor::Receiver {
     t.have_frame = Plausible(msg.utime, "motion capture", comm::PlausibleMarkers(t.frame, bounds, &why), why);
     t.new_frame = t.new_frame || t.have_frame;
     if (!t.have_frame || !t.recording) return;
+    if (t.mocap_frames > 0 && msg.frame <= t.last_mocap_frame) {  // never two streams in one recording
+      if (t.mocap_repeated++ == 0) {
+        t.first_repeat = "frame " + std::to_string(msg.frame) + " after frame " + std::to_string(t.last_mocap_frame);
+      }
+      return;
+    }
+    if (t.mocap_frames == 0) {
+      t.first_mocap_frame = msg.frame;
+    } else if (msg.frame > t.last_mocap_frame + 1) {
+      const std::int64_t lost = msg.frame - t.last_mocap_frame - 1;
+      ++t.mocap_gaps;
+      t.mocap_missing += lost;
+      t.longest_mocap_gap = std::max(t.longest_mocap_gap, lost);
+    }
+    t.last_mocap_frame = msg.frame;
+    ++t.mocap_frames;
     auto id = [&t](const std::string& name) {
       auto it = t.marker_ids.find(name);
       if (it == t.marker_ids.end()) it = t.marker_ids.emplace(name, t.target.database->MarkerId(name)).first;
@@ -323,6 +345,11 @@ class LcmTrialExecutor::Trial {
           StopNow(plan_, StopSignals{since, t.foot_lift, t.button_seen && !t.button_pressed, Aborted()});
       if (stop) return Ending{*stop, "", false, since * 1e-6};
       if (!t.lab_fault.empty()) return Fault(t.lab_fault, since * 1e-6);  // a lab process's "fault" event
+      if (t.mocap_repeated > 0) {
+        return Fault("a second publisher of " + std::string(comm::kMocapChannel) + " on the bus" + where_ +
+                         " (motion-capture " + t.first_repeat + "): two streams are never recorded as one",
+                     since * 1e-6);
+      }
       if (now - t.last_lab_us > silence_us) {
         return Fault("the lab stopped publishing (nothing for " + std::to_string(ex_.options_.silence_s) + " s)" + where_,
                      since * 1e-6);
@@ -366,6 +393,15 @@ class LcmTrialExecutor::Trial {
     }
     std::vector<std::string> notes = Notes();
     if (!stop_note.empty()) notes.push_back(stop_note);
+    // Frames the counter skipped, said with the outcome (the analysis counts a trial's valid frames
+    // against those its duration implies; no threshold here ends the trial: the counter's step is
+    // the capture system's, not known to be one per 10 ms for every lab).
+    if (t.mocap_missing > 0) {
+      const std::int64_t span = t.last_mocap_frame - t.first_mocap_frame + 1;
+      notes.push_back("motion capture: " + std::to_string(t.mocap_missing) + " of " + std::to_string(span) +
+                      " frame counts skipped (" + std::to_string(t.mocap_gaps) + " gaps, the longest " +
+                      std::to_string(t.longest_mocap_gap) + ")");
+    }
     for (const std::string& n : notes) out.detail += (out.detail.empty() ? "" : "; ") + n;
     return out;
   }

@@ -29,6 +29,7 @@
 #include "comm/trial_wire.h"
 #include "slb_lcm/arm_status_t.hpp"
 #include "slb_lcm/button_t.hpp"
+#include "slb_lcm/mocap_frame_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
 #include "store/database.h"
@@ -274,6 +275,67 @@ TEST(LcmSafety, ImplausibleAndForeignMessagesAreNotRecorded) {
         << table << ": time stamps of 9.2e18 us stored";
   }
   EXPECT_NE(out.str().find("implausible message(s) refused"), std::string::npos) << "the refusals were not counted";
+}
+
+// Issue 22 finding 5: a spoofed plausible mocap stream (here: the lab's own frames, published again
+// by another process with other frame counters and fresh time stamps) was recorded next to the real
+// one (1.96x the rows, exit 0). Now the runner sees the counters repeat or go back, ends the trial
+// as a fault naming the second publisher, and records only the frames of the one stream.
+TEST(LcmSafety, ASecondMocapPublisherEndsTheTrialAndIsNotRecorded) {
+  const std::string url = slb::testing::SafetyUrl(13000, 2);
+  testutil::TempDir dir;
+  const std::string protocol = dir.File("nocomp.toml");
+  WriteProtocol(protocol, "NoComp", 3);
+  const std::string db_path = dir.File("study.db");
+  {
+    store::Database db(db_path);
+    db.AddParticipant(testutil::TestParticipant("P01"));
+  }
+  const pid_t lab = Spawn({AppsDir() + "slb-lab/slb-lab", "--session", "--lcm-url", url, "--duration", "0"},
+                          dir.File("lab.out"));
+  lcm::LCM bus(url);
+  ASSERT_TRUE(bus.good());
+  RawListener listen(&bus);
+  double belt = 0;
+  listen.On("SLB_TREADMILL_STATUS", [&](const lcm::ReceiveBuffer& rb, std::int64_t) {
+    if (rb.data_size >= kBeltSpeed + 8) belt = DoubleAt(rb.data, kBeltSpeed);
+  });
+  long spoofed = 0;
+  bool spoof = false;
+  listen.On("SLB_MOCAP", [&](const lcm::ReceiveBuffer& rb, std::int64_t) {
+    slb_lcm::mocap_frame_t m;
+    if (!spoof || m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0 || m.frame < 0) return;
+    m.frame = -1 - m.frame;  // another counter (negative: never re-published by this listener)
+    m.utime = NowUs();
+    bus.publish("SLB_MOCAP", &m);
+    ++spoofed;
+  });
+  usleep(500000);
+  const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant", "P01",
+                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url, "--yes"},
+                             dir.File("runner.out"));
+  const std::int64_t started = NowUs();
+  while (std::abs(belt) < 0.01 && NowUs() - started < 10000000) listen.Pump(2);
+  ASSERT_GE(std::abs(belt), 0.01) << "the belt never started";
+  listen.Pump(200);  // 200 ms of the real stream alone
+  spoof = true;
+  const std::int64_t spoofing = NowUs();
+  while (NowUs() - spoofing < 1000000) listen.Pump(5);
+  EXPECT_TRUE(WaitExit(runner, 10.0));
+  Stop(lab, SIGTERM);
+  std::ifstream in(dir.File("runner.out"));
+  std::stringstream out;
+  out << in.rdbuf();
+  std::printf("spoofed frames sent: %ld\n%s\n", spoofed, out.str().c_str());
+  EXPECT_GT(spoofed, 0);
+  // Each attempt the spoofer overlapped ends as a fault naming it (the runner retries a faulted trial).
+  const double faulted = Scalar(db_path, "SELECT COUNT(*) FROM trials WHERE status = 'incomplete' AND stop_reason = 'fault'");
+  EXPECT_GE(faulted, 1.0) << "a trial with two motion-capture streams was stored as whole";
+  EXPECT_EQ(Scalar(db_path, "SELECT COUNT(*) FROM events WHERE kind = 'fault' AND detail LIKE "
+                            "'%a second publisher of SLB_MOCAP%'"),
+            faulted);
+  EXPECT_EQ(Scalar(db_path, "SELECT COUNT(*) FROM mocap_samples WHERE frame < 0"), 0.0) << "the spoofed frames were recorded";
+  EXPECT_GT(Scalar(db_path, "SELECT COUNT(DISTINCT frame) FROM mocap_samples"), 10.0);
 }
 
 }  // namespace
