@@ -39,6 +39,9 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(Boost 1.74 REQUIRED COMPONENTS iostreams program_options filesystem system)
+# libsodium (Debian's libsodium-dev) ships a pkg-config file, no CMake config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(sodium REQUIRED IMPORTED_TARGET libsodium)
 
 # LCM ships no CMake config: find the header, library and code generator directly.
 find_path(LCM_INCLUDE_DIR lcm/lcm-cpp.hpp REQUIRED)

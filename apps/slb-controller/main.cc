@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "comm/channels.h"
+#include "comm/lab_key.h"
 #include "common/data_file.h"
 #include "common/error.h"
 #include "common/numbers.h"
@@ -17,10 +18,12 @@ int main(int argc, char** argv) {
   return RunMain("slb-controller", [&] {
     lab::ControllerProcessOptions o;
     bool summary = false;
-    std::string lab_config;
+    std::string lab_config, lab_key;
     Options opts("slb-controller", "[options]", "The 1 kHz balance controller over LCM.");
     opts.Value("lcm-url", &o.lcm_url, "URL", "LCM provider URL (empty: udpm://239.255.76.67:7667?ttl=0)")
         .Flag("allow-lcm-ttl", &o.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
+        .Value("lab-key", &lab_key, "FILE", "the lab key file (slb lab keygen; mode 0600; empty: $SLB_LAB_KEY): signs and verifies every LCM message")
+        .Flag("insecure-no-lab-key", &o.lab_key.insecure, "run without a lab key: messages unauthenticated, anyone on the bus can command the lab (also SLB_INSECURE_NO_LAB_KEY=1)")
         .Value("duration", &o.duration_s, "S", "seconds to run (0 = until SIGINT/SIGTERM)").Range(0, 1e7)
         .Value("height", &o.height_m, "M", "participant height, m (the controller's model)").Range(0.5, 2.5)
         .Value("mass", &o.mass_kg, "KG", "participant mass, kg").Range(20, 300)
@@ -32,6 +35,9 @@ int main(int argc, char** argv) {
         .Value("lab-config", &lab_config, "FILE", "--arm-backend kortex: the arms' lab config (empty: data/lab/gen3_arms.toml)")
         .Flag("summary-json", &summary, "print a JSON summary at exit");
     if (!opts.Parse(std::vector<std::string>(argv + 1, argv + argc))) return 0;
+    o.lab_key.file = lab_key;
+    std::string key_words;
+    comm::ResolveLabKey(o.lab_key, &key_words);  // refused here, before the start-up line, when there is none
     if (o.arm_backend != lab::ArmBackend::kKortex && opts.Given("lab-config")) {
       throw Error("--lab-config needs --arm-backend kortex");
     }
@@ -42,12 +48,12 @@ int main(int argc, char** argv) {
                                        : "one trial: participant model " + FormatNumber(o.height_m) + " m, " +
                                              FormatNumber(o.mass_kg) + " kg";
     std::fprintf(stderr,
-                 "slb-controller (%s): %s; arms %s; MPC %s; SCHED_FIFO %d asked; LCM %s; listens to %s, %s, %s; publishes %s, "
+                 "slb-controller (%s): %s; arms %s; MPC %s; SCHED_FIFO %d asked; LCM %s; %s; listens to %s, %s, %s; publishes %s, "
                  "%s; data %s; %s\n",
                  VersionText().c_str(), what.c_str(),
                  o.arm_backend == lab::ArmBackend::kKortex ? "driven here over Kortex" : "the lab's, over LCM",
                  horizon.c_str(), o.rt_priority,
-                 o.lcm_url.empty() ? comm::kDefaultLcmUrl : o.lcm_url.c_str(), comm::kMocapChannel,
+                 o.lcm_url.empty() ? comm::kDefaultLcmUrl : o.lcm_url.c_str(), key_words.c_str(), comm::kMocapChannel,
                  comm::kArmStatusChannel, comm::kTrialEventChannel, comm::kArmCommandChannel,
                  comm::kControllerStatusChannel, DataDir().string().c_str(),
                  o.duration_s > 0 ? ("for " + FormatNumber(o.duration_s) + " s").c_str() : "until SIGINT/SIGTERM/SIGHUP");

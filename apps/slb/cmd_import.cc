@@ -6,6 +6,7 @@
 
 #include "analysis/metrics/params.h"
 #include "command.h"
+#include "comm/lab_key.h"
 #include "common/error.h"
 #include "common/options.h"
 #include "ingest/c3d_import.h"
@@ -17,7 +18,7 @@ namespace slb::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: slb import lcm LOG --db FILE --participant ID [--protocol NAME]\n"
+    "usage: slb import lcm LOG --db FILE --participant ID [--protocol NAME] [--key FILE | --insecure-no-lab-key]\n"
     "       slb import c3d FILE... --db FILE --participant ID --task T --condition C [--map MAP.toml]\n"
     "  (slb import lcm --help, slb import c3d --help)\n";
 
@@ -25,20 +26,28 @@ int RunImportLcm(const std::vector<std::string>& args) {
   std::vector<std::string> logs;
   std::string db_path;
   ingest::LcmImportOptions options;
+  comm::LabKeyChoice key;
+  std::string key_file;
   Options o(
       "slb import lcm", "LOG --db FILE --participant ID [--protocol NAME]",
       "An lcm-logger log of the lab's channels into the study database: one new session, a trial for\n"
       "every trial_start ... treadmill_on ... trial_end of the participant on SLB_TRIAL_EVENT, with every\n"
       "sample channel recorded between treadmill_on and trial_end (the lab's utimes). The participant is\n"
       "created from the log's height and mass if the database lacks it. Messages that do not decode or\n"
-      "fail their checks are counted and listed, never stored.");
+      "fail their checks are counted and listed, never stored. With the lab key (--key), a message whose MAC\n"
+      "or sequence number fails is counted per channel, listed and left out.");
   o.Positional("LOG", &logs, "the lcm-logger file", 1, 1)
       .Value("db", &db_path, "FILE", "study database")
       .Required()
       .Value("participant", &options.participant, "ID", "whose trials to import")
       .Required()
-      .Value("protocol", &options.protocol_name, "NAME", "the session's protocol name");
+      .Value("protocol", &options.protocol_name, "NAME", "the session's protocol name")
+      .Value("key", &key_file, "FILE", "the lab key the log was signed with (empty: --lab-key, then $SLB_LAB_KEY)")
+      .Value("lab-key", &key_file, "FILE", "the same as --key")
+      .Flag("insecure-no-lab-key", &key.insecure, "import a log of an unauthenticated lab (no key; also SLB_INSECURE_NO_LAB_KEY=1)");
   if (!o.Parse(args)) return 0;
+  key.file = key_file;
+  options.key = comm::ResolveLabKey(key);
   options.software_version = analysis::SoftwareVersion();
   store::Database db(db_path);
   db.RecoverInterruptedTrials();
@@ -47,8 +56,8 @@ int RunImportLcm(const std::vector<std::string>& args) {
               static_cast<long long>(s.session_id), s.trial_ids.size(), options.participant.c_str(),
               s.participant_created ? " (participant created from the log)" : "");
   for (const auto& [channel, c] : s.channels)
-    std::printf("  %-24s %8ld messages %9ld rows stored %6ld malformed\n", channel.c_str(), c.messages,
-                c.stored, c.malformed);
+    std::printf("  %-24s %8ld messages %9ld rows stored %6ld malformed %6ld unauthentic\n", channel.c_str(),
+                c.messages, c.stored, c.malformed, c.unauthentic);
   if (s.other_participant_trials > 0)
     std::printf("  %ld trial(s) of other participants left out\n", s.other_participant_trials);
   constexpr std::size_t kShown = 20;  // a flood of bad packets must not flood the terminal

@@ -11,13 +11,13 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: slb session run    --db FILE --participant ID [--protocol FILE] [--lab sim|lcm] [--lcm-url URL]\n"
-    "                          [--fast] [--yes] [--seed S]\n"
+    "                          [--lab-key FILE | --insecure-no-lab-key] [--fast] [--yes] [--seed S]\n"
     "       slb session status --db FILE --participant ID [--protocol FILE] [--json]\n"
     "  (slb session run --help, slb session status --help)\n";
 
 int RunCommand(const std::vector<std::string>& args) {
   protocol::SessionRunRequest r;
-  std::string protocol_file;
+  std::string protocol_file, lab_key;
   Options o("slb session run", "--db FILE --participant ID [options]",
             "Runs the protocol's trials for the participant, resuming at the first trial that is not done\n"
             "(completed or skipped) in any earlier session of this protocol. Before each trial: Enter = start,\n"
@@ -36,11 +36,14 @@ int RunCommand(const std::vector<std::string>& args) {
               "slb-controller --session, or the real lab's bridges); this process records every stream")
       .Value("lcm-url", &r.lcm_url, "URL", "LCM URL of the lcm lab (empty: udpm://239.255.76.67:7667?ttl=0)")
       .Flag("allow-lcm-ttl", &r.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
+      .Value("lab-key", &lab_key, "FILE", "the lab key file (slb lab keygen; mode 0600; empty: $SLB_LAB_KEY): --lab lcm: signs and verifies every LCM message")
+      .Flag("insecure-no-lab-key", &r.lab_key.insecure, "run without a lab key: messages unauthenticated, anyone on the bus can command the lab (also SLB_INSECURE_NO_LAB_KEY=1)")
       .Flag("fast", &r.fast, "do not pace the virtual lab, the countdown and the rest at real time")
       .Flag("yes", &r.yes, "no questions: start every trial; after a fault retry once, then go on")
       .Value("seed", &r.seed, "S", "random seed of the virtual lab, stored with the session");
   if (!o.Parse(args)) return 0;
   r.protocol_path = protocol_file;
+  r.lab_key.file = lab_key;
   const protocol::RunSummary s = protocol::RunSession(r, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   std::printf("\n%s\n", protocol::SummaryLine(s).c_str());
   return protocol::ExitCode(s);

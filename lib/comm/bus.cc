@@ -75,10 +75,11 @@ UdpmAddress ParseUdpmUrl(const std::string& url) {
   return a;
 }
 
-// A liblcm subscription handing raw buffers to a sink (URLs other than udpm://).
+// A liblcm subscription handing one channel's raw buffers to the bus's dispatch (URLs other than
+// udpm://): one per channel, so a message is verified once whatever the number of subscribers.
 class Bus::LcmTrampoline {
  public:
-  LcmTrampoline(lcm::LCM* lcm, const std::string& channel, MessageSink* sink) : lcm_(lcm), sink_(sink) {
+  LcmTrampoline(lcm::LCM* lcm, const std::string& channel, Bus* bus) : lcm_(lcm), bus_(bus), channel_(channel) {
     subscription_ = lcm_->subscribe(channel, &LcmTrampoline::OnRaw, this);
   }
   ~LcmTrampoline() {
@@ -86,22 +87,27 @@ class Bus::LcmTrampoline {
   }
   LcmTrampoline(const LcmTrampoline&) = delete;
   LcmTrampoline& operator=(const LcmTrampoline&) = delete;
-  MessageSink* sink() const { return sink_; }
+  const std::string& channel() const { return channel_; }
 
  private:
-  void OnRaw(const lcm::ReceiveBuffer* rb, const std::string&) { sink_->Deliver(rb->data, rb->data_size); }
+  void OnRaw(const lcm::ReceiveBuffer* rb, const std::string&) {
+    bus_->Dispatch(channel_, static_cast<const std::uint8_t*>(rb->data), rb->data_size);
+  }
   lcm::LCM* lcm_;
-  MessageSink* sink_;
+  Bus* bus_;
+  std::string channel_;
   lcm::Subscription* subscription_{nullptr};
 };
 
-Bus::Bus(const std::string& url)
+Bus::Bus(const std::string& url, const std::optional<LabKey>& key)
     : url_(url),
       lcm_(url),
       parser_([this](std::string_view c) { return Wanted(c); },
               [this](std::string_view c, const std::uint8_t* d, std::uint32_t n) { Dispatch(c, d, n); },
               [this](DatagramFault f, std::string_view c) { Refuse(f, c); }) {
   if (!lcm_.good()) throw Error("--lcm-url: cannot open LCM at '" + url + "'");
+  if (key) auth_ = std::make_unique<MessageAuth>(*key);
+  out_.resize(4096);
   if (url.rfind("udpm://", 0) != 0) return;
   const UdpmAddress a = ParseUdpmUrl(url);
   fd_ = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
@@ -135,13 +141,29 @@ Bus::~Bus() {
 }
 
 void Bus::Subscribe(const std::string& channel, MessageSink* sink) {
+  const bool first = !Wanted(channel);
   routes_.push_back({channel, sink});
-  if (fd_ < 0) trampolines_.push_back(std::make_unique<LcmTrampoline>(&lcm_, channel, sink));
+  if (auth_) auth_->Count(channel);
+  if (fd_ < 0 && first) trampolines_.push_back(std::make_unique<LcmTrampoline>(&lcm_, channel, this));
 }
 
 void Bus::Unsubscribe(MessageSink* sink) {
   std::erase_if(routes_, [sink](const Route& r) { return r.sink == sink; });
-  std::erase_if(trampolines_, [sink](const auto& t) { return t->sink() == sink; });
+  std::erase_if(trampolines_, [this](const auto& t) { return !Wanted(t->channel()); });
+}
+
+bool Bus::Publish(const std::string& channel, const void* data, std::size_t size) {
+  if (out_.size() < size + kAuthTrailerBytes) out_.resize(size + kAuthTrailerBytes);
+  std::memcpy(out_.data(), data, size);
+  return PublishInPlace(channel, out_.data(), size);
+}
+
+bool Bus::PublishInPlace(const std::string& channel, std::uint8_t* buffer, std::size_t size) {
+  if (auth_) {
+    auth_->Sign(channel, buffer, size, buffer + size);
+    size += kAuthTrailerBytes;
+  }
+  return lcm_.publish(channel, buffer, static_cast<unsigned int>(size)) == 0;
 }
 
 bool Bus::Wanted(std::string_view channel) const {
@@ -149,6 +171,11 @@ bool Bus::Wanted(std::string_view channel) const {
 }
 
 void Bus::Dispatch(std::string_view channel, const std::uint8_t* data, std::uint32_t size) {
+  if (auth_) {
+    std::size_t payload = 0;
+    if (!auth_->Verify(channel, data, size, &payload)) return;  // counted per channel and reason
+    size = static_cast<std::uint32_t>(payload);
+  }
   for (std::size_t i = 0; i < routes_.size(); ++i) {  // by index: a handler may subscribe
     if (routes_[i].channel == channel) routes_[i].sink->Deliver(data, size);
   }

@@ -9,6 +9,10 @@
 //
 // Messages go to the subscribers of their exact channel name (no regular expressions), in the
 // thread that calls Handle / HandleReady; nothing here allocates per short message.
+//
+// With the lab key (lab_key.h) every message this bus publishes is signed and every message it
+// receives is verified before a subscriber sees it (message_auth.h: the MAC and the replay window,
+// the refusals counted per channel and reason); without one, messages go and come as they are.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -16,12 +20,14 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "comm/bus_trust.h"
 #include "comm/lcm_datagram.h"
+#include "comm/message_auth.h"
 
 namespace slb::comm {
 
@@ -52,14 +58,33 @@ UdpmAddress ParseUdpmUrl(const std::string& url);
 
 class Bus {
  public:
-  /// Opens `url` (throws slb::Error when LCM cannot, or the socket cannot be bound or joined).
-  explicit Bus(const std::string& url);
+  /// Opens `url` (throws slb::Error when LCM cannot, or the socket cannot be bound or joined);
+  /// with `key`, signs what it publishes and verifies what it receives.
+  explicit Bus(const std::string& url, const std::optional<LabKey>& key = std::nullopt);
   ~Bus();
   Bus(const Bus&) = delete;
   Bus& operator=(const Bus&) = delete;
 
-  /// LCM, for publishing (comm::FixedPublisher, lcm().publish()).
+  /// LCM itself (what it publishes is not signed: the processes publish through Publish).
   lcm::LCM& lcm() { return lcm_; }
+
+  /// Publishes `size` bytes on `channel`, signed when the bus has a key. False when LCM refused.
+  bool Publish(const std::string& channel, const void* data, std::size_t size);
+  /// Encodes `m` into the bus's own buffer (grown to the largest message yet, then reused) and
+  /// publishes it as above.
+  template <typename Msg>
+  bool Publish(const std::string& channel, const Msg& m) {
+    const int n = m.getEncodedSize();
+    if (n < 0) return false;
+    if (out_.size() < static_cast<std::size_t>(n) + kAuthTrailerBytes) out_.resize(static_cast<std::size_t>(n) + kAuthTrailerBytes);
+    if (m.encode(out_.data(), 0, n) != n) return false;
+    return PublishInPlace(channel, out_.data(), static_cast<std::size_t>(n));
+  }
+  /// Publishes the `size` bytes at `buffer`, which has kAuthTrailerBytes more room after them for
+  /// the trailer (comm::FixedPublisher: nothing copied, nothing allocated).
+  bool PublishInPlace(const std::string& channel, std::uint8_t* buffer, std::size_t size);
+  /// The key's signer and verifier (null without a key), for the summaries' counts.
+  const MessageAuth* auth() const { return auth_.get(); }
   const std::string& url() const { return url_; }
   /// True when this bus reads its own socket (a udpm:// URL).
   bool own_receiver() const { return fd_ >= 0; }
@@ -95,6 +120,8 @@ class Bus {
   std::vector<Route> routes_;
   std::vector<std::unique_ptr<LcmTrampoline>> trampolines_;  // non-udpm URLs: liblcm subscriptions
   std::vector<std::uint8_t> buffer_;                         // one datagram
+  std::unique_ptr<MessageAuth> auth_;                        // with a lab key
+  std::vector<std::uint8_t> out_;                            // Publish's encoding buffer
 };
 
 }  // namespace slb::comm

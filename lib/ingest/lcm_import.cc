@@ -9,6 +9,7 @@
 #include <set>
 
 #include "comm/channels.h"
+#include "comm/message_auth.h"
 #include "comm/lcm_log.h"
 #include "comm/safe_decode.h"
 #include "comm/trial_wire.h"
@@ -23,6 +24,14 @@ namespace slb::ingest {
 namespace {
 
 constexpr long kRowsPerCommit = 20000;  // batched transactions (FACTS §7)
+
+// With the lab key: the event's MAC and sequence number verified and its trailer removed.
+bool Authentic(comm::MessageAuth* auth, comm::LcmLogEvent* e) {
+  std::size_t n = 0;
+  if (!auth->Verify(e->channel, e->data.data(), e->data.size(), &n)) return false;
+  e->data.resize(n);
+  return true;
+}
 
 // Decodes a log event's payload as a subscription does (comm/safe_decode.h): size, layout, decode.
 template <typename Message>
@@ -237,9 +246,12 @@ LcmImportSummary ImportLcmLog(const std::string& log_path, store::Database* db,
   {
     comm::LcmLogReader log(log_path);
     comm::LcmLogEvent e;
+    std::optional<comm::MessageAuth> auth;
+    if (options.key) auth.emplace(*options.key);
     while (log.Next(&e) == comm::LcmLogReader::Status::kEvent) {
       ++events;
       if (e.channel != comm::kTrialEventChannel) continue;
+      if (auth && !Authentic(&*auth, &e)) continue;
       slb_lcm::trial_event_t m;
       std::string why;
       if (!Decode(e, &m, &why) || m.kind != comm::kEventTrialStart) continue;
@@ -262,9 +274,17 @@ LcmImportSummary ImportLcmLog(const std::string& log_path, store::Database* db,
   Importer importer(log_path, db, options, &summary);
   comm::LcmLogReader log(log_path);
   comm::LcmLogEvent e;
+  std::optional<comm::MessageAuth> auth;
+  if (options.key) auth.emplace(*options.key);
   while (log.Next(&e) == comm::LcmLogReader::Status::kEvent) {
     ++summary.events;
     ++summary.channels[e.channel].messages;
+    if (auth && !Authentic(&*auth, &e)) {
+      ++summary.channels[e.channel].unauthentic;
+      summary.problems.push_back(At(e) + ": " + comm::AuthFaultKey(auth->last_fault()) +
+                                 " (the lab key refused it): left out");
+      continue;
+    }
     const std::string& c = e.channel;
     if (c == comm::kTrialEventChannel)
       importer.OnTrialEvent(e);

@@ -17,13 +17,17 @@
 // expected JSON, an unknown stop reason, a sample that fails its checks (lcm_samples.h) is
 // counted per channel and reported, never a crash. Trials of another participant than the one
 // asked for are left out and counted. Channels the toolkit does not know are counted, not stored.
+// With the lab key (LcmImportOptions::key), an event that fails its MAC or replay check is counted,
+// reported and left out before it is decoded.
 #pragma once
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "comm/lab_key.h"
 #include "store/database.h"
 
 namespace slb::ingest {
@@ -32,12 +36,17 @@ struct LcmImportOptions {
   std::string participant;               // only this participant's trials are imported
   std::string protocol_name{"lcm_log"};  // sessions.protocol_name of the new session
   std::string software_version;
+  // The lab key the log's messages were signed with (comm/message_auth.h): each event is verified
+  // (MAC, replay) and its trailer removed before it is decoded; one that fails is counted, reported
+  // and left out. None: the log's messages are taken as they are (an unauthenticated lab).
+  std::optional<comm::LabKey> key;
 };
 
 struct ChannelCount {
   long messages{0};   // events on the channel
   long stored{0};     // sample rows stored
   long malformed{0};  // did not decode or failed the checks
+  long unauthentic{0};  // with a key: unsigned, a MAC that does not verify, or replayed (left out)
 };
 
 struct LcmImportSummary {

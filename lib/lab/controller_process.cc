@@ -105,8 +105,8 @@ struct ArmCommands {
 // and the record of what the controller commanded whatever drives the arms.
 class CommandPublisher {
  public:
-  CommandPublisher(lcm::LCM* lcm, comm::Stamp* stamp)
-      : pub_(lcm, comm::kArmCommandChannel, slb_lcm::arm_command_t{}), stamp_(stamp) {}
+  CommandPublisher(comm::Bus* bus, comm::Stamp* stamp)
+      : pub_(bus, comm::kArmCommandChannel, slb_lcm::arm_command_t{}), stamp_(stamp) {}
   /// The controller's command of arm a (a hold when `hold`), counted as sent.
   void Command(int a, std::int64_t now_us, const drivers::ArmCommand& command, bool hold) {
     slb_lcm::arm_command_t m = comm::ToMessage(a, hold ? drivers::ArmCommand{} : command, hold);
@@ -228,14 +228,14 @@ class LcmArms final : public ArmsIo {
 // at the home posture, otherwise the limiter's braking hold.
 class KortexArmsIo final : public ArmsIo {
  public:
-  KortexArmsIo(lcm::LCM* lcm, const std::filesystem::path& lab_config, const model::BackpackModel& backpack,
+  KortexArmsIo(comm::Bus* bus, const std::filesystem::path& lab_config, const model::BackpackModel& backpack,
                Implausible* implausible, CommandPublisher* commands, std::size_t capacity)
       : lab_(gen3::LoadKortexLab(lab_config)),
         arms_(lab_, backpack, drivers::LimiterConfig{}),
         backpack_(backpack),
         implausible_(implausible),
         commands_(commands),
-        status_pub_(lcm, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
+        status_pub_(bus, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
     if (!lab_.warning.empty()) Say("warning: %s", lab_.warning.c_str());
     cycle_us_.reserve(capacity);
   }
@@ -412,14 +412,14 @@ ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
       sys_(model::PaperModel(table_, o.height_m, o.mass_kg, backpack_)),
       cfg_(control::ControllerConfig::Load(dir_)),
       capacity_(static_cast<std::size_t>((o.duration_s > 0 ? o.duration_s : 600.0) * 1000) + 16),
-      bus_(CheckedUrl(o)),
+      bus_(CheckedUrl(o), comm::ResolveLabKey(o.lab_key)),
       subs_(&bus_, "slb-controller"),
-      commands_(&bus_.lcm(), &stamp_),
-      status_pub_(&bus_.lcm(), comm::kControllerStatusChannel, slb_lcm::controller_status_t{}) {
+      commands_(&bus_, &stamp_),
+      status_pub_(&bus_, comm::kControllerStatusChannel, slb_lcm::controller_status_t{}) {
   OverrideHorizon(o.horizon, &cfg_.mpc);
   controller_.Setup(sys_, markers_, cfg_);
   if (o.arm_backend == ArmBackend::kKortex) {
-    arms_ = std::make_unique<KortexArmsIo>(&bus_.lcm(), o.lab_config.empty() ? gen3::DefaultKortexLabConfig(dir_) : o.lab_config,
+    arms_ = std::make_unique<KortexArmsIo>(&bus_, o.lab_config.empty() ? gen3::DefaultKortexLabConfig(dir_) : o.lab_config,
                                            backpack_, &implausible_, &commands_, capacity_);
   }
   mocap_.markers = &markers_;
@@ -527,7 +527,7 @@ void ControllerProcess::FaultTrial(const std::string& what, std::int64_t now_us)
   if (o_.session && phase_.trial >= 0) {
     fault_event_ = comm::MakeEvent(now_us, phase_.trial, comm::kEventFault, "slb-controller: " + what + "; the arms hold",
                                    comm::Sender::kController, &stamp_);
-    bus_.lcm().publish(comm::kTrialEventChannel, &fault_event_);
+    bus_.Publish(comm::kTrialEventChannel, fault_event_);
     fault_sent_us_ = now_us;
   }
   phase_.condition.reset();
@@ -549,7 +549,7 @@ void ControllerProcess::ReportArmFault(std::int64_t now_us) {
   const slb_lcm::trial_event_t e = comm::MakeEvent(now_us, phase_.trial, comm::kEventFault,
                                                    "slb-controller: " + fault + "; the arms hold",
                                                    comm::Sender::kController, &stamp_);
-  bus_.lcm().publish(comm::kTrialEventChannel, &e);
+  bus_.Publish(comm::kTrialEventChannel, e);
   arm_fault_trial_ = phase_.trial;
 }
 
@@ -586,7 +586,7 @@ void ControllerProcess::Write(std::int64_t now_us, bool stepped) {
   }
   const bool fault_hold = now_us < hold_until_us_;
   if (fault_hold && fault_event_.nonce != 0 && now_us - fault_sent_us_ >= 100000) {
-    bus_.lcm().publish(comm::kTrialEventChannel, &fault_event_);
+    bus_.Publish(comm::kTrialEventChannel, fault_event_);
     fault_sent_us_ = now_us;
   }
   arms_->Idle(now_us, phase_, fault_hold);
@@ -605,6 +605,7 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
   s.silent_hold_ms = silent_hold_ms_;
   s.dropped_messages = subs_.dropped();
   s.datagrams = bus_.datagrams();
+  s.auth = comm::ToJson(bus_.auth());
   s.steps = controller_.counts();
   s.overruns = overruns_;
   s.mocap_frames = mocap_.frames;

@@ -39,6 +39,7 @@
 #include <filesystem>
 #include <string>
 
+#include "comm/lab_key.h"
 #include "lab/controller_summary.h"
 
 namespace slb::lab {
@@ -46,6 +47,7 @@ namespace slb::lab {
 struct ControllerProcessOptions {
   std::string lcm_url;             // empty: comm::kDefaultLcmUrl
   bool allow_lcm_ttl{false};       // take a udpm URL with ttl > 0 (with a warning); else refused
+  comm::LabKeyChoice lab_key;      // --lab-key / --insecure-no-lab-key (comm/lab_key.h)
   std::filesystem::path data_dir;  // empty: slb::DataDir()
   double duration_s{10};           // 0 = until SIGINT/SIGTERM
   double height_m{1.74}, mass_kg{73.7};  // the participant (one-trial mode)

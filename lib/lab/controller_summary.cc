@@ -20,6 +20,7 @@ nlohmann::json ControllerProcessSummary::ToJson() const {
                    {"silent_hold_ms", silent_hold_ms},
                    {"dropped_messages", dropped_messages},
                    {"datagrams", comm::ToJson(datagrams)},
+                   {"auth", auth},
                    {"active_steps", n.active},
                    {"hold_steps", n.holds},
                    {"hold_reasons",

@@ -57,6 +57,7 @@ struct ControllerProcessSummary {
   std::vector<double> silent_hold_ms;  // per hold: the runner's last valid message to the hold
   std::uint64_t dropped_messages{0};
   comm::DatagramCounts datagrams;
+  nlohmann::json auth;  // the lab key's refusals per channel (comm::ToJson(const MessageAuth*))
   HoldCounts steps;  // steps, active steps and holds by reason
   std::int64_t overruns{0};
   long mocap_frames{0}, arm_status_messages{0}, rejected_messages{0}, arm_commands_sent{0};

@@ -21,6 +21,7 @@ std::unique_ptr<TrialExecutor> MakeExecutor(const ExecutorRequest& r) {
   LcmTrialOptions options;
   options.lcm_url = r.lcm_url;
   options.allow_lcm_ttl = r.allow_lcm_ttl;
+  options.lab_key = r.lab_key;
   options.seed = r.seed;
   options.data_dir = DataDir();
   return std::make_unique<LcmTrialExecutor>(options);

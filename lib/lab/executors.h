@@ -7,6 +7,7 @@
 #include <string>
 #include <string_view>
 
+#include "comm/lab_key.h"
 #include "lab/trial_executor.h"
 
 namespace slb::lab {
@@ -21,6 +22,7 @@ struct ExecutorRequest {
   std::uint64_t seed{1};   // the virtual lab's seed (told to an lcm virtual lab too)
   std::string lcm_url;     // lcm only; empty: the default URL
   bool allow_lcm_ttl{false};  // lcm only: take a udpm URL with ttl > 0 (with a warning)
+  comm::LabKeyChoice lab_key;  // lcm only: the lab key (comm/lab_key.h)
 };
 
 /// Throws slb::Error for --fast with the lcm lab.

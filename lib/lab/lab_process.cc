@@ -171,7 +171,7 @@ class LabTrialRun {
  public:
   LabTrialRun(comm::Bus* bus, Inbox* inbox, const sim::LabResources& res, const sim::LabTrial& trial, double limit_s,
               int session_trial, KortexArmRack* rack, Counters* counters)
-      : bus_(*bus), lcm_(bus->lcm()), h_(*inbox), limit_s_(limit_s), session_trial_(session_trial),
+      : bus_(*bus), h_(*inbox), limit_s_(limit_s), session_trial_(session_trial),
         rack_(rack), c_(*counters), setup0_us_(BusClockUs()), step_(res, trial, LabStepOptions{rack}),
         markers_(res.markers),
         // What the paper's model says of this body, for the summary.
@@ -179,7 +179,7 @@ class LabTrialRun {
                                        model::WearsBackpack(trial.condition)
                                            ? std::optional<model::BackpackModel>(res.backpack)
                                            : std::nullopt)),
-        status_pub_(&lcm_, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
+        status_pub_(bus, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
     c_.setup_ms_max = std::max(c_.setup_ms_max, (BusClockUs() - setup0_us_) * 1e-3);
     // One-trial mode keeps the start belt; a session trial waits for the runner's belt command.
     h_.ResetForTrial(step_.num_arms(), session() ? 0.0 : h_.belt_command);
@@ -217,7 +217,7 @@ class LabTrialRun {
     h_.belt_command = 0;
     const std::int64_t now_us = BusClockUs();
     if (silent_ && now_us - fault_sent_us_ >= 100000) {
-      lcm_.publish(comm::kTrialEventChannel, &silence_fault_);
+      bus_.Publish(comm::kTrialEventChannel, silence_fault_);
       fault_sent_us_ = now_us;
     }
     // At rest, the trial's status goes on for 100 ms (the runner confirms the stop from it).
@@ -267,13 +267,13 @@ class LabTrialRun {
       model::MarkerFrame frame = tick.frame;
       frame.utime_us += wall0_us_;
       const slb_lcm::mocap_frame_t m = comm::ToMessage(frame, markers_);
-      lcm_.publish(comm::kMocapChannel, &m);
+      bus_.Publish(comm::kMocapChannel, m);
       ++c_.mocap;
     }
     if (tick.new_plates) {
       for (int p = 0; p < sim::kNumPlates; ++p) {
         const slb_lcm::force_plate_t m = comm::ToMessage(wall0_us_ + tick.plates_utime_us, p, tick.plates[p]);
-        lcm_.publish(comm::kForcePlateChannel, &m);
+        bus_.Publish(comm::kForcePlateChannel, m);
         ++c_.plate_msgs;
       }
       slb_lcm::treadmill_t t{};
@@ -281,13 +281,13 @@ class LabTrialRun {
       t.belt_speed = tick.belt_measured_mps;
       t.belt_position = -step_.lab().treadmill().displacement_m();
       h_.stamp.Apply(&t);
-      lcm_.publish(comm::kTreadmillStatusChannel, &t);
+      bus_.Publish(comm::kTreadmillStatusChannel, t);
       slb_lcm::button_t b{};
       b.utime = now;
       b.pressed = tick.button_pressed;
       b.foot_lift = tick.foot_lifted;
       h_.stamp.Apply(&b);
-      lcm_.publish(comm::kButtonChannel, &b);
+      bus_.Publish(comm::kButtonChannel, b);
     }
     if (session() && tick.button_released && !said_release_) {
       said_release_ = true;
@@ -321,11 +321,10 @@ class LabTrialRun {
 
   void Event(std::int64_t utime, const char* kind, const std::string& detail) {
     const slb_lcm::trial_event_t e = comm::MakeEvent(utime, session_trial_, kind, detail, comm::Sender::kLab, &h_.stamp);
-    lcm_.publish(comm::kTrialEventChannel, &e);
+    bus_.Publish(comm::kTrialEventChannel, e);
   }
 
   comm::Bus& bus_;
-  lcm::LCM& lcm_;
   Inbox& h_;
   const double limit_s_;
   const int session_trial_;
@@ -355,7 +354,7 @@ class LabProcess {
         data_dir_(o.data_dir.empty() ? DataDir() : o.data_dir),
         res_(sim::LabResources::Load(data_dir_)),
         rack_(o.kortex_arms ? MakeKortexRack(o, res_, data_dir_) : nullptr),
-        bus_(CheckedUrl(o)),
+        bus_(CheckedUrl(o), comm::ResolveLabKey(o.lab_key)),
         subs_(&bus_, "slb-lab") {
     h_.session = o.session;
     if (!rack_) subs_.Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [this](const auto& m) { h_.OnArm(m); });
@@ -409,7 +408,7 @@ class LabProcess {
       const std::int64_t now = BusClockUs();
       if (now - last_idle >= 1000000) {
         const slb_lcm::trial_event_t e = comm::MakeEvent(now, -1, comm::kEventLabIdle, "", comm::Sender::kLab, &h_.stamp);
-        bus_.lcm().publish(comm::kTrialEventChannel, &e);
+        bus_.Publish(comm::kTrialEventChannel, e);
         last_idle = now;
       }
       if (rack_) {
@@ -456,6 +455,7 @@ class LabProcess {
     s.silent_belt_stop_ms = c_.silent_belt_stop_ms;
     s.dropped_messages = subs_.dropped();
     s.datagrams = bus_.datagrams();
+    s.auth = comm::ToJson(bus_.auth());
     s.overruns = c_.overruns;
     s.trial_setup_ms_max = c_.setup_ms_max;
     s.stop = c_.stop;
@@ -499,6 +499,7 @@ nlohmann::json LabProcessSummary::ToJson() const {
                    {"silent_belt_stop_ms", silent_belt_stop_ms},
                    {"dropped_messages", dropped_messages},
                    {"datagrams", comm::ToJson(datagrams)},
+                   {"auth", auth},
                    {"overruns", overruns},
                    {"trial_setup_ms_max", trial_setup_ms_max},
                    {"stop", stop},

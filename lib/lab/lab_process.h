@@ -32,6 +32,7 @@
 #include <nlohmann/json.hpp>
 
 #include "comm/bus_trust.h"
+#include "comm/lab_key.h"
 #include "comm/lcm_datagram.h"
 #include "model/study.h"
 
@@ -40,6 +41,7 @@ namespace slb::lab {
 struct LabProcessOptions {
   std::string lcm_url;             // empty: comm::kDefaultLcmUrl
   bool allow_lcm_ttl{false};       // take a udpm URL with ttl > 0 (with a warning); else refused
+  comm::LabKeyChoice lab_key;      // --lab-key / --insecure-no-lab-key (comm/lab_key.h)
   std::filesystem::path data_dir;  // empty: slb::DataDir()
   bool session{false};
   double duration_s{10};           // one trial: simulated time; session: lifetime (0 = until a signal)
@@ -76,6 +78,7 @@ struct LabProcessSummary {
   std::vector<double> silent_belt_stop_ms;  // per stop: the runner's last valid message to the belt at rest
   std::uint64_t dropped_messages{0};  // messages the subscriptions refused
   comm::DatagramCounts datagrams;
+  nlohmann::json auth;                // the lab key's refusals per channel (comm::ToJson(const MessageAuth*))
   long overruns{0};
   double trial_setup_ms_max{0};
   std::string stop{"none"};  // the last trial's stop rule ("none": the runner or the time limit ended it)

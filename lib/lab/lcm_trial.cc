@@ -276,7 +276,7 @@ class LcmTrialExecutor::Trial {
     start.session = ex_.stamp_.session;
     start.nonce = ex_.stamp_.nonce;
     const slb_lcm::trial_event_t announce = comm::ToMessage(BusClockUs(), start, &ex_.stamp_);
-    ex_.bus_->lcm().publish(comm::kTrialEventChannel, &announce);
+    ex_.bus_->Publish(comm::kTrialEventChannel, announce);
     asked_us_ = last_alive_us_ = BusClockUs();
   }
 
@@ -378,6 +378,8 @@ class LcmTrialExecutor::Trial {
     if (bad > 0) notes.push_back(std::to_string(bad) + " malformed message(s) ignored");
     const std::uint64_t refused = ex_.bus_->datagrams().refused() - ex_.refused_before_;
     if (refused > 0) notes.push_back(std::to_string(refused) + " broken LCM datagram(s) refused");
+    const std::uint64_t unauthentic = ex_.Unauthentic() - ex_.unauthentic_before_;
+    if (unauthentic > 0) notes.push_back(std::to_string(unauthentic) + " unauthenticated message(s) refused (lab key)");
     if (t.implausible > 0) {
       notes.push_back(std::to_string(t.implausible) + " implausible message(s) refused, not recorded (first: " +
                       t.first_implausible + ")");
@@ -417,14 +419,14 @@ class LcmTrialExecutor::Trial {
   void Publish(const char* kind, const std::string& detail) {
     const slb_lcm::trial_event_t e =
         comm::MakeEvent(BusClockUs(), plan_.index, kind, detail, comm::Sender::kRunner, &ex_.stamp_);
-    ex_.bus_->lcm().publish(comm::kTrialEventChannel, &e);
+    ex_.bus_->Publish(comm::kTrialEventChannel, e);
   }
   void CommandBelt(double speed_mps) {
     slb_lcm::treadmill_t t{};
     t.utime = BusClockUs();
     t.belt_speed = speed_mps;
     ex_.stamp_.Apply(&t);
-    ex_.bus_->lcm().publish(comm::kTreadmillCommandChannel, &t);
+    ex_.bus_->Publish(comm::kTreadmillCommandChannel, t);
   }
   // The bus for `ms`, with the runner's heartbeat (runner_alive) every kRunnerAlivePeriodUs: while
   // it beats, the lab keeps the belt and the controller the arms.
@@ -452,7 +454,11 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options) : LcmTrialExe
 
 LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bus) : options_(options) {
   if (bus == nullptr) {
-    own_bus_ = std::make_unique<comm::Bus>(options_.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options_.lcm_url);
+    std::string key_words;
+    std::optional<comm::LabKey> key = comm::ResolveLabKey(options_.lab_key, &key_words);
+    std::fprintf(stderr, "slb session run: %s\n", key_words.c_str());
+    own_bus_ = std::make_unique<comm::Bus>(options_.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options_.lcm_url,
+                                           key);
   }
   bus_ = bus != nullptr ? bus : own_bus_.get();
   const std::string ttl_warning = comm::CheckLcmUrl(bus_->url(), options_.allow_lcm_ttl);
@@ -477,6 +483,8 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bu
 
 LcmTrialExecutor::~LcmTrialExecutor() = default;
 
+std::uint64_t LcmTrialExecutor::Unauthentic() const { return bus_->auth() != nullptr ? bus_->auth()->refused() : 0; }
+
 std::string LcmTrialExecutor::Preflight() {
   const std::int64_t asked = BusClockUs();
   while (BusClockUs() - asked < options_.preflight_s * 1e6) {
@@ -499,6 +507,7 @@ TrialOutcome LcmTrialExecutor::Run(const TrialPlan& plan, const store::Participa
   }
   dropped_before_ = subs_->dropped();  // the counts are the executor's: this trial's share
   refused_before_ = bus_->datagrams().refused();
+  unauthentic_before_ = Unauthentic();
   stamp_.nonce = comm::NewNonce();  // the trial's identity on the wire
   receiver_->Open(Receiver::Target{plan.index, stamp_.session, stamp_.nonce, trial_id, plan.clock_origin_us, recorder, database});
   return Trial(this, plan, participant, live, abort).Run();

@@ -30,6 +30,7 @@
 #include "model/marker_set.h"
 #include "model/anthropometrics.h"
 #include "comm/bus_trust.h"
+#include "comm/lab_key.h"
 #include "lab/trial_executor.h"
 
 namespace slb::comm {
@@ -42,6 +43,7 @@ namespace slb::lab {
 struct LcmTrialOptions {
   std::string lcm_url;             // empty: comm::kDefaultLcmUrl
   bool allow_lcm_ttl{false};       // take a udpm URL with ttl > 0 (with a warning); else refused
+  comm::LabKeyChoice lab_key;      // the key of the bus it opens (comm/lab_key.h; a given bus has its own)
   std::uint64_t seed{1};           // told to the virtual lab with every trial (a real lab ignores it)
   std::filesystem::path data_dir;  // empty: slb::DataDir() (marker set and model for the live line)
   double lab_timeout_s{3.0};
@@ -64,6 +66,8 @@ class LcmTrialExecutor final : public TrialExecutor {
   std::string backend() const override { return "lcm"; }
   /// Listens up to preflight_s for the idle lab (its lab_idle event, 1 Hz, comm/trial_wire.h).
   std::string Preflight() override;
+  /// Messages the lab key refused so far (0 without a key; comm/message_auth.h).
+  std::uint64_t Unauthentic() const;
 
   struct Receiver;  // the subscriptions and the open trial's state (lcm_trial.cc)
   class Trial;      // one run of a plan: announce, wait, run, stop (lcm_trial.cc)
@@ -77,7 +81,7 @@ class LcmTrialExecutor final : public TrialExecutor {
   model::BackpackModel backpack_;
   model::AnthropometricTable anthropometrics_;
   std::unique_ptr<Receiver> receiver_;
-  std::uint64_t dropped_before_{0}, refused_before_{0};  // the counts before this trial (its share is the rest)
+  std::uint64_t dropped_before_{0}, refused_before_{0}, unauthentic_before_{0};  // the counts before this trial (its share is the rest)
   std::unique_ptr<comm::Subscriptions> subs_;  // declared last: unsubscribed before the receiver goes
 };
 

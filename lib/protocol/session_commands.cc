@@ -42,7 +42,7 @@ RunSummary RunSession(const SessionRunRequest& r, const std::function<void(const
     ReadProgress(&check, r.participant, protocol);  // the stored trials fit the protocol
   }
   const std::unique_ptr<lab::TrialExecutor> executor =
-      lab::MakeExecutor(lab::ExecutorRequest{r.lab, r.fast, r.seed, r.lcm_url, r.allow_lcm_ttl});
+      lab::MakeExecutor(lab::ExecutorRequest{r.lab, r.fast, r.seed, r.lcm_url, r.allow_lcm_ttl, r.lab_key});
   // The lab must answer before the first prompt (and before the database is opened for writing).
   if (const std::string missing = executor->Preflight(); !missing.empty()) {
     throw Error("--lab " + std::string(lab::LabKindName(r.lab)) + ": " + missing);

@@ -22,6 +22,7 @@ struct SessionRunRequest {
   std::string lcm_url;
   bool fast{false}, yes{false};
   bool allow_lcm_ttl{false};  // lcm: take a udpm URL with ttl > 0 (README, Security and safety)
+  comm::LabKeyChoice lab_key;  // lcm: --lab-key / --insecure-no-lab-key (comm/lab_key.h)
   std::uint64_t seed{1};
 };
 

@@ -13,9 +13,15 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/lab_key_env.h"
 #include "tests/support/test_files.h"
 
 namespace {
+
+// The unauthenticated bus (no lab key: SLB_INSECURE_NO_LAB_KEY=1): what this test measures lies
+// behind the MAC (tests/lab/lab_key_safety_test.cc measures the key).
+const slb::testing::WithoutLabKey kWithoutLabKey;
+
 
 const std::string kBin = SLB_BINARY_DIR "/apps";
 const std::string kSlb = kBin + "/slb/slb";
@@ -137,6 +143,7 @@ TEST(CliConventionsTest, ProcessesPrintAStartUpLineWithoutCarriageReturns) {
   EXPECT_NE(lab.err.find(url), std::string::npos) << lab.err;
   EXPECT_NE(lab.err.find("listens to SLB_TRIAL_EVENT, SLB_ARM_COMMAND, SLB_TREADMILL_COMMAND"), std::string::npos) << lab.err;
   EXPECT_NE(lab.err.find("publishes SLB_MOCAP"), std::string::npos) << lab.err;
+  EXPECT_NE(lab.err.find("INSECURE: no lab key"), std::string::npos) << lab.err;  // run without a key: said
   EXPECT_EQ(lab.err.find('\r'), std::string::npos);
 
   const Outcome controller = Execute(kController + " --lcm-url '" + url + "' --duration 0.05");
@@ -147,6 +154,7 @@ TEST(CliConventionsTest, ProcessesPrintAStartUpLineWithoutCarriageReturns) {
       << controller.err;
   EXPECT_NE(controller.err.find("publishes SLB_ARM_COMMAND, SLB_CONTROLLER_STATUS"), std::string::npos)
       << controller.err;
+  EXPECT_NE(controller.err.find("INSECURE: no lab key"), std::string::npos) << controller.err;
   EXPECT_EQ(controller.err.find('\r'), std::string::npos);
 }
 

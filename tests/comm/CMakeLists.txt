@@ -1,6 +1,6 @@
 slb_add_test(NAME comm_test SOURCES translate_test.cc DEPS slb_comm LABELS unit)
 # Real processes over LCM (needs the two executables built first).
-slb_add_test(NAME comm_multiprocess_test SOURCES multiprocess_test.cc DEPS slb_common slb_lcm_msgs nlohmann_json::nlohmann_json
+slb_add_test(NAME comm_multiprocess_test SOURCES multiprocess_test.cc DEPS slb_common slb_comm slb_lcm_msgs nlohmann_json::nlohmann_json
              LABELS integration NEEDS slb-lab slb-controller)
 # The allocation-free LCM publisher of the 1 kHz loops (counts every malloc).
 slb_add_test(NAME comm_publisher_test SOURCES publisher_test.cc ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cc
@@ -23,3 +23,10 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 slb_add_test(NAME comm_lcm_bindings_test SOURCES lcm_bindings_test.cc
   DEPS slb_store slb_lcm_msgs nlohmann_json::nlohmann_json LABELS integration NEEDS slb_lcm_gen
   DEFINES SLB_PYTHON3="${Python3_EXECUTABLE}" SLB_LCM_PYTHON_DIR="${SLB_LCM_PYTHON_DIR}")
+# The lab key and the MAC on every message: key files, RFC 4231's vector, Python's hmac and the
+# generated Python decoders on a signed message, the replay window, every channel on a real socket.
+slb_add_test(NAME comm_message_auth_test SOURCES message_auth_test.cc
+  DEPS slb_comm nlohmann_json::nlohmann_json LABELS unit NEEDS slb_lcm_gen
+  DEFINES SLB_PYTHON3="${Python3_EXECUTABLE}" SLB_LCM_PYTHON_DIR="${SLB_LCM_PYTHON_DIR}")
+# The MAC's cost per message, sign and verify (Google Benchmark; not a test).
+slb_add_benchmark(NAME comm_message_auth_benchmark SOURCES message_auth_benchmark.cc DEPS slb_comm)

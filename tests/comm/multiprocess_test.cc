@@ -21,9 +21,14 @@
 #include "slb_lcm/mocap_frame_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
 
+#include "tests/support/lab_key_env.h"
 #include "tests/support/subprocess.h"
 
 namespace {
+
+// Every process this test starts signs and verifies with a fresh lab key (SLB_LAB_KEY).
+const slb::testing::LabKeyForTests kLabKey;
+
 
 const std::string kApps = std::string(SLB_BINARY_DIR) + "/apps/";
 
@@ -120,8 +125,8 @@ TEST(MultiProcess, ControllerHoldsWhileTheLabIsFrozenAndResumesAfter) {
 
 // Packets that killed both processes (issue 9): a trial event whose kind has length 0 and
 // a motion-capture frame with num_markers = -1, with truncated and garbage packets on every
-// channel the processes subscribe to. Both keep running, count what they dropped and finish the
-// trial normally.
+// channel the processes subscribe to. Both keep running, count what they refused (with the lab key:
+// as unsigned, by channel) and finish the trial normally.
 TEST(MultiProcess, HostilePacketsAreDroppedNotFatal) {
   const std::string url = PrivateUrl(0);
   const std::string dir = testing::TempDir();
@@ -158,10 +163,16 @@ TEST(MultiProcess, HostilePacketsAreDroppedNotFatal) {
   const nlohmann::json l = WaitJson(lab, dir + "lab_hostile.json");
   const nlohmann::json c = WaitJson(ctl, dir + "ctl_hostile.json");
   std::printf("hostile packets sent: %d\ncontroller: %s\nlab: %s\n", sent, c.dump().c_str(), l.dump().c_str());
-  // The controller subscribes to events, mocap and arm status: 20 x (event + mocap + 2 junk).
-  EXPECT_EQ(c["dropped_messages"].get<long>(), 80);
-  // The lab to events, arm and treadmill commands: 20 x (event + 3 junk).
-  EXPECT_EQ(l["dropped_messages"].get<long>(), 80);
+  // The processes hold the lab key and the packets carry no MAC: each is refused as unsigned
+  // before a byte of it is decoded. The controller subscribes to events, mocap and arm status:
+  // 20 x (event + mocap + 2 junk); the lab to events, arm and treadmill commands: 20 x (event + 3 junk).
+  EXPECT_EQ(c["auth"]["refused"].get<long>(), 80) << c["auth"];
+  EXPECT_EQ(l["auth"]["refused"].get<long>(), 80) << l["auth"];
+  EXPECT_EQ(c["auth"]["refused_by_channel"]["SLB_TRIAL_EVENT"]["unsigned"].get<long>(), 40);
+  EXPECT_EQ(c["auth"]["refused_by_channel"]["SLB_MOCAP"]["unsigned"].get<long>(), 20);
+  EXPECT_EQ(l["auth"]["refused_by_channel"]["SLB_TREADMILL_COMMAND"]["unsigned"].get<long>(), 20);
+  EXPECT_EQ(c["dropped_messages"].get<long>(), 0);  // none reached a decoder
+  EXPECT_EQ(l["dropped_messages"].get<long>(), 0);
   EXPECT_DOUBLE_EQ(l["seconds"].get<double>(), 3.0);
   EXPECT_GT(c["active_steps"].get<long>(), 1000) << "the controller kept driving the arms";
 }

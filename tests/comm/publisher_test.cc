@@ -1,10 +1,12 @@
-// FixedPublisher sends on LCM without a single malloc per message (the 1 kHz loops use it), where
-// lcm-cpp's own publish(&msg) allocates; the bytes arrive and decode to the message sent.
+// FixedPublisher sends on LCM without a single malloc per message (the 1 kHz loops use it), signed
+// with the lab key or not, where lcm-cpp's own publish(&msg) allocates; the bytes arrive and decode
+// to the message sent.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <optional>
 #include <string>
 
 #include "comm/publisher.h"
@@ -28,11 +30,10 @@ struct Sink {
   }
 };
 
-TEST(FixedPublisher, PublishesWithoutAllocating) {
-  // A publishing-only instance: no subscription, so LCM runs no receive thread whose buffers would
+void PublishesWithoutAllocating(const std::optional<LabKey>& key) {
+  // A publishing-only bus: no subscription, so LCM runs no receive thread whose buffers would
   // be counted too (the count is per process).
-  lcm::LCM lcm(PrivateUrl());
-  ASSERT_TRUE(lcm.good());
+  Bus lcm(PrivateUrl(), key);
   slb_lcm::arm_command_t cmd{};
   slb_lcm::controller_status_t status{};
   FixedPublisher<slb_lcm::arm_command_t> commands(&lcm, "TEST_ARM_COMMAND", cmd);
@@ -54,13 +55,22 @@ TEST(FixedPublisher, PublishesWithoutAllocating) {
   EXPECT_EQ(allocations, 0);
 }
 
+TEST(FixedPublisher, PublishesWithoutAllocating) { PublishesWithoutAllocating(std::nullopt); }
+
+TEST(FixedPublisher, SignsWithTheLabKeyWithoutAllocating) {
+  LabKey key;
+  key.bytes.fill(7);
+  PublishesWithoutAllocating(key);
+}
+
 TEST(FixedPublisher, TheMessageArrivesIntact) {
   lcm::LCM lcm(PrivateUrl());
   ASSERT_TRUE(lcm.good());
   Sink sink;
   lcm.subscribe("TEST_ARM_COMMAND", &Sink::On, &sink);
+  Bus bus(PrivateUrl());
   slb_lcm::arm_command_t cmd{};
-  FixedPublisher<slb_lcm::arm_command_t> commands(&lcm, "TEST_ARM_COMMAND", cmd);
+  FixedPublisher<slb_lcm::arm_command_t> commands(&bus, "TEST_ARM_COMMAND", cmd);
   for (int i = 0; i < 50; ++i) {
     cmd.position[0] = 0.001 * i;
     ASSERT_TRUE(commands.Publish(cmd));
@@ -82,10 +92,9 @@ TEST(FixedPublisher, LcmCppsOwnPublishAllocatesSoTheCountCanFail) {
 }
 
 TEST(FixedPublisher, RefusesAMessageLargerThanItsBuffer) {
-  lcm::LCM lcm(PrivateUrl());
-  ASSERT_TRUE(lcm.good());
+  Bus bus(PrivateUrl());
   slb_lcm::arm_command_t cmd{};
-  FixedPublisher<slb_lcm::arm_command_t> small(&lcm, "TEST_ARM_COMMAND", std::size_t{16});
+  FixedPublisher<slb_lcm::arm_command_t> small(&bus, "TEST_ARM_COMMAND", std::size_t{16});
   EXPECT_FALSE(small.Publish(cmd));
 }
 

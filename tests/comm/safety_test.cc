@@ -31,11 +31,17 @@
 #include "slb_lcm/arm_status_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
+#include "tests/support/lab_key_env.h"
 #include "tests/support/lcm_test_bus.h"
 #include "tests/support/subprocess.h"
 
 namespace slb {
 namespace {
+
+// The unauthenticated bus (no lab key: SLB_INSECURE_NO_LAB_KEY=1): what this test measures lies
+// behind the MAC (tests/lab/lab_key_safety_test.cc measures the key).
+const slb::testing::WithoutLabKey kWithoutLabKey;
+
 
 using slb::testing::AppsDir;
 using slb::testing::DoubleAt;

@@ -2,7 +2,7 @@
 # by the real lcm-logger while the lab's processes run a short session (against the live recording).
 slb_add_test(NAME lcm_import_test SOURCES lcm_import_test.cc DEPS slb_ingest LABELS ingest)
 slb_add_test(NAME lcm_import_cli_test SOURCES lcm_import_cli_test.cc
-  DEPS slb_store slb_analysis_io nlohmann_json::nlohmann_json LABELS ingest NEEDS slb slb-lab slb-controller)
+  DEPS slb_store slb_comm slb_analysis_io nlohmann_json::nlohmann_json LABELS ingest NEEDS slb slb-lab slb-controller)
 
 # slb import c3d, report and export c3d on a real C3D file with force plates (tests/data/c3d, BSD).
 slb_add_test(NAME c3d_import_cli_test SOURCES c3d_import_cli_test.cc

@@ -5,7 +5,9 @@
 // imported trials must have the same tasks, conditions, stop reasons and durations, nearly the same
 // rows per stream (the logger and the runner see the trial's first and last messages in their own
 // order), and `slb export csv`'s CoM-SUP and CoP-SUP means (the report's metrics) must agree.
-// `slb sway` then measures an imported trial. Bad input: a file that is no log, exit 2.
+// `slb sway` then measures an imported trial. Bad input: a file that is no log, exit 2. Every
+// process signs with a fresh lab key: the log of the authenticated lab is imported with it (--key),
+// and under another key nothing is.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -21,10 +23,15 @@
 #include "analysis/io/csv.h"
 #include "store/database.h"
 #include "store/sample_io.h"
+#include "tests/support/lab_key_env.h"
 #include "tests/support/subprocess.h"
 
 namespace slb::ingest {
 namespace {
+
+// Every process this test starts signs and verifies with a fresh lab key (SLB_LAB_KEY).
+const slb::testing::LabKeyForTests kLabKey;
+
 
 namespace fs = std::filesystem;
 using slb::testing::RunCommand;
@@ -89,8 +96,16 @@ TEST_F(LcmImportCliTest, LoggedSessionImportsLikeTheLiveRecording) {
   ASSERT_TRUE(fs::exists(log)) << "lcm-logger wrote no log";
 
   const auto imp =
-      RunCommand(kApps + "slb/slb import lcm " + log + " --db " + imported + " --participant P01");
+      RunCommand(kApps + "slb/slb import lcm " + log + " --db " + imported + " --participant P01 --key " + kLabKey.file());
   ASSERT_EQ(imp.exit_code, 0) << imp.out;
+  // The lab signed every message with its key: under another key every event is left out, so
+  // the log holds no trial of P01 that could be imported (and nothing is stored).
+  const std::string other_key = Path("other.key");
+  comm::WriteNewLabKey(other_key);
+  const auto foreign = RunCommand(kApps + "slb/slb import lcm " + log + " --db " + Path("foreign.db") +
+                                  " --participant P01 --key " + other_key);
+  EXPECT_EQ(foreign.exit_code, 2) << foreign.out;
+  EXPECT_NE(foreign.out.find("no trial of participant 'P01'"), std::string::npos) << foreign.out;
   EXPECT_NE(imp.out.find("3 trial(s) of P01"), std::string::npos) << imp.out;
   EXPECT_EQ(imp.out.find("problem:"), std::string::npos) << imp.out;
 

@@ -32,6 +32,7 @@
 #include "comm/channels.h"
 #include "comm/lcm_datagram.h"
 #include "store/database.h"
+#include "tests/support/lab_key_env.h"
 #include "tests/support/lcm_test_bus.h"
 #include "tests/support/participant.h"
 #include "tests/support/subprocess.h"
@@ -39,6 +40,11 @@
 
 namespace slb::lab {
 namespace {
+
+// The unauthenticated bus (no lab key: SLB_INSECURE_NO_LAB_KEY=1): what this test measures lies
+// behind the MAC (tests/lab/lab_key_safety_test.cc measures the key).
+const slb::testing::WithoutLabKey kWithoutLabKey;
+
 
 using Bytes = std::vector<std::uint8_t>;
 using slb::testing::AppsDir;

@@ -24,12 +24,17 @@
 
 #include "store/database.h"
 #include "store/sample_io.h"
+#include "tests/support/lab_key_env.h"
 #include "tests/support/participant.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/test_files.h"
 
 namespace slb::lab {
 namespace {
+
+// Every process this test starts signs and verifies with a fresh lab key (SLB_LAB_KEY).
+const slb::testing::LabKeyForTests kLabKey;
+
 
 namespace fs = std::filesystem;
 const std::string kApps = std::string(SLB_BINARY_DIR) + "/apps/";
