@@ -46,19 +46,19 @@ std::uint64_t ChannelAuthCounts::total_refused() const {
   return n;
 }
 
-MessageAuth::MessageAuth(const LabKey& key, std::uint64_t sender_id) : key_(key), sender_id_(sender_id) {
+MessageAuth::MessageAuth(const LabKey& key, std::uint64_t sender_id) : sender_id_(sender_id) {
   if (sodium_init() < 0) throw Error("libsodium could not be initialised (sodium_init)");
+  crypto_auth_hmacsha512256_init(&keyed_, key.bytes.data(), key.bytes.size());
   while (sender_id_ == 0) randombytes_buf(&sender_id_, sizeof sender_id_);
   counts_.reserve(16);
   Count(kOtherChannels);
 }
 
-MessageAuth::~MessageAuth() { sodium_memzero(key_.bytes.data(), key_.bytes.size()); }
+MessageAuth::~MessageAuth() { sodium_memzero(&keyed_, sizeof keyed_); }
 
 void MessageAuth::Tag(std::string_view channel, const std::uint8_t* payload, std::size_t size,
                       const std::uint8_t* head, std::uint8_t* tag) const {
-  crypto_auth_hmacsha512256_state st;
-  crypto_auth_hmacsha512256_init(&st, key_.bytes.data(), key_.bytes.size());
+  crypto_auth_hmacsha512256_state st = keyed_;
   const std::uint8_t nul = 0;
   crypto_auth_hmacsha512256_update(&st, reinterpret_cast<const unsigned char*>(channel.data()),
                                    channel.size());

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <sodium.h>
 
 #include "comm/lab_key.h"
 #include "comm/replay_window.h"
@@ -83,7 +84,8 @@ class MessageAuth {
            std::uint8_t* tag) const;
   ChannelAuthCounts& CountsOf(std::string_view channel);
 
-  LabKey key_;
+  // HMAC's keyed state (the key's inner and outer pads hashed once), copied per message.
+  crypto_auth_hmacsha512256_state keyed_;
   std::uint64_t sender_id_;
   std::uint64_t seq_{0};
   ReplayWindow window_;
