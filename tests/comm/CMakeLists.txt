@@ -25,7 +25,7 @@ slb_add_test(NAME comm_lcm_bindings_test SOURCES lcm_bindings_test.cc
   DEFINES SLB_PYTHON3="${Python3_EXECUTABLE}" SLB_LCM_PYTHON_DIR="${SLB_LCM_PYTHON_DIR}")
 # The lab key and the MAC on every message: key files, RFC 4231's vector, Python's hmac and the
 # generated Python decoders on a signed message, the replay window, every channel on a real socket.
-slb_add_test(NAME comm_message_auth_test SOURCES message_auth_test.cc
+slb_add_test(NAME comm_message_auth_test SOURCES message_auth_test.cc ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cc
   DEPS slb_comm nlohmann_json::nlohmann_json LABELS unit NEEDS slb_lcm_gen
   DEFINES SLB_PYTHON3="${Python3_EXECUTABLE}" SLB_LCM_PYTHON_DIR="${SLB_LCM_PYTHON_DIR}")
 # The MAC's cost per message, sign and verify (Google Benchmark; not a test).

@@ -27,6 +27,7 @@
 #include "comm/replay_window.h"
 #include "common/error.h"
 #include "slb_lcm/trial_event_t.hpp"
+#include "tests/support/alloc_counter.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/test_files.h"
 
@@ -230,6 +231,28 @@ TEST(MessageAuth, VerifiesItsOwnAndRefusesUnsignedForeignTamperedReplayedAndMove
   EXPECT_EQ(c["unsigned"].get<long>() + c["bad_mac"].get<long>(), 3 + static_cast<long>(fresh.size()) + 1);
   EXPECT_EQ(j["refused"].get<long>(), 4 + static_cast<long>(fresh.size()) + 1);
   EXPECT_EQ(ToJson(nullptr), (nlohmann::json{{"insecure", true}}));
+}
+
+// The 1 kHz loops sign and verify every message: neither allocates (the counts per channel are
+// made at the subscription, the window is fixed storage).
+TEST(MessageAuth, SignAndVerifyAllocateNothing) {
+  MessageAuth signer(KeyOf(1)), receiver(KeyOf(1));
+  receiver.Count(kArmStatusChannel);
+  std::vector<std::uint8_t> msg(191 + kAuthTrailerBytes, 0x11);
+  std::size_t n = 0;
+  long verified = 0;
+  std::int64_t allocations = 0;
+  {
+    testing::ScopedAllocCounter count;
+    for (int i = 0; i < 1000; ++i) {
+      signer.Sign(kArmStatusChannel, msg.data(), 191, msg.data() + 191);
+      verified += receiver.Verify(kArmStatusChannel, msg.data(), msg.size(), &n) ? 1 : 0;
+      verified -= receiver.Verify(kArmStatusChannel, msg.data(), msg.size(), &n) ? 1 : 0;  // the replay
+    }
+    allocations = count.count();
+  }
+  EXPECT_EQ(verified, 1000);
+  EXPECT_EQ(allocations, 0);
 }
 
 // RFC 4303 §3.4.3: numbers above the top slide the window; inside it, each once; below it, never.
