@@ -30,3 +30,5 @@ slb_add_test(NAME comm_message_auth_test SOURCES message_auth_test.cc ${PROJECT_
   DEFINES SLB_PYTHON3="${Python3_EXECUTABLE}" SLB_LCM_PYTHON_DIR="${SLB_LCM_PYTHON_DIR}")
 # The MAC's cost per message, sign and verify (Google Benchmark; not a test).
 slb_add_benchmark(NAME comm_message_auth_benchmark SOURCES message_auth_benchmark.cc DEPS slb_comm)
+# The four-time-stamp clock offset and drift against a shifted, drifting clock in closed form.
+slb_add_test(NAME comm_clock_sync_test SOURCES clock_sync_test.cc DEPS slb_comm LABELS unit)
