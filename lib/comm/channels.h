@@ -10,6 +10,7 @@
 // | SLB_ARM_COMMAND        | arm_command_t         | controller      | 1 kHz/arm   |
 // | SLB_CONTROLLER_STATUS  | controller_status_t   | controller      | 1 kHz       |
 // | SLB_TRIAL_EVENT        | trial_event_t         | runner, lab, controller | on event; runner_alive 50 Hz in a trial, lab_idle 1 Hz |
+// | SLB_CLOCK              | clock_sync_t          | lab, controller (ask); runner (answers) | 10 Hz per process |
 // Force-plate messages carry the force the body exerts on the plate and its moment about the
 // plate origin (world frame, z up; F_z < 0 when standing), as the database stores them.
 // Trial events and the trial_start detail: lib/comm/trial_wire.h.
@@ -27,5 +28,6 @@ inline constexpr const char* kArmStatusChannel = "SLB_ARM_STATUS";
 inline constexpr const char* kArmCommandChannel = "SLB_ARM_COMMAND";
 inline constexpr const char* kControllerStatusChannel = "SLB_CONTROLLER_STATUS";
 inline constexpr const char* kTrialEventChannel = "SLB_TRIAL_EVENT";
+inline constexpr const char* kClockChannel = "SLB_CLOCK";
 
 }  // namespace slb::comm

@@ -47,8 +47,8 @@ void ClockSync::Fit() {
     sxx += (midpoint(e) - mx) * (midpoint(e) - mx);
     sxy += (midpoint(e) - mx) * (e.offset_us() - my);
   }
-  // A drift only from a window of at least 100 ms (else the fit is the noise's slope).
-  drift_ = n >= 2 && sxx > n * 1e10 ? sxy / sxx : 0.0;
+  // A drift only from exchanges spread over at least 1 s rms (else the fit is the noise's slope).
+  drift_ = n >= 2 && sxx > n * 1e12 ? sxy / sxx : 0.0;
   offset_ = my;
   t_ref_ = static_cast<double>(origin) + mx;
   residual_ = 0;

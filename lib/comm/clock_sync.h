@@ -15,8 +15,9 @@
 // the offset. The uncertainty is the half-delay of the best exchange plus the fit's largest
 // residual; ToRunner / FromRunner translate a stamp between the two timelines.
 //
-// Not yet wired into the processes (issue 23: the exchange on the bus, the stamps translated before
-// they are compared or recorded, the offset and its uncertainty per trial, liveness on it).
+// The exchange on the bus is clock_exchange.h. Not yet done (issue 23): the stamps translated
+// (ToRunner) before they are compared or recorded, and a process whose offset is unknown or too
+// uncertain held as not live.
 #pragma once
 
 #include <array>

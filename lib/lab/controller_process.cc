@@ -14,6 +14,7 @@
 #include "comm/bus.h"
 #include "comm/bus_trust.h"
 #include "comm/channels.h"
+#include "comm/clock_exchange.h"
 #include "comm/plausible.h"
 #include "comm/publisher.h"
 #include "comm/safe_subscribe.h"
@@ -377,6 +378,8 @@ class ControllerProcess {
   Implausible implausible_;
   MocapInbox mocap_;
   comm::TrialEventInbox events_{"slb-controller"};
+  comm::ClockClient clock_;  // this clock to the runner's, asked continuously (comm/clock_exchange.h)
+  slb_lcm::clock_sync_t clock_request_;
   comm::Subscriptions subs_;
   // The 1 kHz loop's messages are fixed-size: encoded into buffers sized here, never allocated.
   CommandPublisher commands_;
@@ -429,6 +432,7 @@ ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
   subs_.Add<slb_lcm::mocap_frame_t>(comm::kMocapChannel, [this](const auto& m) { mocap_.OnMocap(m); });
   if (!arms_) arms_ = std::make_unique<LcmArms>(&subs_, backpack_, sys_.num_arms(), &implausible_, &commands_);
   subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { events_.OnEvent(m); });
+  subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { clock_.OnMessage(m, BusClockUs()); });
   if (!o.session) {  // one-trial mode drives the arms from the start (from the first arm status over LCM)
     phase_.condition = model::Condition::kComp;
     phase_.drive = true;
@@ -457,6 +461,7 @@ void ControllerProcess::Loop() {
   const std::int64_t t0 = BusClockUs();
   while (!StopRequested() && (o_.duration_s <= 0 || BusClockUs() - t0 < o_.duration_s * 1e6)) {
     bus_.HandleReady();  // read: the bus (motion capture, the runner's events; the lab's arms over LCM)
+    if (clock_.Due(BusClockUs(), &clock_request_)) bus_.Publish(comm::kClockChannel, clock_request_);
     ReadSession();
     const std::int64_t now = BusClockUs();
     CheckHolds(now);
@@ -606,6 +611,7 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
   s.dropped_messages = subs_.dropped();
   s.datagrams = bus_.datagrams();
   s.auth = comm::ToJson(bus_.auth());
+  s.clock = comm::ToJson(clock_, BusClockUs());
   s.steps = controller_.counts();
   s.overruns = overruns_;
   s.mocap_frames = mocap_.frames;

@@ -21,6 +21,7 @@ nlohmann::json ControllerProcessSummary::ToJson() const {
                    {"dropped_messages", dropped_messages},
                    {"datagrams", comm::ToJson(datagrams)},
                    {"auth", auth},
+                   {"clock", clock},
                    {"active_steps", n.active},
                    {"hold_steps", n.holds},
                    {"hold_reasons",

@@ -58,6 +58,7 @@ struct ControllerProcessSummary {
   std::uint64_t dropped_messages{0};
   comm::DatagramCounts datagrams;
   nlohmann::json auth;  // the lab key's refusals per channel (comm::ToJson(const MessageAuth*))
+  nlohmann::json clock;  // this clock's offset to the runner's (comm::ToJson(const ClockClient&))
   HoldCounts steps;  // steps, active steps and holds by reason
   std::int64_t overruns{0};
   long mocap_frames{0}, arm_status_messages{0}, rejected_messages{0}, arm_commands_sent{0};

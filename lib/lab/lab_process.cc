@@ -12,6 +12,7 @@
 
 #include "comm/bus_trust.h"
 #include "comm/channels.h"
+#include "comm/clock_exchange.h"
 #include "comm/plausible.h"
 #include "comm/publisher.h"
 #include "comm/bus.h"
@@ -48,6 +49,13 @@ struct Inbox {
   comm::TrialEventInbox events{"slb-lab"};
   comm::Stamp stamp;  // the lab's own events and status: the running trial's session and nonce
   comm::PlausibleBounds bounds;
+  comm::ClockClient clock;  // this clock to the runner's, asked continuously (comm/clock_exchange.h)
+
+  // A clock request when one is due.
+  void AskClock(comm::Bus* bus) {
+    slb_lcm::clock_sync_t m;
+    if (clock.Due(BusClockUs(), &m)) bus->Publish(comm::kClockChannel, m);
+  }
 
   void ResetForTrial(int arms, double belt_mps) {
     num_arms = arms;
@@ -188,10 +196,11 @@ class LabTrialRun {
   void Run() {
     wall0_us_ = BusClockUs();
     step_.SetDriverClock(wall0_us_);
-    if (session()) Event(wall0_us_, comm::kEventLabReady, "");
+    if (session()) Event(wall0_us_, comm::kEventLabReady, comm::ClockWords(h_.clock, wall0_us_));
     DeadlineLoop loop(std::chrono::microseconds(1000));
     while (!StopRequested() && (limit_s_ <= 0 || step_.lab().now_us() < limit_s_ * 1e6)) {
       bus_.HandleReady();
+      h_.AskClock(&bus_);
       if (session() && h_.events.pending_start) break;  // the runner moved on
       if (session() && Ended()) break;
       const LabTick& tick = Step();
@@ -360,6 +369,7 @@ class LabProcess {
     if (!rack_) subs_.Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [this](const auto& m) { h_.OnArm(m); });
     subs_.Add<slb_lcm::treadmill_t>(comm::kTreadmillCommandChannel, [this](const auto& m) { h_.OnTreadmill(m); });
     subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { h_.events.OnEvent(m); });
+    subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { h_.clock.OnMessage(m, BusClockUs()); });
     if (o.start_belt_mps) h_.belt_command = *o.start_belt_mps;
   }
 
@@ -405,9 +415,11 @@ class LabProcess {
         idle.reset();
         continue;
       }
+      h_.AskClock(&bus_);
       const std::int64_t now = BusClockUs();
       if (now - last_idle >= 1000000) {
-        const slb_lcm::trial_event_t e = comm::MakeEvent(now, -1, comm::kEventLabIdle, "", comm::Sender::kLab, &h_.stamp);
+        const slb_lcm::trial_event_t e =
+            comm::MakeEvent(now, -1, comm::kEventLabIdle, comm::ClockWords(h_.clock, now), comm::Sender::kLab, &h_.stamp);
         bus_.Publish(comm::kTrialEventChannel, e);
         last_idle = now;
       }
@@ -456,6 +468,7 @@ class LabProcess {
     s.dropped_messages = subs_.dropped();
     s.datagrams = bus_.datagrams();
     s.auth = comm::ToJson(bus_.auth());
+    s.clock = comm::ToJson(h_.clock, BusClockUs());
     s.overruns = c_.overruns;
     s.trial_setup_ms_max = c_.setup_ms_max;
     s.stop = c_.stop;
@@ -500,6 +513,7 @@ nlohmann::json LabProcessSummary::ToJson() const {
                    {"dropped_messages", dropped_messages},
                    {"datagrams", comm::ToJson(datagrams)},
                    {"auth", auth},
+                   {"clock", clock},
                    {"overruns", overruns},
                    {"trial_setup_ms_max", trial_setup_ms_max},
                    {"stop", stop},

@@ -79,6 +79,7 @@ struct LabProcessSummary {
   std::uint64_t dropped_messages{0};  // messages the subscriptions refused
   comm::DatagramCounts datagrams;
   nlohmann::json auth;                // the lab key's refusals per channel (comm::ToJson(const MessageAuth*))
+  nlohmann::json clock;               // this clock's offset to the runner's (comm::ToJson(const ClockClient&))
   long overruns{0};
   double trial_setup_ms_max{0};
   std::string stop{"none"};  // the last trial's stop rule ("none": the runner or the time limit ended it)

@@ -11,6 +11,7 @@
 #include "comm/bus.h"
 #include "comm/bus_trust.h"
 #include "comm/channels.h"
+#include "comm/clock_exchange.h"
 #include "comm/plausible.h"
 #include "comm/safe_subscribe.h"
 #include "comm/translate.h"
@@ -63,6 +64,7 @@ struct LcmTrialExecutor::Receiver {
     std::map<std::string, std::int64_t> marker_ids;  // by name, looked up as names first appear
     std::vector<store::MocapSample> mocap_rows;
     // What was heard (wall clock of arrival, µs).
+    std::string lab_clock;  // lab_ready's detail: the lab's clock offset and uncertainty to the runner's
     bool lab_ready{false};
     std::string lab_fault;
     std::int64_t last_lab_us{0}, last_controller_us{0};
@@ -92,7 +94,7 @@ struct LcmTrialExecutor::Receiver {
   const model::BackpackModel& backpack;
   int num_arms;
   comm::PlausibleBounds bounds;
-  std::int64_t heard_idle_us{0};  // the last lab_idle event (between trials)
+  std::int64_t heard_idle_us{0};  // the last lab_idle event (between trials) of a lab that knows its clock
   TrialState trial;
 
   /// Opens `target`'s trial (nonce 0: none, what is heard is dropped).
@@ -122,11 +124,15 @@ struct LcmTrialExecutor::Receiver {
     const auto sender = static_cast<comm::Sender>(msg.sender);
     if (sender != comm::Sender::kLab && sender != comm::Sender::kController) return;  // our own echo, others
     if (msg.kind == comm::kEventLabIdle) {  // the idle lab's beacon: the preflight's answer
-      if (sender == comm::Sender::kLab) heard_idle_us = BusClockUs();
+      // Heard once the lab knows its clock to this one's (or says nothing of it).
+      if (sender == comm::Sender::kLab && comm::ClockWordsKnown(msg.detail)) heard_idle_us = BusClockUs();
       return;
     }
     if (!Ours(msg.session, msg.nonce) || !comm::PlausibleTime(msg.utime, BusClockUs())) return;
-    if (msg.kind == comm::kEventLabReady && sender == comm::Sender::kLab) trial.lab_ready = true;
+    if (msg.kind == comm::kEventLabReady && sender == comm::Sender::kLab) {
+      trial.lab_ready = true;
+      trial.lab_clock = msg.detail;  // the lab's clock to this one's, as it estimates it
+    }
     if (msg.kind == comm::kEventFault && trial.lab_fault.empty()) trial.lab_fault = msg.detail;
   }
   void OnMocap(const slb_lcm::mocap_frame_t& msg) {
@@ -378,6 +384,7 @@ class LcmTrialExecutor::Trial {
     if (bad > 0) notes.push_back(std::to_string(bad) + " malformed message(s) ignored");
     const std::uint64_t refused = ex_.bus_->datagrams().refused() - ex_.refused_before_;
     if (refused > 0) notes.push_back(std::to_string(refused) + " broken LCM datagram(s) refused");
+    if (!t.lab_clock.empty()) notes.push_back("lab " + t.lab_clock);
     const std::uint64_t unauthentic = ex_.Unauthentic() - ex_.unauthentic_before_;
     if (unauthentic > 0) notes.push_back(std::to_string(unauthentic) + " unauthenticated message(s) refused (lab key)");
     if (t.implausible > 0) {
@@ -479,6 +486,13 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bu
   subs_->Add<slb_lcm::arm_status_t>(comm::kArmStatusChannel, [r](const auto& m) { r->OnArmStatus(m); });
   subs_->Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [r](const auto& m) { r->OnArmCommand(m); });
   subs_->Add<slb_lcm::controller_status_t>(comm::kControllerStatusChannel, [r](const auto& m) { r->OnController(m); });
+  subs_->Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { AnswerClock(m); });
+}
+
+void LcmTrialExecutor::AnswerClock(const slb_lcm::clock_sync_t& request) {
+  const std::int64_t received_us = BusClockUs();
+  slb_lcm::clock_sync_t answer;
+  if (comm::ClockAnswerTo(request, received_us, BusClockUs(), &answer)) bus_->Publish(comm::kClockChannel, answer);
 }
 
 LcmTrialExecutor::~LcmTrialExecutor() = default;

@@ -37,6 +37,9 @@ namespace slb::comm {
 class Subscriptions;
 class Bus;
 }  // namespace slb::comm
+namespace slb_lcm {
+class clock_sync_t;
+}  // namespace slb_lcm
 
 namespace slb::lab {
 
@@ -73,6 +76,9 @@ class LcmTrialExecutor final : public TrialExecutor {
   class Trial;      // one run of a plan: announce, wait, run, stop (lcm_trial.cc)
 
  private:
+  // A lab process's clock request answered with this process's times (comm/clock_exchange.h).
+  void AnswerClock(const slb_lcm::clock_sync_t& request);
+
   LcmTrialOptions options_;
   std::unique_ptr<comm::Bus> own_bus_;  // the bus opened on options.lcm_url (none when given one)
   comm::Bus* bus_;  // its LCM publishes; it reads the datagrams itself (comm/bus.h)

@@ -8,6 +8,8 @@
 // stamps are refused.
 #include "comm/clock_sync.h"
 
+#include "comm/clock_exchange.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -104,6 +106,42 @@ TEST(ClockSync, UnknownUntilFourExchangesAndInconsistentStampsRefused) {
   // θ = ((600) + (610 − 210)) / 2 = 500 µs exactly, δ = 210 − 10 = 200 µs.
   EXPECT_DOUBLE_EQ(s.OffsetAt(3000), 500.0);
   EXPECT_DOUBLE_EQ(s.uncertainty_us(), 100.0);
+}
+
+// The exchange on the bus: a request every 100 ms, the runner's answer echoes t1 and adds its two
+// stamps, and a client takes only the answers to its own requests.
+TEST(ClockExchange, AClientTakesTheAnswersToItsOwnRequestsOnly) {
+  ClockClient client, other;
+  slb_lcm::clock_sync_t request, answer, foreign;
+  ASSERT_TRUE(client.Due(1000000, &request));
+  EXPECT_FALSE(client.Due(1000000 + ClockClient::kRequestPeriodUs - 1, &request));
+  EXPECT_EQ(request.kind, kClockRequest);
+  EXPECT_EQ(request.t1, 1000000);
+  ASSERT_TRUE(ClockAnswerTo(request, 5000300, 5000310, &answer));
+  EXPECT_FALSE(ClockAnswerTo(answer, 0, 0, &foreign));  // an answer is not answered
+  EXPECT_EQ(answer.kind, kClockAnswer);
+  EXPECT_EQ(answer.t1, 1000000);
+  other.OnMessage(answer, 1000400);  // someone else's answer
+  EXPECT_EQ(other.answers(), 0);
+  client.OnMessage(request, 1000400);  // a request, not an answer
+  EXPECT_EQ(client.answers(), 0);
+  client.OnMessage(answer, 1000410);
+  EXPECT_EQ(client.answers(), 1);
+  for (int i = 1; i < 4; ++i) {
+    const std::int64_t t = 1000000 + i * ClockClient::kRequestPeriodUs;
+    ASSERT_TRUE(client.Due(t, &request));
+    ASSERT_TRUE(ClockAnswerTo(request, t + 4000300, t + 4000310, &answer));
+    client.OnMessage(answer, t + 410);
+  }
+  ASSERT_TRUE(client.sync().known());
+  // θ = ((t2 − t1) + (t3 − t4)) / 2 = (4000300 + 3999900) / 2; δ = 410 − 10 = 400 µs.
+  EXPECT_DOUBLE_EQ(client.sync().OffsetAt(1300000), 4000100.0);
+  EXPECT_DOUBLE_EQ(client.sync().uncertainty_us(), 200.0);
+  const nlohmann::json j = ToJson(client, 1300000);
+  EXPECT_EQ(j["known"], true);
+  EXPECT_EQ(j["exchanges"], 4);
+  EXPECT_EQ(ClockWords(client, 1300000),
+            "clock offset to the runner +4000100.0 us +/- 200.0 us (drift 0.00 ppm, 4 exchanges)");
 }
 
 }  // namespace

@@ -61,14 +61,15 @@ TEST(LcmReadmeTest, EveryChannelConstantHasARowAndEveryTypeItsFile) {
   }
   for (const char* c : {slb::comm::kMocapChannel, slb::comm::kForcePlateChannel, slb::comm::kTreadmillStatusChannel,
                         slb::comm::kTreadmillCommandChannel, slb::comm::kButtonChannel, slb::comm::kArmStatusChannel,
-                        slb::comm::kArmCommandChannel, slb::comm::kControllerStatusChannel, slb::comm::kTrialEventChannel}) {
+                        slb::comm::kArmCommandChannel, slb::comm::kControllerStatusChannel, slb::comm::kTrialEventChannel,
+                        slb::comm::kClockChannel}) {
     EXPECT_EQ(channels.count(c), 1u) << c << " has no row in protocols/lcm/README.md";
   }
   // Every `inline constexpr const char* k...Channel` of channels.h is among those listed above.
   const std::string header = ReadBytes(kChannelsHeader);
   std::size_t constants = 0;
   for (std::size_t at = header.find("Channel = \""); at != std::string::npos; at = header.find("Channel = \"", at + 1)) ++constants;
-  EXPECT_EQ(constants, 9u) << "a channel was added to channels.h: add it to this test and to the README";
+  EXPECT_EQ(constants, 10u) << "a channel was added to channels.h: add it to this test and to the README";
   std::set<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(kProtocols / "lcm")) {
     if (e.path().extension() == ".lcm") files.insert(e.path().stem().string());

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -111,6 +112,9 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
   EXPECT_EQ(l["trials"].get<long>(), 3);
   EXPECT_EQ(c["trials"].get<long>(), 1);  // the controller runs in Comp only
   EXPECT_EQ(c["hold_reasons"]["qp_failed"].get<long>(), 0);
+  // Both asked the runner for its time throughout (10 Hz) and know their offset to it.
+  EXPECT_EQ(l["clock"]["known"], true) << l["clock"];
+  EXPECT_EQ(c["clock"]["known"], true) << c["clock"];
 
   const CommandResult status = Slb("session status --db " + db_path_ + " --participant P01 --protocol " + protocol + " --json");
   const nlohmann::json s = nlohmann::json::parse(status.out, nullptr, false);
@@ -163,6 +167,17 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
     EXPECT_LT(Scalar(db, "SELECT MIN(measured_mps) FROM treadmill_samples WHERE trial_id = " + trial), -0.03);
     // The plates carry the participant's (and backpack's) weight, pressing down on them.
     EXPECT_LT(Scalar(db, "SELECT AVG(fz) FROM force_plate_samples WHERE trial_id = " + trial), -150);
+    // The lab's clock to the runner's, recorded with the trial: one machine, one clock, so the
+    // offset the exchange measured is within its uncertainty of 0, and that within 1 ms.
+    const std::string clock =
+        Text(db, "SELECT detail FROM events WHERE detail LIKE '%clock offset to the runner%' AND trial_id = " + trial);
+    const std::size_t at = clock.find("clock offset to the runner ");
+    ASSERT_NE(at, std::string::npos) << clock;
+    double offset_us = 1e9, uncertainty_us = 1e9;
+    ASSERT_EQ(std::sscanf(clock.c_str() + at, "clock offset to the runner %lf us +/- %lf us", &offset_us, &uncertainty_us), 2)
+        << clock;
+    EXPECT_LT(uncertainty_us, 1000.0) << clock;
+    EXPECT_LE(std::abs(offset_us), uncertainty_us) << clock;
   }
   sqlite3_close(db);
 }
