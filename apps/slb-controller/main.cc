@@ -23,6 +23,11 @@ int main(int argc, char** argv) {
     opts.Value("lcm-url", &o.lcm_url, "URL", "LCM provider URL (empty: udpm://239.255.76.67:7667?ttl=0)")
         .Flag("allow-lcm-ttl", &o.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
         .Value("lab-key", &lab_key, "FILE", "the lab key file (slb lab keygen; mode 0600; empty: $SLB_LAB_KEY): signs and verifies every LCM message")
+        .Value("test-clock-offset", &o.test_clock_offset_us, "US",
+               "tests only: run this process's clock ahead by US microseconds, as another machine's (default 0)")
+        .Range(-1e12, 1e12)
+        .Value("test-clock-drift", &o.test_clock_drift_ppm, "PPM", "tests only: and drifting by PPM (default 0)")
+        .Range(-1000, 1000)
         .Flag("insecure-no-lab-key", &o.lab_key.insecure, "run without a lab key: messages unauthenticated, anyone on the bus can command the lab (also SLB_INSECURE_NO_LAB_KEY=1)")
         .Value("duration", &o.duration_s, "S", "seconds to run (0 = until SIGINT/SIGTERM)").Range(0, 1e7)
         .Value("height", &o.height_m, "M", "participant height, m (the controller's model)").Range(0.5, 2.5)

@@ -58,6 +58,14 @@ std::string ClockWords(const ClockClient& client, std::int64_t now_us) {
   return text;
 }
 
+bool ClockUsable(const ClockClient& client) {
+  return client.sync().known() && client.sync().uncertainty_us() <= kMaxClockUncertaintyUs;
+}
+
+void UseForBusClock(const ClockClient& client) {
+  if (ClockUsable(client)) SetBusClockToRunner(client.sync().translation());
+}
+
 bool ClockWordsKnown(const std::string& words) {
   return words.find("clock offset to the runner unknown") == std::string::npos;
 }

@@ -37,6 +37,15 @@ class ClockClient {
   ClockSync sync_;
 };
 
+/// The largest uncertainty with which a process's clock is taken as the runner's (a quarter of the
+/// arm drivers' 20 ms command staleness); above it, or unknown, the process is not live.
+inline constexpr double kMaxClockUncertaintyUs = 5000;
+/// True when the client knows its offset within kMaxClockUncertaintyUs.
+bool ClockUsable(const ClockClient& client);
+/// When usable, puts the process's bus clock (common/clock.h BusClockUs) on the runner's timeline
+/// with the client's fit; the processes call it after every answer.
+void UseForBusClock(const ClockClient& client);
+
 /// The runner's answer to `request`, received at `received_us` and sent at `sent_us`; false when
 /// `request` is not a request.
 bool ClockAnswerTo(const slb_lcm::clock_sync_t& request, std::int64_t received_us, std::int64_t sent_us,

@@ -47,16 +47,34 @@ void ClockSync::Fit() {
     sxx += (midpoint(e) - mx) * (midpoint(e) - mx);
     sxy += (midpoint(e) - mx) * (e.offset_us() - my);
   }
-  // A drift only from exchanges spread over at least 1 s rms (else the fit is the noise's slope).
-  drift_ = n >= 2 && sxx > n * 1e12 ? sxy / sxx : 0.0;
+  // The drift by least squares, kept only when its standard error is under kMaxDriftErrorPpm
+  // (exchanges spread over seconds, little noise): a slope fitted to noise would be extrapolated
+  // into the offset. Without it the offset is the window's mean and the residual absorbs the drift.
   offset_ = my;
   t_ref_ = static_cast<double>(origin) + mx;
+  drift_ = 0;
+  double slope_error = 0;
+  if (n >= 8 && sxx > 0) {
+    const double slope = sxy / sxx;
+    double sse = 0;
+    for (int i = 0; i < count_; ++i) {
+      const ClockExchange& e = ring_[static_cast<std::size_t>(i)];
+      if (e.delay_us() > threshold) continue;
+      const double r = e.offset_us() - (my + slope * (midpoint(e) - mx));
+      sse += r * r;
+    }
+    slope_error = std::sqrt(sse / (n - 2) / sxx);
+    if (slope_error < kMaxDriftErrorPpm * 1e-6) drift_ = slope;
+  }
   residual_ = 0;
+  double spread = 0;
   for (int i = 0; i < count_; ++i) {
     const ClockExchange& e = ring_[static_cast<std::size_t>(i)];
     if (e.delay_us() > threshold) continue;
     residual_ = std::max(residual_, std::abs(e.offset_us() - (offset_ + drift_ * (midpoint(e) - mx))));
+    spread = std::max(spread, std::abs(midpoint(e) - mx));
   }
+  extrapolation_ = drift_ != 0 ? 2 * slope_error * spread : 0;  // the slope's error out to the window's edge
   half_delay_ = 0.5 * max_delay;
   used_ = n;
 }
@@ -67,7 +85,7 @@ double ClockSync::OffsetAt(std::int64_t local_us) const {
 }
 
 double ClockSync::uncertainty_us() const {
-  return known() ? half_delay_ + residual_ : std::numeric_limits<double>::infinity();
+  return known() ? half_delay_ + residual_ + extrapolation_ : std::numeric_limits<double>::infinity();
 }
 
 std::int64_t ClockSync::ToRunner(std::int64_t local_us) const {

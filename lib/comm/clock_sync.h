@@ -12,16 +12,18 @@
 // the smallest delays (at least four; the queues of the others biased them), and fits
 // θ(t) = offset + drift · (t − t_ref) by least squares over their local midpoints (t1 + t4)/2: the
 // drift of a crystal (tens of ppm) over a window of seconds is then measured rather than left in
-// the offset. The uncertainty is the half-delay of the best exchange plus the fit's largest
-// residual; ToRunner / FromRunner translate a stamp between the two timelines.
+// the offset, when its standard error is under kMaxDriftErrorPpm (else 0). The uncertainty is the
+// largest half-delay of the exchanges used, plus the fit's largest residual, plus the slope's
+// error out to the window's edge; ToRunner / FromRunner translate a stamp between the two timelines.
 //
-// The exchange on the bus is clock_exchange.h. Not yet done (issue 23): the stamps translated
-// (ToRunner) before they are compared or recorded, and a process whose offset is unknown or too
-// uncertain held as not live.
+// The exchange on the bus is clock_exchange.h; the processes' bus clock follows the fit
+// (common/clock.h BusClockUs).
 #pragma once
 
 #include <array>
 #include <cstdint>
+
+#include "common/clock.h"
 
 namespace slb::comm {
 
@@ -51,15 +53,18 @@ class ClockSync {
   std::int64_t ToRunner(std::int64_t local_us) const;
   std::int64_t FromRunner(std::int64_t runner_us) const;
   int used() const { return used_; }
+  /// The fit, for the process's bus clock (common/clock.h SetBusClockToRunner).
+  BusClockTranslation translation() const { return {offset_, drift_, t_ref_}; }
 
  private:
   static constexpr int kMinSamples = 4;
+  static constexpr double kMaxDriftErrorPpm = 10;
   void Fit();
 
   std::array<ClockExchange, kSamples> ring_{};
   int count_{0}, next_{0};
   int used_{0};
-  double t_ref_{0}, offset_{0}, drift_{0}, half_delay_{0}, residual_{0};
+  double t_ref_{0}, offset_{0}, drift_{0}, half_delay_{0}, residual_{0}, extrapolation_{0};
 };
 
 }  // namespace slb::comm

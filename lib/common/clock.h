@@ -23,8 +23,26 @@ std::int64_t MonotonicUs();
 /// The calling thread's CPU time, µs.
 double ThreadCpuUs();
 
+/// This machine's bus clock, µs: MonotonicUs, or, in a test that plays another machine, shifted
+/// and drifting (SetBusClockSkewForTest). The clock exchange (comm/clock_exchange.h) stamps with it.
+std::int64_t LocalBusClockUs();
+
 /// The bus clock, µs: the time stamp on the wire and the clock of every liveness, staleness and
-/// plausibility check. It is MonotonicUs, under the name the bus's code reads best with.
-inline std::int64_t BusClockUs() { return MonotonicUs(); }
+/// plausibility check. LocalBusClockUs on the session runner's timeline once the process has its
+/// offset to the runner's clock (SetBusClockToRunner): runner = local + offset + drift (local −
+/// t_ref); LocalBusClockUs before, and in the runner itself.
+std::int64_t BusClockUs();
+
+/// The translation from LocalBusClockUs to the runner's timeline (comm::ClockSync's fit). Set and
+/// read by the process's own threads; a read during a set may mix the old and new fit, an error
+/// of the size of the change (microseconds).
+struct BusClockTranslation {
+  double offset_us{0}, drift{0}, t_ref_us{0};
+};
+void SetBusClockToRunner(const BusClockTranslation& translation);
+
+/// A test's other machine: LocalBusClockUs = MonotonicUs + offset_us + drift_ppm·1e-6·(MonotonicUs −
+/// the call's MonotonicUs). slb-lab's and slb-controller's --test-clock-offset / --test-clock-drift.
+void SetBusClockSkewForTest(double offset_us, double drift_ppm);
 
 }  // namespace slb

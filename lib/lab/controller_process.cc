@@ -432,7 +432,10 @@ ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
   subs_.Add<slb_lcm::mocap_frame_t>(comm::kMocapChannel, [this](const auto& m) { mocap_.OnMocap(m); });
   if (!arms_) arms_ = std::make_unique<LcmArms>(&subs_, backpack_, sys_.num_arms(), &implausible_, &commands_);
   subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { events_.OnEvent(m); });
-  subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { clock_.OnMessage(m, BusClockUs()); });
+  subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) {
+    clock_.OnMessage(m, LocalBusClockUs());
+    comm::UseForBusClock(clock_);  // every stamp and check of this process on the runner's timeline
+  });
   if (!o.session) {  // one-trial mode drives the arms from the start (from the first arm status over LCM)
     phase_.condition = model::Condition::kComp;
     phase_.drive = true;
@@ -461,7 +464,7 @@ void ControllerProcess::Loop() {
   const std::int64_t t0 = BusClockUs();
   while (!StopRequested() && (o_.duration_s <= 0 || BusClockUs() - t0 < o_.duration_s * 1e6)) {
     bus_.HandleReady();  // read: the bus (motion capture, the runner's events; the lab's arms over LCM)
-    if (clock_.Due(BusClockUs(), &clock_request_)) bus_.Publish(comm::kClockChannel, clock_request_);
+    if (clock_.Due(LocalBusClockUs(), &clock_request_)) bus_.Publish(comm::kClockChannel, clock_request_);
     ReadSession();
     const std::int64_t now = BusClockUs();
     CheckHolds(now);
@@ -611,7 +614,7 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
   s.dropped_messages = subs_.dropped();
   s.datagrams = bus_.datagrams();
   s.auth = comm::ToJson(bus_.auth());
-  s.clock = comm::ToJson(clock_, BusClockUs());
+  s.clock = comm::ToJson(clock_, LocalBusClockUs());
   s.steps = controller_.counts();
   s.overruns = overruns_;
   s.mocap_frames = mocap_.frames;
@@ -629,6 +632,9 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
 }  // namespace
 
 ControllerProcessSummary RunControllerProcess(const ControllerProcessOptions& options) {
+  if (options.test_clock_offset_us != 0 || options.test_clock_drift_ppm != 0) {
+    SetBusClockSkewForTest(options.test_clock_offset_us, options.test_clock_drift_ppm);
+  }
   return ControllerProcess(options).Run();
 }
 

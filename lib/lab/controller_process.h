@@ -48,6 +48,9 @@ struct ControllerProcessOptions {
   std::string lcm_url;             // empty: comm::kDefaultLcmUrl
   bool allow_lcm_ttl{false};       // take a udpm URL with ttl > 0 (with a warning); else refused
   comm::LabKeyChoice lab_key;      // --lab-key / --insecure-no-lab-key (comm/lab_key.h)
+  // Tests only: this process's clock as another machine's, ahead by the offset and drifting
+  // (common/clock.h SetBusClockSkewForTest; --test-clock-offset, --test-clock-drift).
+  double test_clock_offset_us{0}, test_clock_drift_ppm{0};
   std::filesystem::path data_dir;  // empty: slb::DataDir()
   double duration_s{10};           // 0 = until SIGINT/SIGTERM
   double height_m{1.74}, mass_kg{73.7};  // the participant (one-trial mode)

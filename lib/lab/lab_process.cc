@@ -54,7 +54,7 @@ struct Inbox {
   // A clock request when one is due.
   void AskClock(comm::Bus* bus) {
     slb_lcm::clock_sync_t m;
-    if (clock.Due(BusClockUs(), &m)) bus->Publish(comm::kClockChannel, m);
+    if (clock.Due(LocalBusClockUs(), &m)) bus->Publish(comm::kClockChannel, m);
   }
 
   void ResetForTrial(int arms, double belt_mps) {
@@ -196,7 +196,7 @@ class LabTrialRun {
   void Run() {
     wall0_us_ = BusClockUs();
     step_.SetDriverClock(wall0_us_);
-    if (session()) Event(wall0_us_, comm::kEventLabReady, comm::ClockWords(h_.clock, wall0_us_));
+    if (session()) Event(wall0_us_, comm::kEventLabReady, comm::ClockWords(h_.clock, LocalBusClockUs()));
     DeadlineLoop loop(std::chrono::microseconds(1000));
     while (!StopRequested() && (limit_s_ <= 0 || step_.lab().now_us() < limit_s_ * 1e6)) {
       bus_.HandleReady();
@@ -369,7 +369,10 @@ class LabProcess {
     if (!rack_) subs_.Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [this](const auto& m) { h_.OnArm(m); });
     subs_.Add<slb_lcm::treadmill_t>(comm::kTreadmillCommandChannel, [this](const auto& m) { h_.OnTreadmill(m); });
     subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { h_.events.OnEvent(m); });
-    subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { h_.clock.OnMessage(m, BusClockUs()); });
+    subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) {
+      h_.clock.OnMessage(m, LocalBusClockUs());
+      comm::UseForBusClock(h_.clock);  // every stamp and check of this process on the runner's timeline
+    });
     if (o.start_belt_mps) h_.belt_command = *o.start_belt_mps;
   }
 
@@ -403,10 +406,12 @@ class LabProcess {
   // The lab of `slb session run --lab lcm`: idle (lab_idle once a second; with Kortex arms the
   // parked arms step at 1 kHz) until the runner's trial_start, then that trial.
   void Session() {
-    const std::int64_t t0 = BusClockUs();
+    // Intervals on this machine's clock: the bus clock steps when its offset to the runner's is
+    // first known (by seconds across machines), the stamps on the wire are on the bus clock.
+    const std::int64_t t0 = LocalBusClockUs();
     std::int64_t last_idle = 0;
     std::optional<DeadlineLoop> idle;  // with Kortex arms: the parked arms' 1 kHz between trials
-    while (!StopRequested() && (o_.duration_s <= 0 || BusClockUs() - t0 < o_.duration_s * 1e6)) {
+    while (!StopRequested() && (o_.duration_s <= 0 || LocalBusClockUs() - t0 < o_.duration_s * 1e6)) {
       if (h_.events.pending_start) {
         const comm::TrialStart start = *h_.events.pending_start;
         h_.events.pending_start.reset();
@@ -416,12 +421,12 @@ class LabProcess {
         continue;
       }
       h_.AskClock(&bus_);
-      const std::int64_t now = BusClockUs();
-      if (now - last_idle >= 1000000) {
-        const slb_lcm::trial_event_t e =
-            comm::MakeEvent(now, -1, comm::kEventLabIdle, comm::ClockWords(h_.clock, now), comm::Sender::kLab, &h_.stamp);
+      const std::int64_t local = LocalBusClockUs();
+      if (local - last_idle >= 1000000) {
+        const slb_lcm::trial_event_t e = comm::MakeEvent(BusClockUs(), -1, comm::kEventLabIdle,
+                                                         comm::ClockWords(h_.clock, local), comm::Sender::kLab, &h_.stamp);
         bus_.Publish(comm::kTrialEventChannel, e);
-        last_idle = now;
+        last_idle = local;
       }
       if (rack_) {
         if (!idle) idle.emplace(std::chrono::microseconds(1000));
@@ -440,6 +445,15 @@ class LabProcess {
   void Trial(const comm::TrialStart& start) {
     h_.stamp.session = start.session;
     h_.stamp.nonce = start.nonce;
+    if (!comm::ClockUsable(h_.clock)) {  // not live: its stamps cannot be put on the runner's timeline
+      const std::string why = "slb-lab: " + comm::ClockWords(h_.clock, LocalBusClockUs()) + " (more than " +
+                              std::to_string(static_cast<int>(comm::kMaxClockUncertaintyUs)) + " us): trial refused";
+      std::fprintf(stderr, "%s\n", why.c_str());
+      bus_.Publish(comm::kTrialEventChannel,
+                   comm::MakeEvent(BusClockUs(), start.trial, comm::kEventFault, why, comm::Sender::kLab, &h_.stamp));
+      h_.stamp.nonce = 0;
+      return;
+    }
     const sim::LabTrial trial = VirtualTrial(res_, start.task, start.condition, start.participant, start.height_m,
                                              start.mass_kg, start.seed, start.trial);
     c_.stop = "none";
@@ -468,7 +482,7 @@ class LabProcess {
     s.dropped_messages = subs_.dropped();
     s.datagrams = bus_.datagrams();
     s.auth = comm::ToJson(bus_.auth());
-    s.clock = comm::ToJson(h_.clock, BusClockUs());
+    s.clock = comm::ToJson(h_.clock, LocalBusClockUs());
     s.overruns = c_.overruns;
     s.trial_setup_ms_max = c_.setup_ms_max;
     s.stop = c_.stop;
@@ -495,7 +509,12 @@ class LabProcess {
 
 }  // namespace
 
-LabProcessSummary RunLabProcess(const LabProcessOptions& o) { return LabProcess(o).Run(); }
+LabProcessSummary RunLabProcess(const LabProcessOptions& o) {
+  if (o.test_clock_offset_us != 0 || o.test_clock_drift_ppm != 0) {
+    SetBusClockSkewForTest(o.test_clock_offset_us, o.test_clock_drift_ppm);
+  }
+  return LabProcess(o).Run();
+}
 
 nlohmann::json LabProcessSummary::ToJson() const {
   nlohmann::json j{{"seconds", seconds},

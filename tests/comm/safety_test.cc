@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "comm/bus_trust.h"
+#include "comm/clock_exchange.h"
 #include "comm/trial_wire.h"
 #include "model/backpack.h"
 #include "model/study.h"
@@ -233,8 +234,15 @@ class LabUnderSpoofing : public ::testing::Test {
         fault_ = m.detail;
       }
     });
+    // The test plays the runner: it answers the lab's clock requests (comm/clock_exchange.h), so the
+    // lab knows its clock and takes the trial.
+    listen_->On("SLB_CLOCK", [this](const lcm::ReceiveBuffer& rb, std::int64_t arrival) {
+      slb_lcm::clock_sync_t request, answer;
+      if (request.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
+      if (comm::ClockAnswerTo(request, arrival, NowUs(), &answer)) bus_->publish("SLB_CLOCK", &answer);
+    });
     runner_.session = comm::NewNonce();
-    usleep(500000);
+    listen_->Pump(700);
   }
   void TearDown() override {
     kill(lab_, SIGTERM);

@@ -27,3 +27,8 @@ slb_add_test(NAME lab_test SOURCES stop_rules_test.cc wire_record_test.cc live_c
 # heartbeat; SERIAL: timing).
 slb_add_test(NAME lab_key_safety_test SOURCES lab_key_safety_test.cc
   DEPS slb_comm slb_model nlohmann_json::nlohmann_json LABELS lab SERIAL NEEDS slb-lab slb-controller)
+
+# Issue 23: the lab on two machines (two network namespaces joined by a veth link, made by the test
+# as root and removed after), the lab's clock 2.5 s ahead and drifting 50 ppm (SERIAL: timing).
+slb_add_test(NAME lab_netns_session_test SOURCES netns_session_test.cc
+  DEPS slb_store slb_comm SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS lab SERIAL NEEDS slb slb-lab slb-controller)

@@ -27,6 +27,7 @@
 #include "comm/bus.h"
 #include "comm/bus_trust.h"
 #include "comm/channels.h"
+#include "comm/clock_exchange.h"
 #include "comm/lab_key.h"
 #include "comm/translate.h"
 #include "comm/trial_wire.h"
@@ -69,6 +70,23 @@ class LabKeySafety : public ::testing::TestWithParam<bool> {
     attacker_ = std::make_unique<lcm::LCM>(url_);
     ASSERT_TRUE(attacker_->good());
     listen_ = std::make_unique<RawListener>(attacker_.get());
+    // The test plays the runner: it answers the processes' clock requests (comm/clock_exchange.h),
+    // signed when it holds the key, so they know their clock and take trials.
+    listen_->On(comm::kClockChannel, [this](const lcm::ReceiveBuffer& rb, std::int64_t arrival) {
+      slb_lcm::clock_sync_t request, answer;
+      if (request.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
+      if (comm::ClockAnswerTo(request, arrival, NowUs(), &answer)) own_->Publish(comm::kClockChannel, answer);
+    });
+  }
+  void TearDown() override {
+    // A test that stopped early leaves none of its processes behind: each child still running
+    // (waitpid: 0, so not reaped and ours) is killed and reaped.
+    for (const pid_t pid : started_) {
+      if (waitpid(pid, nullptr, WNOHANG) == 0) {
+        kill(pid, SIGKILL);
+        waitpid(pid, nullptr, 0);
+      }
+    }
   }
   std::vector<std::string> KeyArgs() const {
     return keyed_ ? std::vector<std::string>{"--lab-key", key_file_}
@@ -79,7 +97,9 @@ class LabKeySafety : public ::testing::TestWithParam<bool> {
     argv.push_back("--lcm-url");
     argv.push_back(url_);
     argv.push_back("--summary-json");
-    return Spawn(argv, dir_.File(out));
+    const pid_t pid = Spawn(argv, dir_.File(out));
+    started_.push_back(pid);
+    return pid;
   }
   nlohmann::json Stop(pid_t pid, const std::string& out) {
     kill(pid, SIGTERM);
@@ -147,6 +167,7 @@ class LabKeySafety : public ::testing::TestWithParam<bool> {
   comm::Stamp sniffed_;
   std::vector<std::int64_t> ready_nonces_;
   std::int64_t fault_us_{0};
+  std::vector<pid_t> started_;
 };
 
 // The rogue trial: a trial_start of the attacker's own session to the idle lab.
