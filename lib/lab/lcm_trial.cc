@@ -11,6 +11,7 @@
 #include "comm/bus.h"
 #include "comm/bus_trust.h"
 #include "comm/channels.h"
+#include "comm/clock_exchange.h"
 #include "comm/plausible.h"
 #include "comm/safe_subscribe.h"
 #include "comm/translate.h"
@@ -65,6 +66,7 @@ struct LcmTrialExecutor::Receiver {
     std::map<std::string, std::int64_t> marker_ids;  // by name, looked up as names first appear
     std::vector<store::MocapSample> mocap_rows;
     // What was heard (wall clock of arrival, µs).
+    std::string lab_clock;  // lab_ready's detail: the lab's clock offset and uncertainty to the runner's
     bool lab_ready{false};
     std::string lab_fault;
     std::int64_t last_lab_us{0}, last_controller_us{0};
@@ -102,7 +104,7 @@ struct LcmTrialExecutor::Receiver {
   const model::BackpackModel& backpack;
   int num_arms;
   comm::PlausibleBounds bounds;
-  std::int64_t heard_idle_us{0};  // the last lab_idle event (between trials)
+  std::int64_t heard_idle_us{0};  // the last lab_idle event (between trials) of a lab that knows its clock
   TrialState trial;
 
   /// Opens `target`'s trial (nonce 0: none, what is heard is dropped).
@@ -132,11 +134,15 @@ struct LcmTrialExecutor::Receiver {
     const auto sender = static_cast<comm::Sender>(msg.sender);
     if (sender != comm::Sender::kLab && sender != comm::Sender::kController) return;  // our own echo, others
     if (msg.kind == comm::kEventLabIdle) {  // the idle lab's beacon: the preflight's answer
-      if (sender == comm::Sender::kLab) heard_idle_us = BusClockUs();
+      // Heard once the lab knows its clock to this one's (or says nothing of it).
+      if (sender == comm::Sender::kLab && comm::ClockWordsKnown(msg.detail)) heard_idle_us = BusClockUs();
       return;
     }
     if (!Ours(msg.session, msg.nonce) || !comm::PlausibleTime(msg.utime, BusClockUs())) return;
-    if (msg.kind == comm::kEventLabReady && sender == comm::Sender::kLab) trial.lab_ready = true;
+    if (msg.kind == comm::kEventLabReady && sender == comm::Sender::kLab) {
+      trial.lab_ready = true;
+      trial.lab_clock = msg.detail;  // the lab's clock to this one's, as it estimates it
+    }
     if (msg.kind == comm::kEventFault && trial.lab_fault.empty()) trial.lab_fault = msg.detail;
   }
   void OnMocap(const slb_lcm::mocap_frame_t& msg) {
@@ -312,7 +318,7 @@ class LcmTrialExecutor::Trial {
     start.session = ex_.stamp_.session;
     start.nonce = ex_.stamp_.nonce;
     const slb_lcm::trial_event_t announce = comm::ToMessage(BusClockUs(), start, &ex_.stamp_);
-    ex_.bus_->lcm().publish(comm::kTrialEventChannel, &announce);
+    ex_.bus_->Publish(comm::kTrialEventChannel, announce);
     asked_us_ = last_alive_us_ = BusClockUs();
   }
 
@@ -454,6 +460,9 @@ class LcmTrialExecutor::Trial {
     if (bad > 0) notes.push_back(std::to_string(bad) + " malformed message(s) ignored");
     const std::uint64_t refused = ex_.bus_->datagrams().refused() - ex_.refused_before_;
     if (refused > 0) notes.push_back(std::to_string(refused) + " broken LCM datagram(s) refused");
+    if (!t.lab_clock.empty()) notes.push_back("lab " + t.lab_clock);
+    const std::uint64_t unauthentic = ex_.Unauthentic() - ex_.unauthentic_before_;
+    if (unauthentic > 0) notes.push_back(std::to_string(unauthentic) + " unauthenticated message(s) refused (lab key)");
     if (t.implausible > 0) {
       notes.push_back(std::to_string(t.implausible) + " implausible message(s) refused, not recorded (first: " +
                       t.first_implausible + ")");
@@ -493,14 +502,14 @@ class LcmTrialExecutor::Trial {
   void Publish(const char* kind, const std::string& detail) {
     const slb_lcm::trial_event_t e =
         comm::MakeEvent(BusClockUs(), plan_.index, kind, detail, comm::Sender::kRunner, &ex_.stamp_);
-    ex_.bus_->lcm().publish(comm::kTrialEventChannel, &e);
+    ex_.bus_->Publish(comm::kTrialEventChannel, e);
   }
   void CommandBelt(double speed_mps) {
     slb_lcm::treadmill_t t{};
     t.utime = BusClockUs();
     t.belt_speed = speed_mps;
     ex_.stamp_.Apply(&t);
-    ex_.bus_->lcm().publish(comm::kTreadmillCommandChannel, &t);
+    ex_.bus_->Publish(comm::kTreadmillCommandChannel, t);
   }
   // The bus for `ms`, with the runner's heartbeat (runner_alive) every kRunnerAlivePeriodUs: while
   // it beats, the lab keeps the belt and the controller the arms.
@@ -529,7 +538,11 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options) : LcmTrialExe
 
 LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bus) : options_(options) {
   if (bus == nullptr) {
-    own_bus_ = std::make_unique<comm::Bus>(options_.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options_.lcm_url);
+    std::string key_words;
+    std::optional<comm::LabKey> key = comm::ResolveLabKey(options_.lab_key, &key_words);
+    std::fprintf(stderr, "slb session run: %s\n", key_words.c_str());
+    own_bus_ = std::make_unique<comm::Bus>(options_.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : options_.lcm_url,
+                                           key);
   }
   bus_ = bus != nullptr ? bus : own_bus_.get();
   const std::string ttl_warning = comm::CheckLcmUrl(bus_->url(), options_.allow_lcm_ttl);
@@ -551,9 +564,18 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bu
   subs_->Add<slb_lcm::arm_status_t>(comm::kArmStatusChannel, [r](const auto& m) { r->OnArmStatus(m); });
   subs_->Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [r](const auto& m) { r->OnArmCommand(m); });
   subs_->Add<slb_lcm::controller_status_t>(comm::kControllerStatusChannel, [r](const auto& m) { r->OnController(m); });
+  subs_->Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { AnswerClock(m); });
+}
+
+void LcmTrialExecutor::AnswerClock(const slb_lcm::clock_sync_t& request) {
+  const std::int64_t received_us = BusClockUs();
+  slb_lcm::clock_sync_t answer;
+  if (comm::ClockAnswerTo(request, received_us, BusClockUs(), &answer)) bus_->Publish(comm::kClockChannel, answer);
 }
 
 LcmTrialExecutor::~LcmTrialExecutor() = default;
+
+std::uint64_t LcmTrialExecutor::Unauthentic() const { return bus_->auth() != nullptr ? bus_->auth()->refused() : 0; }
 
 std::string LcmTrialExecutor::Preflight() {
   const std::int64_t asked = BusClockUs();
@@ -577,6 +599,7 @@ TrialOutcome LcmTrialExecutor::Run(const TrialPlan& plan, const store::Participa
   }
   dropped_before_ = subs_->dropped();  // the counts are the executor's: this trial's share
   refused_before_ = bus_->datagrams().refused();
+  unauthentic_before_ = Unauthentic();
   stamp_.nonce = comm::NewNonce();  // the trial's identity on the wire
   receiver_->Open(Receiver::Target{plan.index, stamp_.session, stamp_.nonce, trial_id, plan.clock_origin_us, recorder, database});
   return Trial(this, plan, participant, live, abort).Run();
