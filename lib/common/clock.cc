@@ -53,6 +53,16 @@ void SetBusClockSkewForTest(double offset_us, double drift_ppm) {
   skew_offset_us.store(offset_us, std::memory_order_relaxed);
 }
 
+double TestSkewTrueOffsetUs(std::int64_t local_us) {
+  const double offset = skew_offset_us.load(std::memory_order_relaxed);
+  const double drift = skew_drift.load(std::memory_order_relaxed);
+  if (offset == 0 && drift == 0) return std::nan("");
+  // local = mono + offset + drift (mono − from)  ⇒  mono = (local − offset + drift from) / (1 + drift)
+  const double from = skew_from_us.load(std::memory_order_relaxed);
+  const double mono = (static_cast<double>(local_us) - offset + drift * from) / (1 + drift);
+  return mono - static_cast<double>(local_us);
+}
+
 double ThreadCpuUs() {
   timespec ts{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);

@@ -44,5 +44,9 @@ void SetBusClockToRunner(const BusClockTranslation& translation);
 /// A test's other machine: LocalBusClockUs = MonotonicUs + offset_us + drift_ppm·1e-6·(MonotonicUs −
 /// the call's MonotonicUs). slb-lab's and slb-controller's --test-clock-offset / --test-clock-drift.
 void SetBusClockSkewForTest(double offset_us, double drift_ppm);
+/// With a test's skew: the true offset of MonotonicUs (the runner's clock when it shares this
+/// kernel, as network namespaces do) minus LocalBusClockUs at local time `local_us`, µs; NaN
+/// without a skew. What a test compares a process's estimate with.
+double TestSkewTrueOffsetUs(std::int64_t local_us);
 
 }  // namespace slb

@@ -370,9 +370,18 @@ class LabProcess {
     subs_.Add<slb_lcm::treadmill_t>(comm::kTreadmillCommandChannel, [this](const auto& m) { h_.OnTreadmill(m); });
     subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { h_.events.OnEvent(m); });
     subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) {
-      h_.clock.OnMessage(m, LocalBusClockUs());
+      const std::int64_t arrival = LocalBusClockUs();
+      const long before = h_.clock.answers();
+      h_.clock.OnMessage(m, arrival);
       comm::UseForBusClock(h_.clock);  // every stamp and check of this process on the runner's timeline
+      // With a test's clock skew, the estimate's error against the injected truth, per answer.
+      const double truth = TestSkewTrueOffsetUs(arrival);
+      if (h_.clock.answers() > before && comm::ClockUsable(h_.clock) && !std::isnan(truth) &&
+          clock_errors_us_.size() < clock_errors_us_.capacity()) {
+        clock_errors_us_.push_back(static_cast<float>(std::abs(h_.clock.sync().OffsetAt(arrival) - truth)));
+      }
     });
+    if (o.test_clock_offset_us != 0 || o.test_clock_drift_ppm != 0) clock_errors_us_.reserve(1 << 16);
     if (o.start_belt_mps) h_.belt_command = *o.start_belt_mps;
   }
 
@@ -483,6 +492,7 @@ class LabProcess {
     s.datagrams = bus_.datagrams();
     s.auth = comm::ToJson(bus_.auth());
     s.clock = comm::ToJson(h_.clock, LocalBusClockUs());
+    if (!clock_errors_us_.empty()) s.clock["test_error_us"] = TimingSummary::Of(clock_errors_us_).ToJson();
     s.overruns = c_.overruns;
     s.trial_setup_ms_max = c_.setup_ms_max;
     s.stop = c_.stop;
@@ -505,6 +515,7 @@ class LabProcess {
   Counters c_;
   long trials_{0};
   std::string realtime_;  // why SCHED_FIFO was not granted ("" = granted)
+  std::vector<float> clock_errors_us_;  // tests with a clock skew: |estimate − truth| per answer
 };
 
 }  // namespace

@@ -7,7 +7,8 @@
 // (tests/lab/lcm_session_test.cc): every trial completed, every stream at its device's rate, the
 // lab's samples inside the trial's window on the runner's clock (they would be 2.5 s off
 // untranslated), the arms driven in Comp, no runner-silent stop; and the lab's offset recorded with
-// each trial within 2 ms of the injected one (2.5 s plus 50 ppm of the elapsed time).
+// each trial within 2 ms of the injected one (2.5 s plus 50 ppm of the elapsed time), its estimate
+// within 1 ms of the truth at the 99th percentile of every answer of the session.
 // Skipped (said) when not run as root or when the kernel refuses namespaces.
 #include <signal.h>
 #include <sqlite3.h>
@@ -146,6 +147,11 @@ TEST_F(TwoMachines, ACompSessionRunsWithTheLabsClockShiftedAndDrifting) {
   EXPECT_EQ(l["runner_silent_stops"].get<long>(), 0);
   EXPECT_EQ(c["runner_silent_holds"].get<long>(), 0);
   EXPECT_EQ(l["auth"]["refused"].get<long>(), 0) << l["auth"];
+  // The lab's estimate against the injected truth at every answer while it was live (the
+  // alignment of its stamps with the runner's): within 1 ms at the 99th percentile.
+  const nlohmann::json error = l["clock"].value("test_error_us", nlohmann::json());
+  ASSERT_TRUE(error.is_object()) << l["clock"];
+  EXPECT_LT(error["p99"].get<double>(), 1000.0) << error;
   // The controller shares the runner's machine: its offset is within its uncertainty of 0.
   EXPECT_LE(std::abs(c["clock"]["offset_us"].get<double>()), c["clock"]["uncertainty_us"].get<double>());
 
