@@ -103,7 +103,11 @@ class LabKeySafety : public ::testing::TestWithParam<bool> {
   }
   nlohmann::json Stop(pid_t pid, const std::string& out) {
     kill(pid, SIGTERM);
-    EXPECT_TRUE(slb::testing::WaitSucceeded(pid)) << out;
+    // 0 between trials; 128 + 15 when the signal ended a running trial (the process held and said so).
+    int status = 0;
+    EXPECT_EQ(::waitpid(pid, &status, 0), pid) << out;
+    EXPECT_TRUE(WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 128 + SIGTERM))
+        << out << ": status " << status;
     const nlohmann::json j = slb::testing::ReadSummaryJson(dir_.File(out));
     std::printf("%s %s: auth %s\n", keyed_ ? "with the key" : "without a key", out.c_str(),
                 j.value("auth", nlohmann::json()).dump().c_str());
