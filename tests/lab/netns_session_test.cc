@@ -134,9 +134,10 @@ TEST_F(TwoMachines, ACompSessionRunsWithTheLabsClockShiftedAndDrifting) {
                                   "--allow-lcm-ttl", "--duration", "0", "--summary-json"}),
                           dir_.File("ctl.json"));
   usleep(500000);
-  const auto run = RunCommand(kIp + " netns exec " + a_ + " " + kApps + "slb/slb session run --db " +
-                              db_path + " --participant P01 --protocol " + protocol +
-                              " --lab lcm --lcm-url '" + url + "' --allow-lcm-ttl --yes");
+  // An Enter per trial and one per retry after a fault (--yes is refused with --lab lcm).
+  const auto run = RunCommand(slb::testing::Answering(
+      6, kIp + " netns exec " + a_ + " " + kApps + "slb/slb session run --db " + db_path + " --participant P01 --protocol " +
+             protocol + " --lab lcm --lcm-url '" + url + "' --allow-lcm-ttl"));
   const nlohmann::json l = StopAndRead(lab, dir_.File("lab.json"));
   const nlohmann::json c = StopAndRead(ctl, dir_.File("ctl.json"));
   std::printf("%s\nlab clock: %s\ncontroller clock: %s\n", run.out.c_str(),
