@@ -314,9 +314,11 @@ TEST(LcmSafety, ASecondMocapPublisherEndsTheTrialAndIsNotRecorded) {
     ++spoofed;
   });
   usleep(500000);
+  // One Enter: the first trial (--yes is refused with --lab lcm); then the end of input quits.
+  testutil::WriteBytes(dir.File("enter.txt"), "\n");
   const pid_t runner = Spawn({AppsDir() + "slb/slb", "session", "run", "--db", db_path, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url, "--yes"},
-                             dir.File("runner.out"));
+                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+                             dir.File("runner.out"), dir.File("enter.txt"));
   const std::int64_t started = NowUs();
   while (std::abs(belt) < 0.01 && NowUs() - started < 10000000) listen.Pump(2);
   ASSERT_GE(std::abs(belt), 0.01) << "the belt never started";
@@ -331,7 +333,7 @@ TEST(LcmSafety, ASecondMocapPublisherEndsTheTrialAndIsNotRecorded) {
   out << in.rdbuf();
   std::printf("spoofed frames sent: %ld\n%s\n", spoofed, out.str().c_str());
   EXPECT_GT(spoofed, 0);
-  // Each attempt the spoofer overlapped ends as a fault naming it (the runner retries a faulted trial).
+  // The attempt the spoofer overlapped ends as a fault naming it.
   const double faulted = Scalar(db_path, "SELECT COUNT(*) FROM trials WHERE status = 'incomplete' AND stop_reason = 'fault'");
   EXPECT_GE(faulted, 1.0) << "a trial with two motion-capture streams was stored as whole";
   EXPECT_EQ(Scalar(db_path, "SELECT COUNT(*) FROM events WHERE kind = 'fault' AND detail LIKE "
