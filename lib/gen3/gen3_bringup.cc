@@ -50,4 +50,28 @@ std::int64_t RunAtOneKilohertz(const std::function<bool(std::int64_t k, std::int
   return missed;
 }
 
+void RunServoing(const BringupArm& arm, const model::ArmModel& model,
+                 const std::function<bool(KortexGen3Driver& driver, std::int64_t k, std::int64_t now_us)>& cycle,
+                 ServoingRun* run) {
+  run->address = arm.connection.address;
+  KortexDriverConfig config = arm.driver;
+  config.hold_wrist_at_measured = true;
+  KortexGen3Driver driver(arm.connection, arm.credentials, model, arm.limits, config);
+  if (driver.Configure() != drivers::ReturnType::kOk) {
+    run->error = driver.error();
+    return;
+  }
+  run->arm_state_before = kortex::pb::ArmState_Name(driver.arm_state_at_configure());
+  if (driver.Activate() != drivers::ReturnType::kOk) {
+    run->error = driver.error();
+    return;
+  }
+  const std::int64_t missed =
+      RunAtOneKilohertz([&](std::int64_t k, std::int64_t now_us) { return cycle(driver, k, now_us); });
+  if (driver.Deactivate() != drivers::ReturnType::kOk) run->error = driver.error();
+  run->link = LinkReportOf(driver, missed);
+  run->servoing_restored = driver.servoing_restored();
+  run->fault = driver.fault();
+}
+
 }  // namespace slb::gen3

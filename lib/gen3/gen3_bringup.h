@@ -48,6 +48,26 @@ struct LinkReport {
 };
 LinkReport LinkReportOf(const KortexGen3Driver& driver, std::int64_t deadlines_missed);
 
+/// What every bring-up run in low-level servoing reports, whatever it commanded (hold, jog).
+struct ServoingRun {
+  std::string address;
+  std::string arm_state_before;  // "ARMSTATE_SERVOING_READY", ...
+  LinkReport link;
+  bool servoing_restored{false};
+  std::string fault;  // the driver's latched fault ("" when none)
+  std::string error;  // why configure / activate / deactivate failed ("" when they did not)
+  bool ok() const { return fault.empty() && error.empty() && servoing_restored; }
+};
+
+/// The one bring-up sequence: `arm`'s driver (J5-J7 held where they are measured) configured and
+/// activated (low-level servoing entered as the arm enters it), `cycle(driver, k, now_us)` run at
+/// 1 kHz (RunAtOneKilohertz) until it returns false, the driver deactivated (single-level servoing
+/// restored, sessions closed), and *run filled. `cycle` is never called when configure or activate
+/// failed (run->error says why).
+void RunServoing(const BringupArm& arm, const model::ArmModel& model,
+                 const std::function<bool(KortexGen3Driver& driver, std::int64_t k, std::int64_t now_us)>& cycle,
+                 ServoingRun* run);
+
 /// Runs `cycle(k, now_us)` on absolute 1 ms deadlines of the monotonic clock (k = 0, 1, ...; now_us
 /// = MonotonicUs) until it returns false. Returns the slots missed.
 std::int64_t RunAtOneKilohertz(const std::function<bool(std::int64_t k, std::int64_t now_us)>& cycle);

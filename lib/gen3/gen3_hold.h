@@ -19,15 +19,7 @@ struct Gen3HoldOptions {
   double seconds{5.0};
 };
 
-struct Gen3HoldReport {
-  std::string address;
-  LinkReport link;
-  std::string arm_state_before;  // "ARMSTATE_SERVOING_READY", ...
-  bool servoing_restored{false};
-  std::string fault;  // the driver's latched fault ("" when none)
-  std::string error;  // why configure / activate / deactivate failed ("" when they did not)
-  bool ok() const { return fault.empty() && error.empty() && servoing_restored; }
-};
+struct Gen3HoldReport : ServoingRun {};
 
 /// Runs the hold on the Gen3 described by `options`, whose joint limits are `model`'s.
 Gen3HoldReport RunGen3Hold(const Gen3HoldOptions& options, const model::ArmModel& model,

@@ -72,27 +72,14 @@ JogPlan PlanJog(const model::ArmModel& model, const drivers::LimiterConfig& limi
 Gen3JogReport RunGen3Jog(const Gen3JogOptions& options, const model::ArmModel& model,
                          const std::function<bool()>& stop) {
   Gen3JogReport report;
-  report.address = options.arm.connection.address;
-  KortexDriverConfig config = options.arm.driver;
-  config.hold_wrist_at_measured = true;
-  KortexGen3Driver driver(options.arm.connection, options.arm.credentials, model, options.arm.limits, config);
-  // Plan against the limits before anything moves; the start angle comes from the arm.
-  if (driver.Configure() != drivers::ReturnType::kOk) {
-    report.error = driver.error();
-    return report;
-  }
-  report.arm_state_before = kortex::pb::ArmState_Name(driver.arm_state_at_configure());
-  if (driver.Activate() != drivers::ReturnType::kOk) {
-    report.error = driver.error();
-    return report;
-  }
   const int j = options.joint - 1;
   drivers::ArmState measured;
   drivers::ArmCommand start;
   std::int64_t t0_us = 0, end_us = 0;  // the move's start; when the hold after it ends
   bool braking = false;
   const std::int64_t hold_us = static_cast<std::int64_t>(options.hold_s * 1e6);
-  const std::int64_t missed = RunAtOneKilohertz([&](std::int64_t k, std::int64_t now_us) {
+  // Plan against the limits before anything moves; the start angle comes from the arm's first read.
+  const auto cycle = [&](KortexGen3Driver& driver, std::int64_t k, std::int64_t now_us) {
     const bool fresh = driver.Read(now_us, &measured) == drivers::ReturnType::kOk;
     if (k == 0) {
       start.q = measured.q;
@@ -125,13 +112,10 @@ Gen3JogReport RunGen3Jog(const Gen3JogOptions& options, const model::ArmModel& m
     }
     driver.Write(now_us, c);
     return now_us < end_us;
-  });
+  };
+  RunServoing(options.arm, model, cycle, &report);
   report.reached_rad = measured.q[j];
-  if (driver.Deactivate() != drivers::ReturnType::kOk && report.error.empty()) report.error = driver.error();
   if (!report.plan.error.empty()) report.error = report.plan.error;
-  report.link = LinkReportOf(driver, missed);
-  report.servoing_restored = driver.servoing_restored();
-  report.fault = driver.fault();
   return report;
 }
 

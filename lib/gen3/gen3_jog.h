@@ -51,19 +51,13 @@ struct Gen3JogOptions {
   double hold_s{2.0};  // after the move (or the stop), still in low-level servoing
 };
 
-struct Gen3JogReport {
-  std::string address;
-  std::string arm_state_before;
+struct Gen3JogReport : ServoingRun {
   JogPlan plan;
   bool completed{false};  // the move ran to its end
   bool stopped{false};    // stop() ended it
   double reached_rad{0};  // the joint's last measured angle
   double peak_measured_speed_radps{0};
   double max_tracking_error_rad{0};  // |measured - commanded| of the joint during the move
-  LinkReport link;
-  bool servoing_restored{false};
-  std::string fault, error;
-  bool ok() const { return fault.empty() && error.empty() && servoing_restored; }
 };
 
 /// Runs the jog on the Gen3 described by `options`, whose joint limits are `model`'s.
