@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 
 #include "common/error.h"
 
@@ -123,6 +124,8 @@ Bus::Bus(const std::string& url, const std::optional<LabKey>& key)
   if (setsockopt(fd_, SOL_SOCKET, SO_REUSEPORT, &one, sizeof one) < 0) fail("SO_REUSEPORT");
   const int rcvbuf = a.recv_buf_bytes > 0 ? a.recv_buf_bytes : 2048 * 1024;  // liblcm's default
   setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);  // the kernel caps it: not an error
+  // The kernel's receive time of every datagram (arrival_age_us); without it, ages read 0.
+  setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_ANY);
@@ -196,8 +199,20 @@ int Bus::ReadOne() {
   msg.msg_namelen = sizeof from;
   msg.msg_iov = &vec;
   msg.msg_iovlen = 1;
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  msg.msg_control = control;
+  msg.msg_controllen = sizeof control;
   const ssize_t n = recvmsg(fd_, &msg, MSG_DONTWAIT | MSG_TRUNC);
   if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR ? 0 : -1;
+  arrival_age_us_ = 0;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+    if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_TIMESTAMPNS) continue;
+    timespec arrived{}, now{};
+    std::memcpy(&arrived, CMSG_DATA(c), sizeof arrived);
+    clock_gettime(CLOCK_REALTIME, &now);  // the kernel stamps with CLOCK_REALTIME
+    const std::int64_t age = (now.tv_sec - arrived.tv_sec) * 1000000LL + (now.tv_nsec - arrived.tv_nsec) / 1000;
+    arrival_age_us_ = std::clamp<std::int64_t>(age, 0, kMaxArrivalAgeUs);  // a step of the wall clock: bounded
+  }
   // MSG_TRUNC returns the datagram's real length: one larger than the buffer was cut; refuse it
   // (it cannot happen over IPv4, whose largest payload is kMaxUdpPayloadBytes).
   if (static_cast<std::size_t>(n) > kMaxUdpPayloadBytes || (msg.msg_flags & MSG_TRUNC) != 0) {

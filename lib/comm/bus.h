@@ -99,6 +99,15 @@ class Bus {
   /// what is left waits in the socket, whose buffer then drops the excess). Returns how many.
   int HandleReady(int max = 256);
 
+  /// How long the message being delivered (its last datagram) waited in the socket before this
+  /// process read it, µs: now minus the kernel's receive time (SO_TIMESTAMPNS), so a receiver can
+  /// stamp a message's arrival on any of its clocks as `clock now − age` however late its loop read
+  /// the socket (the clock exchange's t2 and t4, comm/clock_exchange.h). 0 when the kernel gave no
+  /// time (non-udpm URLs), at most kMaxArrivalAgeUs (a step of the wall clock, which the kernel
+  /// stamps with, is bounded there). Valid inside a subscriber's Deliver.
+  std::int64_t arrival_age_us() const { return arrival_age_us_; }
+  static constexpr std::int64_t kMaxArrivalAgeUs = 10'000'000;
+
   /// Datagram-level counts (udpm only; zero otherwise).
   const DatagramCounts& datagrams() const { return parser_.counts(); }
 
@@ -122,6 +131,7 @@ class Bus {
   std::vector<std::uint8_t> buffer_;                         // one datagram
   std::unique_ptr<MessageAuth> auth_;                        // with a lab key
   std::vector<std::uint8_t> out_;                            // Publish's encoding buffer
+  std::int64_t arrival_age_us_{0};                           // of the datagram last read
 };
 
 }  // namespace slb::comm

@@ -30,6 +30,8 @@ inline constexpr const char* kEventRunnerAlive = "runner_alive";
 inline constexpr const char* kEventFault = "fault";
 inline constexpr const char* kEventLabIdle = "lab_idle";
 inline constexpr const char* kEventLabReady = "lab_ready";
+// The controller's answer to a Comp trial_start: its clock to the runner's in words (ClockWords).
+inline constexpr const char* kEventControllerReady = "controller_ready";
 inline constexpr const char* kEventButtonRelease = "button_release";
 inline constexpr const char* kEventFootLift = "foot_lift";
 

@@ -358,6 +358,9 @@ class ControllerProcess {
   void Loop();
   // One cycle of the loop.
   void ReadSession();
+  // In a session, live only on the runner's timeline (comm/clock_exchange.h); one-trial mode has no
+  // runner, and its own clock is the only one.
+  bool ClockLive() const { return !o_.session || comm::ClockUsable(clock_); }
   void CheckHolds(std::int64_t now_us);
   void ReportArmFault(std::int64_t now_us);
   void Update(std::int64_t now_us);
@@ -393,7 +396,11 @@ class ControllerProcess {
   int signal_in_trial_{0};  // the stop signal that ended the loop during a trial
   // Faults that hold the arms: the runner's silence, implausible feedback, an implausible own command.
   std::int64_t hold_until_us_{0};
-  long silent_holds_{0}, implausible_holds_{0}, commands_refused_{0};
+  long silent_holds_{0}, implausible_holds_{0}, commands_refused_{0}, clock_holds_{0};
+  // A driving trial waits this long for a usable clock before it is refused.
+  static constexpr std::int64_t kClockWaitUs = 2000000;
+  std::int64_t clock_wait_until_us_{0};
+  bool ready_sent_{false};  // controller_ready published for this trial
   std::vector<double> silent_hold_ms_;  // from the runner's last valid message to the hold
   slb_lcm::trial_event_t fault_event_;  // said again every 100 ms of the hold (a lost packet is not lost news)
   std::int64_t fault_sent_us_{0};
@@ -435,7 +442,7 @@ ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
   if (!arms_) arms_ = std::make_unique<LcmArms>(&subs_, backpack_, sys_.num_arms(), &implausible_, &commands_);
   subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { events_.OnEvent(m); });
   subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) {
-    clock_.OnMessage(m, LocalBusClockUs());
+    clock_.OnMessage(m, LocalBusClockUs() - bus_.arrival_age_us());  // t4: the kernel's receive time
     comm::UseForBusClock(clock_);  // every stamp and check of this process on the runner's timeline
   });
   if (!o.session) {  // one-trial mode drives the arms from the start (from the first arm status over LCM)
@@ -472,7 +479,7 @@ void ControllerProcess::Loop() {
     CheckHolds(now);
     const bool ready = arms_->Read(now, phase_);  // read: the arms
     ReportArmFault(now);
-    const bool stepped = phase_.drive && ready;
+    const bool stepped = phase_.drive && ready && ClockLive();
     if (stepped) Update(now);  // update: the controller step
     Write(now, stepped);       // write: the arms, the controller's status
     loop.Wait();
@@ -519,6 +526,10 @@ void ControllerProcess::StartTrial(const comm::TrialStart& start) {
       std::string(model::ConditionName(start.condition)).c_str(), start.participant.c_str(),
       phase_.drive ? "the controller drives the arms" : "no controller in this condition, the arms hold");
   if (!phase_.drive) return;
+  // Not live without the runner's timeline (comm/clock_exchange.h): it holds until its clock is
+  // usable, for at most kClockWaitUs (the runner answers while it waits for the controller).
+  clock_wait_until_us_ = BusClockUs() + kClockWaitUs;
+  ready_sent_ = false;
   // Set up for this participant (allocates: between trials only).
   sys_.human = model::ComputeHumanSegments(table_, start.height_m, start.mass_kg);
   controller_.Setup(sys_, markers_, cfg_);
@@ -535,6 +546,13 @@ void ControllerProcess::CheckHolds(std::int64_t now_us) {
                now_us);
     events_.ended = true;
     ++silent_holds_;
+  }
+  if (phase_.drive && !ClockLive() && now_us >= clock_wait_until_us_) {
+    FaultTrial(comm::ClockWords(clock_, LocalBusClockUs()) + " (more than " +
+                   std::to_string(static_cast<int>(comm::kMaxClockUncertaintyUs)) +
+                   " us): not live, its stamps cannot be put on the runner's timeline",
+               now_us);
+    ++clock_holds_;
   }
   if (phase_.drive && !implausible_.first.empty()) {
     FaultTrial(implausible_.first, now_us);
@@ -602,6 +620,12 @@ void ControllerProcess::Update(std::int64_t now_us) {
 }
 
 void ControllerProcess::Write(std::int64_t now_us, bool stepped) {
+  if (stepped && !ready_sent_ && o_.session && phase_.trial >= 0) {  // the clock it drives by, for the trial's record
+    bus_.Publish(comm::kTrialEventChannel,
+                 comm::MakeEvent(now_us, phase_.trial, comm::kEventControllerReady,
+                                 comm::ClockWords(clock_, LocalBusClockUs()), comm::Sender::kController, &stamp_));
+    ready_sent_ = true;
+  }
   if (stepped) {
     arms_->Write(now_us, out_);
     status_pub_.Publish(comm::ToMessage(controller_.counts().steps, *status_, static_cast<int>(loop_->overruns())));
@@ -623,6 +647,7 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
   s.refused = events_.refused;
   s.implausible_feedback = implausible_.count;
   s.implausible_holds = implausible_holds_;
+  s.clock_holds = clock_holds_;
   s.commands_refused = commands_refused_;
   s.runner_silent_holds = silent_holds_;
   s.silent_hold_ms = silent_hold_ms_;

@@ -15,6 +15,7 @@ nlohmann::json ControllerProcessSummary::ToJson() const {
                    {"refused", comm::ToJson(refused)},
                    {"implausible_feedback", implausible_feedback},
                    {"implausible_holds", implausible_holds},
+                   {"clock_holds", clock_holds},
                    {"commands_refused", commands_refused},
                    {"runner_silent_holds", runner_silent_holds},
                    {"silent_hold_ms", silent_hold_ms},

@@ -56,6 +56,7 @@ struct ControllerProcessSummary {
   long bad_events{0};
   comm::TrustCounts refused;  // runner messages refused by bus_trust.h
   long implausible_feedback{0}, implausible_holds{0}, commands_refused{0};
+  long clock_holds{0};  // driving trials ended because the clock to the runner was unknown or too uncertain
   long runner_silent_holds{0};
   std::vector<double> silent_hold_ms;  // per hold: the runner's last valid message to the hold
   std::uint64_t dropped_messages{0};

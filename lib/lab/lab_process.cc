@@ -394,7 +394,7 @@ class LabProcess {
     subs_.Add<slb_lcm::treadmill_t>(comm::kTreadmillCommandChannel, [this](const auto& m) { h_.OnTreadmill(m); });
     subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { h_.events.OnEvent(m); });
     subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) {
-      const std::int64_t arrival = LocalBusClockUs();
+      const std::int64_t arrival = LocalBusClockUs() - bus_.arrival_age_us();  // t4: the kernel's receive time
       const long before = h_.clock.answers();
       h_.clock.OnMessage(m, arrival);
       comm::UseForBusClock(h_.clock);  // every stamp and check of this process on the runner's timeline

@@ -67,6 +67,7 @@ struct LcmTrialExecutor::Receiver {
     std::vector<store::MocapSample> mocap_rows;
     // What was heard (wall clock of arrival, µs).
     std::string lab_clock;  // lab_ready's detail: the lab's clock offset and uncertainty to the runner's
+    std::string controller_clock;  // controller_ready's detail (Comp): the same of the controller
     bool lab_ready{false};
     std::string lab_fault;
     std::int64_t last_lab_us{0}, last_controller_us{0};
@@ -143,6 +144,8 @@ struct LcmTrialExecutor::Receiver {
       trial.lab_ready = true;
       trial.lab_clock = msg.detail;  // the lab's clock to this one's, as it estimates it
     }
+    if (msg.kind == comm::kEventControllerReady && sender == comm::Sender::kController)
+      trial.controller_clock = msg.detail;  // the controller's clock to this one's, as it estimates it
     if (msg.kind == comm::kEventFault && trial.lab_fault.empty()) trial.lab_fault = msg.detail;
   }
   void OnMocap(const slb_lcm::mocap_frame_t& msg) {
@@ -461,6 +464,7 @@ class LcmTrialExecutor::Trial {
     const std::uint64_t refused = ex_.bus_->datagrams().refused() - ex_.refused_before_;
     if (refused > 0) notes.push_back(std::to_string(refused) + " broken LCM datagram(s) refused");
     if (!t.lab_clock.empty()) notes.push_back("lab " + t.lab_clock);
+    if (!t.controller_clock.empty()) notes.push_back("controller " + t.controller_clock);
     const std::uint64_t unauthentic = ex_.Unauthentic() - ex_.unauthentic_before_;
     if (unauthentic > 0) notes.push_back(std::to_string(unauthentic) + " unauthenticated message(s) refused (lab key)");
     if (t.implausible > 0) {
@@ -567,10 +571,24 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bu
   subs_->Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { AnswerClock(m); });
 }
 
+// t2 is the kernel's receive time, so the time a request waited in the socket is not in the
+// exchange's delay (δ = (t4 − t1) − (t3 − t2)) and a late answer is as good as a prompt one. But a
+// request that waited longer than the request period was queued while the runner did not read the
+// bus (at its prompt, in a rest), behind newer ones: of such a backlog one request is answered (at
+// most one per kStaleAnswerGapUs), not all. Answering a backlog of seconds at once sent ~50 answers
+// in 0.3 ms, which overflowed lcm-logger's subscription queue (liblcm's default, 30 messages) and
+// lost the trial_start published behind them.
 void LcmTrialExecutor::AnswerClock(const slb_lcm::clock_sync_t& request) {
-  const std::int64_t received_us = BusClockUs();
+  const std::int64_t now = BusClockUs(), age = bus_->arrival_age_us();
+  if (age > comm::ClockClient::kRequestPeriodUs) {
+    if (now - last_stale_answer_us_ < kStaleAnswerGapUs) {
+      ++stale_clock_requests_;
+      return;
+    }
+    last_stale_answer_us_ = now;
+  }
   slb_lcm::clock_sync_t answer;
-  if (comm::ClockAnswerTo(request, received_us, BusClockUs(), &answer)) bus_->Publish(comm::kClockChannel, answer);
+  if (comm::ClockAnswerTo(request, now - age, BusClockUs(), &answer)) bus_->Publish(comm::kClockChannel, answer);
 }
 
 LcmTrialExecutor::~LcmTrialExecutor() = default;

@@ -20,6 +20,7 @@
 
 #include "comm/bus.h"
 #include "comm/lcm_datagram.h"
+#include "common/clock.h"
 #include "tests/support/lcm_test_bus.h"
 
 namespace slb::comm {
@@ -257,6 +258,43 @@ TEST(LcmBus, ReadsWhatLiblcmPublishesShortAndFragmented) {
   EXPECT_TRUE(sink.refused.empty());
   EXPECT_EQ(bus.datagrams().unsubscribed, 1u);
   EXPECT_GT(bus.datagrams().datagrams, 3u) << "the 200 kB message came in several fragments";
+}
+
+// The kernel's receive time: a message read 50 ms after it arrived says it waited ~50 ms (the
+// clock exchange subtracts this wait, so a late read is not counted as wire delay), one read at
+// once says it waited a little.
+class AgeSink : public MessageSink {
+ public:
+  explicit AgeSink(const Bus* bus) : bus_(bus) {}
+  void Deliver(const void*, std::uint32_t) override { ages.push_back(bus_->arrival_age_us()); }
+  void Refuse(DatagramFault) override {}
+  std::vector<std::int64_t> ages;
+
+ private:
+  const Bus* bus_;
+};
+
+TEST(LcmBus, AMessageSaysHowLongItWaitedInTheSocket) {
+  const std::string url = slb::testing::SafetyUrl(15000, 2);
+  Bus bus(url);
+  ASSERT_TRUE(bus.own_receiver());
+  AgeSink sink(&bus);
+  bus.Subscribe("AGE", &sink);
+  lcm::LCM publisher(url);
+  const Bytes small = Payload(100);
+  usleep(20000);  // the kernel turns its receive stamps on a moment after the socket asks (a deferred switch)
+  publisher.publish("AGE", small.data(), static_cast<unsigned>(small.size()));
+  const std::int64_t t0 = MonotonicUs();
+  usleep(50000);
+  ASSERT_EQ(bus.Handle(0), 1);
+  const std::int64_t slept = MonotonicUs() - t0;
+  publisher.publish("AGE", small.data(), static_cast<unsigned>(small.size()));
+  for (int i = 0; i < 100 && sink.ages.size() < 2; ++i) bus.Handle(10);
+  ASSERT_EQ(sink.ages.size(), 2u);
+  EXPECT_GE(sink.ages[0], 50000 - 1000);  // the wall clock the kernel stamps with, ±1 ms of slew
+  EXPECT_LE(sink.ages[0], slept + 1000);
+  EXPECT_LT(sink.ages[1], sink.ages[0]);
+  EXPECT_GE(sink.ages[1], 0);
 }
 
 void SendTo(const std::string& url, const Bytes& d) {

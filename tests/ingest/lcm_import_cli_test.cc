@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -57,7 +58,13 @@ class LcmImportCliTest : public ::testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  // A failed run keeps its folder (logs, the lcm-logger file, both databases) for a diagnosis.
+  void TearDown() override {
+    if (HasFailure())
+      std::fprintf(stderr, "kept %s for a diagnosis\n", dir_.c_str());
+    else
+      fs::remove_all(dir_);
+  }
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
   fs::path dir_;
 };

@@ -199,6 +199,19 @@ TEST_F(TwoMachines, ACompSessionRunsWithTheLabsClockShiftedAndDrifting) {
         << clock;
     EXPECT_NEAR(offset_us, -2.5e6 - 750, 2000) << clock;
     EXPECT_LT(uncertainty_us, 5000) << clock;
+    // The Comp trial also keeps the controller's clock (controller_ready): on the runner's machine,
+    // so an offset within its uncertainty of 0.
+    if (cond == "Comp") {
+      const std::size_t ct = clock.find("controller clock offset to the runner ");
+      ASSERT_NE(ct, std::string::npos) << clock;
+      double c_offset_us = 1e9, c_uncertainty_us = 0;
+      ASSERT_EQ(std::sscanf(clock.c_str() + ct, "controller clock offset to the runner %lf us +/- %lf us",
+                            &c_offset_us, &c_uncertainty_us),
+                2)
+          << clock;
+      EXPECT_LE(std::abs(c_offset_us), c_uncertainty_us) << clock;
+      EXPECT_LT(c_uncertainty_us, 5000) << clock;
+    }
   }
   sqlite3_close(db);
 }
