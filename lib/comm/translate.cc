@@ -5,7 +5,7 @@
 namespace slb::comm {
 
 slb_lcm::mocap_frame_t ToMessage(const model::MarkerFrame& frame, const model::MarkerSet& set) {
-  slb_lcm::mocap_frame_t m;
+  slb_lcm::mocap_frame_t m{};
   m.utime = frame.utime_us;
   m.frame = frame.utime_us / 10000;
   m.num_markers = static_cast<int16_t>(set.size());
@@ -43,7 +43,7 @@ bool FromMessage(const slb_lcm::mocap_frame_t& msg, const model::MarkerSet& set,
 }
 
 slb_lcm::arm_status_t ToMessage(int arm, std::int32_t frame_id, const drivers::ArmState& s, std::int8_t state) {
-  slb_lcm::arm_status_t m;
+  slb_lcm::arm_status_t m{};
   m.utime = s.utime_us;
   m.arm = static_cast<int16_t>(arm);
   m.frame_id = frame_id;
@@ -71,7 +71,7 @@ bool FromMessage(const slb_lcm::arm_status_t& msg, int num_arms, drivers::ArmSta
 }
 
 slb_lcm::arm_command_t ToMessage(int arm, const drivers::ArmCommand& c, bool hold) {
-  slb_lcm::arm_command_t m;
+  slb_lcm::arm_command_t m{};
   m.utime = c.utime_us;
   m.arm = static_cast<int16_t>(arm);
   for (int j = 0; j < 7; ++j) {
@@ -96,7 +96,7 @@ bool FromMessage(const slb_lcm::arm_command_t& msg, int num_arms, drivers::ArmCo
 }
 
 slb_lcm::force_plate_t ToMessage(std::int64_t utime, int plate, const model::PlateReading& r) {
-  slb_lcm::force_plate_t m;
+  slb_lcm::force_plate_t m{};
   m.utime = utime;
   m.plate = static_cast<int16_t>(plate);
   for (int k = 0; k < 3; ++k) {
@@ -118,7 +118,7 @@ bool FromMessage(const slb_lcm::force_plate_t& msg, model::PlateReading* r) {
 }
 
 slb_lcm::controller_status_t ToMessage(std::int64_t step, const control::ControllerStatus& s, int overruns) {
-  slb_lcm::controller_status_t m;
+  slb_lcm::controller_status_t m{};
   m.utime = s.utime_us;
   m.step = step;
   m.mode = static_cast<int8_t>((s.flags & control::kStatusHold) ? 3 : 2);

@@ -11,7 +11,7 @@
 namespace slb::comm {
 
 slb_lcm::trial_event_t MakeEvent(std::int64_t utime, int trial, const std::string& kind, const std::string& detail) {
-  slb_lcm::trial_event_t m;
+  slb_lcm::trial_event_t m{};
   m.utime = utime;
   m.trial = trial;
   m.kind = kind;

@@ -154,7 +154,7 @@ std::vector<std::uint8_t> Encoded(const slb_lcm::trial_event_t& e) {
 TEST(MessageAuth, PythonsHmacAgreesAndTheGeneratedDecoderReadsTheSignedMessage) {
   const LabKey key = KeyOf(3);
   MessageAuth auth(key, 0x0102030405060708ULL);
-  slb_lcm::trial_event_t e;
+  slb_lcm::trial_event_t e{};
   e.utime = 1234567;
   e.trial = 4;
   e.kind = "runner_alive";
@@ -192,7 +192,7 @@ TEST(MessageAuth, PythonsHmacAgreesAndTheGeneratedDecoderReadsTheSignedMessage) 
 TEST(MessageAuth, VerifiesItsOwnAndRefusesUnsignedForeignTamperedReplayedAndMoved) {
   MessageAuth signer(KeyOf(1)), receiver(KeyOf(1)), stranger(KeyOf(2));
   receiver.Count(kTreadmillCommandChannel);
-  slb_lcm::trial_event_t e;
+  slb_lcm::trial_event_t e{};
   e.kind = "trial_end";
   const std::vector<std::uint8_t> payload = Encoded(e);
   const std::vector<std::uint8_t> good = Signed(&signer, kTreadmillCommandChannel, payload);

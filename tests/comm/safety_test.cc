@@ -145,7 +145,7 @@ TEST(Safety, ControllerKillBrakesTheLabsArms) {
   samples.reserve(20000);
   double speed = 0;  // the largest |qd| of the last status
   listen.On("SLB_ARM_STATUS", [&](const lcm::ReceiveBuffer& rb, std::int64_t) {
-    slb_lcm::arm_status_t m;
+    slb_lcm::arm_status_t m{};
     if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
     ArmSample s{m.utime, m.arm, {}, {}};
     speed = 0;
@@ -219,7 +219,7 @@ class LabUnderSpoofing : public ::testing::Test {
     bus_ = std::make_unique<lcm::LCM>(url_);
     listen_ = std::make_unique<RawListener>(bus_.get());
     listen_->On("SLB_TREADMILL_STATUS", [this](const lcm::ReceiveBuffer& rb, std::int64_t) {
-      slb_lcm::treadmill_t m;
+      slb_lcm::treadmill_t m{};
       if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
       if (m.nonce == runner_.nonce && m.nonce != 0) {
         belt_ = m.belt_speed;
@@ -228,7 +228,7 @@ class LabUnderSpoofing : public ::testing::Test {
       }
     });
     listen_->On("SLB_TRIAL_EVENT", [this](const lcm::ReceiveBuffer& rb, std::int64_t arrival) {
-      slb_lcm::trial_event_t m;
+      slb_lcm::trial_event_t m{};
       if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
       if (m.sender != static_cast<std::int8_t>(comm::Sender::kLab) || m.nonce != runner_.nonce) return;
       if (m.kind == comm::kEventLabReady) ready_ = true;

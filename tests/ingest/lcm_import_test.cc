@@ -84,7 +84,7 @@ slb_lcm::force_plate_t Plate(std::int64_t utime, int plate, double fz) {
 }
 
 slb_lcm::mocap_frame_t Frame(std::int64_t utime) {
-  slb_lcm::mocap_frame_t m;
+  slb_lcm::mocap_frame_t m{};
   m.utime = utime;
   m.frame = utime / 10000;
   m.num_markers = 2;

@@ -140,7 +140,7 @@ class LabKeySafety : public ::testing::TestWithParam<bool> {
   // The lab's events, as anyone on the bus reads them.
   void WatchLab() {
     listen_->On(comm::kTrialEventChannel, [this](const lcm::ReceiveBuffer& rb, std::int64_t arrival) {
-      slb_lcm::trial_event_t m;
+      slb_lcm::trial_event_t m{};
       if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
       if (m.sender == static_cast<std::int8_t>(comm::Sender::kRunner)) {
         captured_.emplace_back(static_cast<const std::uint8_t*>(rb.data),
@@ -221,7 +221,11 @@ TEST_P(LabKeySafety, ARogueTrialStartIsRefusedWithTheKey) {
 TEST_P(LabKeySafety, ArmCommandsFromAnyoneButAKeyHolderAreRefused) {
   const pid_t lab =
       Start({AppsDir() + "slb-lab/slb-lab", "--duration", "2.5", "--condition", "Comp"}, "lab_arms.json");
-  Run(600);
+  // From the lab's first arm status (a loaded machine starts it late): its arms listen from then.
+  bool arms_up = false;
+  listen_->On(comm::kArmStatusChannel, [&arms_up](const lcm::ReceiveBuffer&, std::int64_t) { arms_up = true; });
+  for (int i = 0; i < 500 && !arms_up; ++i) Run(10);
+  ASSERT_TRUE(arms_up) << "the lab published no arm status within 5 s";
   long sent = 0;
   Run(1200, 2, [&] {
     for (int arm = 0; arm < 2; ++arm) {
@@ -237,7 +241,7 @@ TEST_P(LabKeySafety, ArmCommandsFromAnyoneButAKeyHolderAreRefused) {
   std::printf("%s: %ld arm commands sent, %ld taken, auth %s\n", keyed_ ? "with the key" : "without a key",
               sent, s.value("arm_commands_received", -1L), s.value("auth", nlohmann::json()).dump().c_str());
   if (!keyed_) {
-    EXPECT_GT(s.value("arm_commands_received", 0L), sent / 2) << "expected without a key: the arms take them";
+    EXPECT_GT(s.value("arm_commands_received", 0L), sent / 2) << "expected without a key: the arms take them (summary " << s.dump() << ")";
     return;
   }
   EXPECT_EQ(s.value("arm_commands_received", -1L), 0) << "an arm command without the key was taken";

@@ -136,7 +136,7 @@ TEST(LcmSafety, RunnerKilledOrFrozenStopsTheBeltAndHoldsTheArms) {
     if (t_kill != 0 && t_rest == 0 && std::abs(belt) < 0.002) t_rest = at;  // it stays so for 100 ms
   });
   listen.On("SLB_TRIAL_EVENT", [&](const lcm::ReceiveBuffer& rb, std::int64_t at) {
-    slb_lcm::trial_event_t m;
+    slb_lcm::trial_event_t m{};
     if (t_kill == 0 || m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0 || m.kind != comm::kEventFault) return;
     // The time of the decision (the event's own stamp: it is said again every 100 ms, and the
     // first packet may be lost when this process falls behind the bus).
@@ -218,7 +218,7 @@ TEST(LcmSafety, ImplausibleAndForeignMessagesAreNotRecorded) {
   RawListener listen(&bus);
   comm::Stamp sniffed;  // read off the bus
   listen.On("SLB_TRIAL_EVENT", [&](const lcm::ReceiveBuffer& rb, std::int64_t) {
-    slb_lcm::trial_event_t m;
+    slb_lcm::trial_event_t m{};
     if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) >= 0 && m.kind == comm::kEventTrialStart) {
       sniffed.session = m.session;
       sniffed.nonce = m.nonce;
@@ -312,7 +312,7 @@ TEST(LcmSafety, ASecondMocapPublisherEndsTheTrialAndIsNotRecorded) {
   long spoofed = 0;
   bool spoof = false;
   listen.On("SLB_MOCAP", [&](const lcm::ReceiveBuffer& rb, std::int64_t) {
-    slb_lcm::mocap_frame_t m;
+    slb_lcm::mocap_frame_t m{};
     if (!spoof || m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0 || m.frame < 0) return;
     m.frame = -1 - m.frame;  // another counter (negative: never re-published by this listener)
     m.utime = NowUs();
