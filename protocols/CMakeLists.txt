@@ -52,3 +52,9 @@ add_library(slb_lcm_msgs INTERFACE)
 add_dependencies(slb_lcm_msgs slb_lcm_gen)
 target_include_directories(slb_lcm_msgs SYSTEM INTERFACE ${SLB_LCM_OUT})
 target_link_libraries(slb_lcm_msgs INTERFACE lcm::lcm)
+# lcm-gen's C++ encodes and decodes a double through an int64_t pointer (lcm_coretypes.h,
+# __double_encode_array / __double_decode_array): a strict-aliasing violation. With it, GCC -O2
+# forwarded a value-initialised message's zeros past the decode (every arm status read as q = 0,
+# qd = 0 in tests/comm/safety_test.cc), and it may as well reorder an encode's loads before the
+# stores that set the fields. Every user of the messages is compiled without that assumption.
+target_compile_options(slb_lcm_msgs INTERFACE -fno-strict-aliasing)
