@@ -14,6 +14,7 @@
 #include "comm/bus.h"
 #include "comm/bus_trust.h"
 #include "comm/channels.h"
+#include "comm/clock_exchange.h"
 #include "comm/plausible.h"
 #include "comm/publisher.h"
 #include "comm/safe_subscribe.h"
@@ -106,8 +107,8 @@ struct ArmCommands {
 // and the record of what the controller commanded whatever drives the arms.
 class CommandPublisher {
  public:
-  CommandPublisher(lcm::LCM* lcm, comm::Stamp* stamp)
-      : pub_(lcm, comm::kArmCommandChannel, slb_lcm::arm_command_t{}), stamp_(stamp) {}
+  CommandPublisher(comm::Bus* bus, comm::Stamp* stamp)
+      : pub_(bus, comm::kArmCommandChannel, slb_lcm::arm_command_t{}), stamp_(stamp) {}
   /// The controller's command of arm a (a hold when `hold`), counted as sent.
   void Command(int a, std::int64_t now_us, const drivers::ArmCommand& command, bool hold) {
     slb_lcm::arm_command_t m = comm::ToMessage(a, hold ? drivers::ArmCommand{} : command, hold);
@@ -229,14 +230,14 @@ class LcmArms final : public ArmsIo {
 // at the home posture, otherwise the limiter's braking hold.
 class KortexArmsIo final : public ArmsIo {
  public:
-  KortexArmsIo(lcm::LCM* lcm, const std::filesystem::path& lab_config, const model::BackpackModel& backpack,
+  KortexArmsIo(comm::Bus* bus, const std::filesystem::path& lab_config, const model::BackpackModel& backpack,
                Implausible* implausible, CommandPublisher* commands, std::size_t capacity)
       : lab_(gen3::LoadKortexLab(lab_config)),
         arms_(lab_, backpack, drivers::LimiterConfig{}),
         backpack_(backpack),
         implausible_(implausible),
         commands_(commands),
-        status_pub_(lcm, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
+        status_pub_(bus, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
     if (!lab_.warning.empty()) Say("warning: %s", lab_.warning.c_str());
     cycle_us_.reserve(capacity);
   }
@@ -357,6 +358,9 @@ class ControllerProcess {
   void Loop();
   // One cycle of the loop.
   void ReadSession();
+  // In a session, live only on the runner's timeline (comm/clock_exchange.h); one-trial mode has no
+  // runner, and its own clock is the only one.
+  bool ClockLive() const { return !o_.session || comm::ClockUsable(clock_); }
   void CheckHolds(std::int64_t now_us);
   void ReportArmFault(std::int64_t now_us);
   void Update(std::int64_t now_us);
@@ -380,6 +384,8 @@ class ControllerProcess {
   Implausible implausible_;
   MocapInbox mocap_;
   comm::TrialEventInbox events_{"slb-controller"};
+  comm::ClockClient clock_;  // this clock to the runner's, asked continuously (comm/clock_exchange.h)
+  slb_lcm::clock_sync_t clock_request_;
   comm::Subscriptions subs_;
   // The 1 kHz loop's messages are fixed-size: encoded into buffers sized here, never allocated.
   CommandPublisher commands_;
@@ -390,7 +396,11 @@ class ControllerProcess {
   int signal_in_trial_{0};  // the stop signal that ended the loop during a trial
   // Faults that hold the arms: the runner's silence, implausible feedback, an implausible own command.
   std::int64_t hold_until_us_{0};
-  long silent_holds_{0}, implausible_holds_{0}, commands_refused_{0};
+  long silent_holds_{0}, implausible_holds_{0}, commands_refused_{0}, clock_holds_{0};
+  // A driving trial waits this long for a usable clock before it is refused.
+  static constexpr std::int64_t kClockWaitUs = 2000000;
+  std::int64_t clock_wait_until_us_{0};
+  bool ready_sent_{false};  // controller_ready published for this trial
   std::vector<double> silent_hold_ms_;  // from the runner's last valid message to the hold
   slb_lcm::trial_event_t fault_event_;  // said again every 100 ms of the hold (a lost packet is not lost news)
   std::int64_t fault_sent_us_{0};
@@ -414,14 +424,14 @@ ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
       sys_(model::PaperModel(table_, o.height_m, o.mass_kg, backpack_)),
       cfg_(control::ControllerConfig::Load(dir_)),
       capacity_(static_cast<std::size_t>((o.duration_s > 0 ? o.duration_s : 600.0) * 1000) + 16),
-      bus_(CheckedUrl(o)),
+      bus_(CheckedUrl(o), comm::ResolveLabKey(o.lab_key)),
       subs_(&bus_, "slb-controller"),
-      commands_(&bus_.lcm(), &stamp_),
-      status_pub_(&bus_.lcm(), comm::kControllerStatusChannel, slb_lcm::controller_status_t{}) {
+      commands_(&bus_, &stamp_),
+      status_pub_(&bus_, comm::kControllerStatusChannel, slb_lcm::controller_status_t{}) {
   OverrideHorizon(o.horizon, &cfg_.mpc);
   controller_.Setup(sys_, markers_, cfg_);
   if (o.arm_backend == ArmBackend::kKortex) {
-    arms_ = std::make_unique<KortexArmsIo>(&bus_.lcm(), o.lab_config.empty() ? gen3::DefaultKortexLabConfig(dir_) : o.lab_config,
+    arms_ = std::make_unique<KortexArmsIo>(&bus_, o.lab_config.empty() ? gen3::DefaultKortexLabConfig(dir_) : o.lab_config,
                                            backpack_, &implausible_, &commands_, capacity_);
   }
   mocap_.markers = &markers_;
@@ -431,6 +441,10 @@ ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
   subs_.Add<slb_lcm::mocap_frame_t>(comm::kMocapChannel, [this](const auto& m) { mocap_.OnMocap(m); });
   if (!arms_) arms_ = std::make_unique<LcmArms>(&subs_, backpack_, sys_.num_arms(), &implausible_, &commands_);
   subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { events_.OnEvent(m); });
+  subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) {
+    clock_.OnMessage(m, LocalBusClockUs() - bus_.arrival_age_us());  // t4: the kernel's receive time
+    comm::UseForBusClock(clock_);  // every stamp and check of this process on the runner's timeline
+  });
   if (!o.session) {  // one-trial mode drives the arms from the start (from the first arm status over LCM)
     phase_.condition = model::Condition::kComp;
     phase_.drive = true;
@@ -459,12 +473,13 @@ void ControllerProcess::Loop() {
   const std::int64_t t0 = BusClockUs();
   while (!StopRequested() && (o_.duration_s <= 0 || BusClockUs() - t0 < o_.duration_s * 1e6)) {
     bus_.HandleReady();  // read: the bus (motion capture, the runner's events; the lab's arms over LCM)
+    if (clock_.Due(LocalBusClockUs(), &clock_request_)) bus_.Publish(comm::kClockChannel, clock_request_);
     ReadSession();
     const std::int64_t now = BusClockUs();
     CheckHolds(now);
     const bool ready = arms_->Read(now, phase_);  // read: the arms
     ReportArmFault(now);
-    const bool stepped = phase_.drive && ready;
+    const bool stepped = phase_.drive && ready && ClockLive();
     if (stepped) Update(now);  // update: the controller step
     Write(now, stepped);       // write: the arms, the controller's status
     loop.Wait();
@@ -511,6 +526,10 @@ void ControllerProcess::StartTrial(const comm::TrialStart& start) {
       std::string(model::ConditionName(start.condition)).c_str(), start.participant.c_str(),
       phase_.drive ? "the controller drives the arms" : "no controller in this condition, the arms hold");
   if (!phase_.drive) return;
+  // Not live without the runner's timeline (comm/clock_exchange.h): it holds until its clock is
+  // usable, for at most kClockWaitUs (the runner answers while it waits for the controller).
+  clock_wait_until_us_ = BusClockUs() + kClockWaitUs;
+  ready_sent_ = false;
   // Set up for this participant (allocates: between trials only).
   sys_.human = model::ComputeHumanSegments(table_, start.height_m, start.mass_kg);
   controller_.Setup(sys_, markers_, cfg_);
@@ -528,6 +547,13 @@ void ControllerProcess::CheckHolds(std::int64_t now_us) {
     events_.ended = true;
     ++silent_holds_;
   }
+  if (phase_.drive && !ClockLive() && now_us >= clock_wait_until_us_) {
+    FaultTrial(comm::ClockWords(clock_, LocalBusClockUs()) + " (more than " +
+                   std::to_string(static_cast<int>(comm::kMaxClockUncertaintyUs)) +
+                   " us): not live, its stamps cannot be put on the runner's timeline",
+               now_us);
+    ++clock_holds_;
+  }
   if (phase_.drive && !implausible_.first.empty()) {
     FaultTrial(implausible_.first, now_us);
     ++implausible_holds_;
@@ -542,7 +568,7 @@ void ControllerProcess::FaultTrial(const std::string& what, std::int64_t now_us)
   if (o_.session && phase_.trial >= 0) {
     fault_event_ = comm::MakeEvent(now_us, phase_.trial, comm::kEventFault, "slb-controller: " + what + "; the arms hold",
                                    comm::Sender::kController, &stamp_);
-    bus_.lcm().publish(comm::kTrialEventChannel, &fault_event_);
+    bus_.Publish(comm::kTrialEventChannel, fault_event_);
     fault_sent_us_ = now_us;
   }
   phase_.condition.reset();
@@ -564,7 +590,7 @@ void ControllerProcess::ReportArmFault(std::int64_t now_us) {
   const slb_lcm::trial_event_t e = comm::MakeEvent(now_us, phase_.trial, comm::kEventFault,
                                                    "slb-controller: " + fault + "; the arms hold",
                                                    comm::Sender::kController, &stamp_);
-  bus_.lcm().publish(comm::kTrialEventChannel, &e);
+  bus_.Publish(comm::kTrialEventChannel, e);
   arm_fault_trial_ = phase_.trial;
 }
 
@@ -594,6 +620,12 @@ void ControllerProcess::Update(std::int64_t now_us) {
 }
 
 void ControllerProcess::Write(std::int64_t now_us, bool stepped) {
+  if (stepped && !ready_sent_ && o_.session && phase_.trial >= 0) {  // the clock it drives by, for the trial's record
+    bus_.Publish(comm::kTrialEventChannel,
+                 comm::MakeEvent(now_us, phase_.trial, comm::kEventControllerReady,
+                                 comm::ClockWords(clock_, LocalBusClockUs()), comm::Sender::kController, &stamp_));
+    ready_sent_ = true;
+  }
   if (stepped) {
     arms_->Write(now_us, out_);
     status_pub_.Publish(comm::ToMessage(controller_.counts().steps, *status_, static_cast<int>(loop_->overruns())));
@@ -601,7 +633,7 @@ void ControllerProcess::Write(std::int64_t now_us, bool stepped) {
   }
   const bool fault_hold = now_us < hold_until_us_;
   if (fault_hold && fault_event_.nonce != 0 && now_us - fault_sent_us_ >= 100000) {
-    bus_.lcm().publish(comm::kTrialEventChannel, &fault_event_);
+    bus_.Publish(comm::kTrialEventChannel, fault_event_);
     fault_sent_us_ = now_us;
   }
   arms_->Idle(now_us, phase_, fault_hold);
@@ -615,11 +647,14 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
   s.refused = events_.refused;
   s.implausible_feedback = implausible_.count;
   s.implausible_holds = implausible_holds_;
+  s.clock_holds = clock_holds_;
   s.commands_refused = commands_refused_;
   s.runner_silent_holds = silent_holds_;
   s.silent_hold_ms = silent_hold_ms_;
   s.dropped_messages = subs_.dropped();
   s.datagrams = bus_.datagrams();
+  s.auth = comm::ToJson(bus_.auth());
+  s.clock = comm::ToJson(clock_, LocalBusClockUs());
   s.steps = controller_.counts();
   s.overruns = overruns_;
   s.mocap_frames = mocap_.frames;
@@ -638,6 +673,9 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
 }  // namespace
 
 ControllerProcessSummary RunControllerProcess(const ControllerProcessOptions& options) {
+  if (options.test_clock_offset_us != 0 || options.test_clock_drift_ppm != 0) {
+    SetBusClockSkewForTest(options.test_clock_offset_us, options.test_clock_drift_ppm);
+  }
   return ControllerProcess(options).Run();
 }
 

@@ -12,6 +12,7 @@
 
 #include "comm/bus_trust.h"
 #include "comm/channels.h"
+#include "comm/clock_exchange.h"
 #include "comm/plausible.h"
 #include "comm/publisher.h"
 #include "comm/bus.h"
@@ -48,6 +49,13 @@ struct Inbox {
   comm::TrialEventInbox events{"slb-lab"};
   comm::Stamp stamp;  // the lab's own events and status: the running trial's session and nonce
   comm::PlausibleBounds bounds;
+  comm::ClockClient clock;  // this clock to the runner's, asked continuously (comm/clock_exchange.h)
+
+  // A clock request when one is due.
+  void AskClock(comm::Bus* bus) {
+    slb_lcm::clock_sync_t m;
+    if (clock.Due(LocalBusClockUs(), &m)) bus->Publish(comm::kClockChannel, m);
+  }
 
   void ResetForTrial(int arms, double belt_mps) {
     num_arms = arms;
@@ -172,7 +180,7 @@ class LabTrialRun {
  public:
   LabTrialRun(comm::Bus* bus, Inbox* inbox, const sim::LabResources& res, const sim::LabTrial& trial, double limit_s,
               int session_trial, KortexArmRack* rack, Counters* counters)
-      : bus_(*bus), lcm_(bus->lcm()), h_(*inbox), limit_s_(limit_s), session_trial_(session_trial),
+      : bus_(*bus), h_(*inbox), limit_s_(limit_s), session_trial_(session_trial),
         rack_(rack), c_(*counters), setup0_us_(BusClockUs()), step_(res, trial, LabStepOptions{rack}),
         markers_(res.markers),
         // What the paper's model says of this body, for the summary.
@@ -180,7 +188,7 @@ class LabTrialRun {
                                        model::WearsBackpack(trial.condition)
                                            ? std::optional<model::BackpackModel>(res.backpack)
                                            : std::nullopt)),
-        status_pub_(&lcm_, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
+        status_pub_(bus, comm::kArmStatusChannel, slb_lcm::arm_status_t{}) {
     c_.setup_ms_max = std::max(c_.setup_ms_max, (BusClockUs() - setup0_us_) * 1e-3);
     // One-trial mode keeps the start belt; a session trial waits for the runner's belt command.
     h_.ResetForTrial(step_.num_arms(), session() ? 0.0 : h_.belt_command);
@@ -189,7 +197,7 @@ class LabTrialRun {
   void Run() {
     wall0_us_ = BusClockUs();
     step_.SetDriverClock(wall0_us_);
-    if (session()) Event(wall0_us_, comm::kEventLabReady, "");
+    if (session()) Event(wall0_us_, comm::kEventLabReady, comm::ClockWords(h_.clock, LocalBusClockUs()));
     DeadlineLoop loop(std::chrono::microseconds(1000));
     while (limit_s_ <= 0 || step_.lab().now_us() < limit_s_ * 1e6) {
       if (StopRequested()) {
@@ -203,6 +211,7 @@ class LabTrialRun {
         }
       }
       bus_.HandleReady();
+      h_.AskClock(&bus_);
       if (session() && h_.events.pending_start) {  // the runner moved on
         end_ = "the runner started its next trial";
         break;
@@ -239,7 +248,7 @@ class LabTrialRun {
     h_.belt_command = 0;
     const std::int64_t now_us = BusClockUs();
     if (silent_ && now_us - fault_sent_us_ >= 100000) {
-      lcm_.publish(comm::kTrialEventChannel, &silence_fault_);
+      bus_.Publish(comm::kTrialEventChannel, silence_fault_);
       fault_sent_us_ = now_us;
     }
     // At rest, the trial's status goes on for 100 ms (the runner confirms the stop from it).
@@ -289,13 +298,13 @@ class LabTrialRun {
       model::MarkerFrame frame = tick.frame;
       frame.utime_us += wall0_us_;
       const slb_lcm::mocap_frame_t m = comm::ToMessage(frame, markers_);
-      lcm_.publish(comm::kMocapChannel, &m);
+      bus_.Publish(comm::kMocapChannel, m);
       ++c_.mocap;
     }
     if (tick.new_plates) {
       for (int p = 0; p < sim::kNumPlates; ++p) {
         const slb_lcm::force_plate_t m = comm::ToMessage(wall0_us_ + tick.plates_utime_us, p, tick.plates[p]);
-        lcm_.publish(comm::kForcePlateChannel, &m);
+        bus_.Publish(comm::kForcePlateChannel, m);
         ++c_.plate_msgs;
       }
       slb_lcm::treadmill_t t{};
@@ -303,13 +312,13 @@ class LabTrialRun {
       t.belt_speed = tick.belt_measured_mps;
       t.belt_position = -step_.lab().treadmill().displacement_m();
       h_.stamp.Apply(&t);
-      lcm_.publish(comm::kTreadmillStatusChannel, &t);
+      bus_.Publish(comm::kTreadmillStatusChannel, t);
       slb_lcm::button_t b{};
       b.utime = now;
       b.pressed = tick.button_pressed;
       b.foot_lift = tick.foot_lifted;
       h_.stamp.Apply(&b);
-      lcm_.publish(comm::kButtonChannel, &b);
+      bus_.Publish(comm::kButtonChannel, b);
     }
     if (session() && tick.button_released && !said_release_) {
       said_release_ = true;
@@ -343,11 +352,10 @@ class LabTrialRun {
 
   void Event(std::int64_t utime, const char* kind, const std::string& detail) {
     const slb_lcm::trial_event_t e = comm::MakeEvent(utime, session_trial_, kind, detail, comm::Sender::kLab, &h_.stamp);
-    lcm_.publish(comm::kTrialEventChannel, &e);
+    bus_.Publish(comm::kTrialEventChannel, e);
   }
 
   comm::Bus& bus_;
-  lcm::LCM& lcm_;
   Inbox& h_;
   const double limit_s_;
   const int session_trial_;
@@ -379,12 +387,25 @@ class LabProcess {
         data_dir_(o.data_dir.empty() ? DataDir() : o.data_dir),
         res_(sim::LabResources::Load(data_dir_)),
         rack_(o.kortex_arms ? MakeKortexRack(o, res_, data_dir_) : nullptr),
-        bus_(CheckedUrl(o)),
+        bus_(CheckedUrl(o), comm::ResolveLabKey(o.lab_key)),
         subs_(&bus_, "slb-lab") {
     h_.session = o.session;
     if (!rack_) subs_.Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [this](const auto& m) { h_.OnArm(m); });
     subs_.Add<slb_lcm::treadmill_t>(comm::kTreadmillCommandChannel, [this](const auto& m) { h_.OnTreadmill(m); });
     subs_.Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [this](const auto& m) { h_.events.OnEvent(m); });
+    subs_.Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) {
+      const std::int64_t arrival = LocalBusClockUs() - bus_.arrival_age_us();  // t4: the kernel's receive time
+      const long before = h_.clock.answers();
+      h_.clock.OnMessage(m, arrival);
+      comm::UseForBusClock(h_.clock);  // every stamp and check of this process on the runner's timeline
+      // With a test's clock skew, the estimate's error against the injected truth, per answer.
+      const double truth = TestSkewTrueOffsetUs(arrival);
+      if (h_.clock.answers() > before && comm::ClockUsable(h_.clock) && !std::isnan(truth) &&
+          clock_errors_us_.size() < clock_errors_us_.capacity()) {
+        clock_errors_us_.push_back(static_cast<float>(std::abs(h_.clock.sync().OffsetAt(arrival) - truth)));
+      }
+    });
+    if (o.test_clock_offset_us != 0 || o.test_clock_drift_ppm != 0) clock_errors_us_.reserve(1 << 16);
     if (o.start_belt_mps) h_.belt_command = *o.start_belt_mps;
   }
 
@@ -418,10 +439,12 @@ class LabProcess {
   // The lab of `slb session run --lab lcm`: idle (lab_idle once a second; with Kortex arms the
   // parked arms step at 1 kHz) until the runner's trial_start, then that trial.
   void Session() {
-    const std::int64_t t0 = BusClockUs();
+    // Intervals on this machine's clock: the bus clock steps when its offset to the runner's is
+    // first known (by seconds across machines), the stamps on the wire are on the bus clock.
+    const std::int64_t t0 = LocalBusClockUs();
     std::int64_t last_idle = 0;
     std::optional<DeadlineLoop> idle;  // with Kortex arms: the parked arms' 1 kHz between trials
-    while (!StopRequested() && (o_.duration_s <= 0 || BusClockUs() - t0 < o_.duration_s * 1e6)) {
+    while (!StopRequested() && (o_.duration_s <= 0 || LocalBusClockUs() - t0 < o_.duration_s * 1e6)) {
       if (h_.events.pending_start) {
         const comm::TrialStart start = *h_.events.pending_start;
         h_.events.pending_start.reset();
@@ -430,11 +453,13 @@ class LabProcess {
         idle.reset();
         continue;
       }
-      const std::int64_t now = BusClockUs();
-      if (now - last_idle >= 1000000) {
-        const slb_lcm::trial_event_t e = comm::MakeEvent(now, -1, comm::kEventLabIdle, "", comm::Sender::kLab, &h_.stamp);
-        bus_.lcm().publish(comm::kTrialEventChannel, &e);
-        last_idle = now;
+      h_.AskClock(&bus_);
+      const std::int64_t local = LocalBusClockUs();
+      if (local - last_idle >= 1000000) {
+        const slb_lcm::trial_event_t e = comm::MakeEvent(BusClockUs(), -1, comm::kEventLabIdle,
+                                                         comm::ClockWords(h_.clock, local), comm::Sender::kLab, &h_.stamp);
+        bus_.Publish(comm::kTrialEventChannel, e);
+        last_idle = local;
       }
       if (rack_) {
         if (!idle) idle.emplace(std::chrono::microseconds(1000));
@@ -453,6 +478,15 @@ class LabProcess {
   void Trial(const comm::TrialStart& start) {
     h_.stamp.session = start.session;
     h_.stamp.nonce = start.nonce;
+    if (!comm::ClockUsable(h_.clock)) {  // not live: its stamps cannot be put on the runner's timeline
+      const std::string why = "slb-lab: " + comm::ClockWords(h_.clock, LocalBusClockUs()) + " (more than " +
+                              std::to_string(static_cast<int>(comm::kMaxClockUncertaintyUs)) + " us): trial refused";
+      std::fprintf(stderr, "%s\n", why.c_str());
+      bus_.Publish(comm::kTrialEventChannel,
+                   comm::MakeEvent(BusClockUs(), start.trial, comm::kEventFault, why, comm::Sender::kLab, &h_.stamp));
+      h_.stamp.nonce = 0;
+      return;
+    }
     const sim::LabTrial trial = VirtualTrial(res_, start.task, start.condition, start.participant, start.height_m,
                                              start.mass_kg, start.seed, start.trial);
     c_.stop = "none";
@@ -493,6 +527,9 @@ class LabProcess {
     s.silent_belt_stop_ms = c_.silent_belt_stop_ms;
     s.dropped_messages = subs_.dropped();
     s.datagrams = bus_.datagrams();
+    s.auth = comm::ToJson(bus_.auth());
+    s.clock = comm::ToJson(h_.clock, LocalBusClockUs());
+    if (!clock_errors_us_.empty()) s.clock["test_error_us"] = TimingSummary::Of(clock_errors_us_).ToJson();
     s.overruns = c_.overruns;
     s.trial_setup_ms_max = c_.setup_ms_max;
     s.stop = c_.stop;
@@ -516,11 +553,17 @@ class LabProcess {
   Counters c_;
   long trials_{0};
   std::string realtime_;  // why SCHED_FIFO was not granted ("" = granted)
+  std::vector<float> clock_errors_us_;  // tests with a clock skew: |estimate − truth| per answer
 };
 
 }  // namespace
 
-LabProcessSummary RunLabProcess(const LabProcessOptions& o) { return LabProcess(o).Run(); }
+LabProcessSummary RunLabProcess(const LabProcessOptions& o) {
+  if (o.test_clock_offset_us != 0 || o.test_clock_drift_ppm != 0) {
+    SetBusClockSkewForTest(o.test_clock_offset_us, o.test_clock_drift_ppm);
+  }
+  return LabProcess(o).Run();
+}
 
 nlohmann::json LabProcessSummary::ToJson() const {
   nlohmann::json j{{"seconds", seconds},
@@ -537,6 +580,8 @@ nlohmann::json LabProcessSummary::ToJson() const {
                    {"silent_belt_stop_ms", silent_belt_stop_ms},
                    {"dropped_messages", dropped_messages},
                    {"datagrams", comm::ToJson(datagrams)},
+                   {"auth", auth},
+                   {"clock", clock},
                    {"overruns", overruns},
                    {"trial_setup_ms_max", trial_setup_ms_max},
                    {"stop", stop},

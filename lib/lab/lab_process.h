@@ -32,6 +32,7 @@
 #include <nlohmann/json.hpp>
 
 #include "comm/bus_trust.h"
+#include "comm/lab_key.h"
 #include "comm/lcm_datagram.h"
 #include "model/study.h"
 
@@ -40,6 +41,10 @@ namespace slb::lab {
 struct LabProcessOptions {
   std::string lcm_url;             // empty: comm::kDefaultLcmUrl
   bool allow_lcm_ttl{false};       // take a udpm URL with ttl > 0 (with a warning); else refused
+  comm::LabKeyChoice lab_key;      // --lab-key / --insecure-no-lab-key (comm/lab_key.h)
+  // Tests only: this process's clock as another machine's, ahead by the offset and drifting
+  // (common/clock.h SetBusClockSkewForTest; --test-clock-offset, --test-clock-drift).
+  double test_clock_offset_us{0}, test_clock_drift_ppm{0};
   std::filesystem::path data_dir;  // empty: slb::DataDir()
   bool session{false};
   double duration_s{10};           // one trial: simulated time; session: lifetime (0 = until a signal)
@@ -76,6 +81,8 @@ struct LabProcessSummary {
   std::vector<double> silent_belt_stop_ms;  // per stop: the runner's last valid message to the belt at rest
   std::uint64_t dropped_messages{0};  // messages the subscriptions refused
   comm::DatagramCounts datagrams;
+  nlohmann::json auth;                // the lab key's refusals per channel (comm::ToJson(const MessageAuth*))
+  nlohmann::json clock;               // this clock's offset to the runner's (comm::ToJson(const ClockClient&))
   long overruns{0};
   double trial_setup_ms_max{0};
   std::string stop{"none"};  // the last trial's stop rule ("none": the runner or the time limit ended it)

@@ -25,18 +25,25 @@
 #include <vector>
 
 #include "comm/bus_trust.h"
+#include "comm/clock_exchange.h"
 #include "comm/trial_wire.h"
 #include "model/backpack.h"
 #include "model/study.h"
 #include "slb_lcm/arm_status_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
+#include "tests/support/lab_key_env.h"
 #include "tests/support/lcm_test_bus.h"
 #include "tests/support/subprocess.h"
 #include "tests/support/test_files.h"
 
 namespace slb {
 namespace {
+
+// The unauthenticated bus (no lab key: SLB_INSECURE_NO_LAB_KEY=1): what this test measures lies
+// behind the MAC (tests/lab/lab_key_safety_test.cc measures the key).
+const slb::testing::WithoutLabKey kWithoutLabKey;
+
 
 using slb::testing::AppsDir;
 using slb::testing::DoubleAt;
@@ -138,7 +145,7 @@ TEST(Safety, ControllerKillBrakesTheLabsArms) {
   samples.reserve(20000);
   double speed = 0;  // the largest |qd| of the last status
   listen.On("SLB_ARM_STATUS", [&](const lcm::ReceiveBuffer& rb, std::int64_t) {
-    slb_lcm::arm_status_t m;
+    slb_lcm::arm_status_t m{};
     if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
     ArmSample s{m.utime, m.arm, {}, {}};
     speed = 0;
@@ -212,7 +219,7 @@ class LabUnderSpoofing : public ::testing::Test {
     bus_ = std::make_unique<lcm::LCM>(url_);
     listen_ = std::make_unique<RawListener>(bus_.get());
     listen_->On("SLB_TREADMILL_STATUS", [this](const lcm::ReceiveBuffer& rb, std::int64_t) {
-      slb_lcm::treadmill_t m;
+      slb_lcm::treadmill_t m{};
       if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
       if (m.nonce == runner_.nonce && m.nonce != 0) {
         belt_ = m.belt_speed;
@@ -221,7 +228,7 @@ class LabUnderSpoofing : public ::testing::Test {
       }
     });
     listen_->On("SLB_TRIAL_EVENT", [this](const lcm::ReceiveBuffer& rb, std::int64_t arrival) {
-      slb_lcm::trial_event_t m;
+      slb_lcm::trial_event_t m{};
       if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
       if (m.sender != static_cast<std::int8_t>(comm::Sender::kLab) || m.nonce != runner_.nonce) return;
       if (m.kind == comm::kEventLabReady) ready_ = true;
@@ -230,8 +237,15 @@ class LabUnderSpoofing : public ::testing::Test {
         fault_ = m.detail;
       }
     });
+    // The test plays the runner: it answers the lab's clock requests (comm/clock_exchange.h), so the
+    // lab knows its clock and takes the trial.
+    listen_->On("SLB_CLOCK", [this](const lcm::ReceiveBuffer& rb, std::int64_t arrival) {
+      slb_lcm::clock_sync_t request, answer;
+      if (request.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
+      if (comm::ClockAnswerTo(request, arrival, NowUs(), &answer)) bus_->publish("SLB_CLOCK", &answer);
+    });
     runner_.session = comm::NewNonce();
-    usleep(500000);
+    listen_->Pump(700);
   }
   void TearDown() override {
     kill(lab_, SIGTERM);
