@@ -7,7 +7,7 @@
 #include <map>
 #include <optional>
 
-#include "analysis/figures/time_normalise.h"
+#include "analysis/metrics/time_normalise.h"
 #include "model/study.h"
 
 namespace slb::analysis {
@@ -88,9 +88,9 @@ FigureSpec TimeCoursePanel(const StudyMetrics& study, model::Task task, std::siz
   f.key = "outside below horizontal center";  // legends outside the data
   std::map<std::string, std::vector<std::vector<double>>> by_participant;
   for (const TrialRecord& t : study.trials) {
-    if (t.task != task || t.condition != condition || t.series.com_excluded || t.series.t_s.size() < 2) continue;
-    by_participant[t.participant].push_back(NormaliseTime(t.series.t_s, t.series.com_sup_m));
-    durations->push_back(t.series.t_s.back() - t.series.t_s.front());
+    if (t.task != task || t.condition != condition || t.series.com_excluded || t.com_sup_normalised.empty()) continue;
+    by_participant[t.participant].push_back(t.com_sup_normalised);
+    durations->push_back(t.span_s);
   }
   std::vector<double> percent(kNormalisedPoints);
   for (int i = 0; i < kNormalisedPoints; ++i) percent[i] = 100.0 * i / (kNormalisedPoints - 1);

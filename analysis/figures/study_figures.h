@@ -2,7 +2,7 @@
 // paper's (section IV):
 //   <task>_fig3      Fig. 3 of one task: A-C CoM-SUP time course per condition (thin: each
 //                    participant's mean over its trials; thick: the population mean), time
-//                    normalised to % of each trial (time_normalise.h), the panels on one shared
+//                    normalised to % of each trial (analysis/metrics/time_normalise.h), the panels on one shared
 //                    y-axis; D per-participant CoM-SUP condition means (thick: mean over
 //                    participants); E horizontal GRF on the body (dots: the representative
 //                    participant; lines: 95 % prediction ellipse of the pooled samples), equal axes;

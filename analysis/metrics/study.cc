@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <filesystem>
+#include <mutex>
 #include <memory>
 #include <thread>
 #include <cmath>
@@ -10,6 +12,7 @@
 #include <set>
 #include <tuple>
 
+#include "analysis/metrics/time_normalise.h"
 #include "common/error.h"
 #include "model/study.h"
 #include "store/digests.h"
@@ -68,7 +71,8 @@ std::vector<std::string> OrderNames(const std::vector<std::string>& names, const
   return out;
 }
 
-StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, DamagedTrials damaged) {
+StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, DamagedTrials damaged,
+                          const TrialVisitor& visit) {
   params.Validate();
   StudyMetrics study;
   study.params = params;
@@ -104,63 +108,151 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, Dama
     }
   }
 
-  std::set<model::Task> tasks;
-  std::set<model::Condition> conditions;
-  std::vector<std::string> used_participants;
   std::vector<const std::pair<const Key, Selected>*> work;
   for (const auto& entry : selected) work.push_back(&entry);
-  std::vector<TrialRecord> records(work.size());
   std::vector<std::string> errors(work.size());
   std::vector<std::string> clock_notes(work.size());
-  std::vector<std::string> damage(work.size());  // a trial whose data do not verify, left out
+
+  // The reduction, one trial at a time in `work`'s order (the `turn`), whichever thread read it:
+  // per-trial notes, per participant x condition sums, frame-index accumulators of the time
+  // courses, the GRF moments and the representative's dots, the normalised CoM-SUP curve; then
+  // the visitor, then the trial's frames are freed. Sums run in the order the whole-study
+  // computation ran them, so the means and curves are the same numbers.
+  std::set<model::Task> tasks;
+  std::set<model::Condition> conditions;
+  std::set<std::string> used_participants;
+  std::vector<std::string> trial_notes;
+  std::optional<double> curve_fs;  // the rate of the first trial with one (every contributing trial has one)
+  std::map<model::Task, std::map<std::string, std::map<std::string, std::map<model::Condition, std::pair<double, int>>>>>
+      sums;
+  std::map<model::Task, std::map<std::string, std::map<model::Condition, std::map<std::string, Accumulator>>>> acc;
+  auto reduce = [&](TrialRecord& rec) {
+    if (const auto d = dropped.find(rec.trial_id); d != dropped.end()) {
+      trial_notes.push_back(Describe(rec) + ": flagged: the recorder dropped samples (" + d->second +
+                            "); its metrics use the samples that were stored");
+    }
+    TrialSeries& s = rec.series;
+    if (s.com_excluded) trial_notes.push_back(Describe(rec) + ": CoM-SUP excluded: " + s.com_reason);
+    if (s.cop_excluded) trial_notes.push_back(Describe(rec) + ": CoP-SUP excluded: " + s.cop_reason);
+    tasks.insert(rec.task);
+    conditions.insert(rec.condition);
+    used_participants.insert(rec.participant);
+    if (!curve_fs && s.fs_hz > 0.0) curve_fs = std::round(s.fs_hz);
+    const std::pair<const char*, const std::vector<double>*> metrics[] = {{kComSup, &s.com_sup_m},
+                                                                           {kCopSup, &s.cop_sup_m}};
+    for (const auto& [metric, series] : metrics) {
+      const bool excluded = metric == kComSup ? s.com_excluded : s.cop_excluded;
+      if (excluded) continue;
+      const double mean = metric == kComSup ? s.com_sup_mean_m : s.cop_sup_mean_m;
+      auto& cell = sums[rec.task][metric][rec.participant][rec.condition];
+      cell.first += mean;
+      ++cell.second;
+      Accumulator& a = acc[rec.task][metric][rec.condition][rec.participant];
+      for (int f = 0; f < s.frames; ++f) {
+        if (std::isnan((*series)[f]) || s.t_s[f] < 0.0) continue;
+        a.Add(static_cast<std::size_t>(std::llround(s.t_s[f] * *curve_fs)), (*series)[f]);
+      }
+    }
+    GrfScatter& g = study.grf[rec.task][rec.condition];
+    // Trials come by participant id, so the first one used is the first participant's.
+    if (g.representative_participant.empty()) g.representative_participant = *used_participants.begin();
+    for (int f = 0; f < s.frames; ++f) {
+      if (std::isnan(s.grf_x_n[f]) || s.t_s[f] < 0.0) continue;
+      const Eigen::Vector2d v(s.grf_x_n[f], s.grf_y_n[f]);
+      g.pooled.Add(v);
+      if (rec.participant == g.representative_participant) g.representative.push_back(v);
+    }
+    if (s.t_s.size() >= 2) {
+      rec.com_sup_normalised = NormaliseTime(s.t_s, s.com_sup_m);
+      rec.span_s = s.t_s.back() - s.t_s.front();
+    }
+    if (visit) visit(rec);
+    for (auto* v : {&s.t_s, &s.sup_x, &s.sup_y, &s.com_x, &s.com_y, &s.cop_x, &s.cop_y, &s.com_sup_m, &s.cop_sup_m,
+                    &s.grf_x_n, &s.grf_y_n}) {
+      std::vector<double>().swap(*v);
+    }
+    study.trials.push_back(std::move(rec));
+  };
+
+  std::mutex turn_mutex;
+  std::condition_variable turn_changed;
+  std::size_t turn = 0;           // the next trial to reduce
+  std::atomic<bool> stop{false};  // a trial failed: read no more
+  std::string reduce_error;       // what the reduction (or the visitor) threw
 
   // One worker per Database: the trials are independent, so a file database is read by up to
   // two threads, each through its own read-only Database (an in-memory database by the caller's).
+  // A worker holds one trial's streams and series at a time; it reduces the trial on its turn.
+  // Reads go through SQLite's page cache, not a memory map: every mapped page of the file read
+  // counts in the process's resident set, which then grew with the study (issue 25).
   auto worker = [&](store::Database* reader, std::atomic<std::size_t>* next) {
-    // Memory-mapped reads: the sample tables are read once, sequentially (hundreds of MB per study).
-    reader->UseMemoryMappedReads(std::int64_t{1} << 30);
     for (std::size_t i = (*next)++; i < work.size(); i = (*next)++) {
       const auto& [key, sel] = *work[i];
       const store::Participant& p = by_id.at(std::get<0>(key));
-      TrialRecord& rec = records[i];
+      TrialRecord rec;
       rec.trial_id = sel.trial.id;
       rec.participant = p.id;
       rec.task = sel.trial.spec.task;
       rec.condition = sel.trial.spec.condition;
       rec.repetition = sel.trial.spec.repetition;
       rec.attempt = sel.trial.spec.attempt;
-      try {
-        const bool with_backpack = model::WearsBackpack(rec.condition);
-        TrialInputs in;
-        in.mocap = store::ReadMocapFrames(reader, rec.trial_id);
-        in.plates = store::ReadForcePlate(reader, rec.trial_id);
-        if (with_backpack) in.arms = store::ReadArmJoints(reader, rec.trial_id);
-        // t = 0 at the trial's start_utime when it lies on the mocap clock (at most 1 s before the
-        // first frame, not after the last); otherwise (absent, or a recorder that restarted its
-        // clock) at the first frame, and the report says so.
-        in.start_utime = in.mocap.empty() ? 0 : in.mocap.front().utime;
-        in.duration_s = sel.trial.duration_s;
-        if (sel.trial.spec.start_utime && !in.mocap.empty()) {
-          const std::int64_t s0 = *sel.trial.spec.start_utime;
-          if (s0 >= in.mocap.front().utime - 1'000'000 && s0 <= in.mocap.back().utime) {
-            in.start_utime = s0;
-          } else {
-            clock_notes[i] = Describe(rec) + ": start_utime " + std::to_string(s0) +
-                             " us is not on the motion-capture clock (frames " + std::to_string(in.mocap.front().utime) +
-                             ".." + std::to_string(in.mocap.back().utime) + " us); time courses start at the first frame";
+      rec.duration_s = sel.trial.duration_s;
+      rec.stop_reason = sel.trial.stop_reason;
+      std::string damage;  // the trial's data do not verify: left out
+      if (!stop) {
+        try {
+          const bool with_backpack = model::WearsBackpack(rec.condition);
+          TrialInputs in;
+          in.mocap = store::ReadMocapFrames(reader, rec.trial_id);
+          in.plates = store::ReadForcePlate(reader, rec.trial_id);
+          if (with_backpack) in.arms = store::ReadArmJoints(reader, rec.trial_id);
+          // t = 0 at the trial's start_utime when it lies on the mocap clock (at most 1 s before the
+          // first frame, not after the last); otherwise (absent, or a recorder that restarted its
+          // clock) at the first frame, and the report says so.
+          in.start_utime = in.mocap.empty() ? 0 : in.mocap.front().utime;
+          in.duration_s = sel.trial.duration_s;
+          if (sel.trial.spec.start_utime && !in.mocap.empty()) {
+            const std::int64_t s0 = *sel.trial.spec.start_utime;
+            if (s0 >= in.mocap.front().utime - 1'000'000 && s0 <= in.mocap.back().utime) {
+              in.start_utime = s0;
+            } else {
+              clock_notes[i] = Describe(rec) + ": start_utime " + std::to_string(s0) +
+                               " us is not on the motion-capture clock (frames " +
+                               std::to_string(in.mocap.front().utime) + ".." + std::to_string(in.mocap.back().utime) +
+                               " us); time courses start at the first frame";
+            }
           }
+          rec.series = ComputeTrialMetrics(models, params, p.height_m, p.mass_kg, with_backpack, in);
+        } catch (const store::DigestMismatch& e) {
+          if (damaged == DamagedTrials::kLeaveOut) {
+            damage = Describe(rec) + ": left out: " + e.what();
+          } else {
+            errors[i] = std::string(e.what()) + " (" + Describe(rec) +
+                        "; --leave-out-damaged computes the study without such trials and lists them)";
+          }
+        } catch (const std::exception& e) {
+          errors[i] = db->path() + ": " + Describe(rec) + ": " + e.what();
         }
-        rec.series = ComputeTrialMetrics(models, params, p.height_m, p.mass_kg, with_backpack, in);
-      } catch (const store::DigestMismatch& e) {
-        if (damaged == DamagedTrials::kLeaveOut) {
-          damage[i] = Describe(rec) + ": left out: " + e.what();
-        } else {
-          errors[i] = std::string(e.what()) + " (" + Describe(rec) +
-                      "; --leave-out-damaged computes the study without such trials and lists them)";
-        }
-      } catch (const std::exception& e) {
-        errors[i] = db->path() + ": " + Describe(rec) + ": " + e.what();
+        if (!errors[i].empty()) stop = true;
       }
+      std::unique_lock<std::mutex> lock(turn_mutex);
+      turn_changed.wait(lock, [&] { return turn == i; });
+      lock.unlock();
+      if (!stop && damage.empty()) {
+        try {
+          reduce(rec);
+        } catch (const std::exception& e) {
+          reduce_error = e.what();
+          stop = true;
+        }
+      } else if (!stop) {
+        study.damaged.push_back(damage);
+        trial_notes.push_back(damage);
+      }
+      rec = TrialRecord{};
+      lock.lock();
+      ++turn;
+      turn_changed.notify_all();
     }
   };
   std::atomic<std::size_t> next{0};
@@ -174,72 +266,22 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, Dama
     extra.push_back(std::make_unique<store::Database>(db->path(), ro));
     pool.emplace_back(worker, extra.back().get(), &next);
   }
-  std::string own_error;
-  try {
-    worker(db, &next);
-  } catch (const std::exception& e) {
-    own_error = e.what();
-    next = work.size();
-  }
+  worker(db, &next);
   for (auto& th : pool) th.join();
-  if (!own_error.empty()) throw Error(db->path() + ": " + own_error);
   for (const std::string& e : errors) {
     if (!e.empty()) throw Error(e);
   }
+  if (!reduce_error.empty()) throw Error(db->path() + ": " + reduce_error);
   for (const std::string& n : clock_notes) {
     if (!n.empty()) study.notes.push_back(n);
   }
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    TrialRecord& rec = records[i];
-    if (!damage[i].empty()) {
-      study.damaged.push_back(damage[i]);
-      study.notes.push_back(damage[i]);
-      continue;
-    }
-    if (const auto d = dropped.find(rec.trial_id); d != dropped.end()) {
-      study.notes.push_back(Describe(rec) + ": flagged: the recorder dropped samples (" + d->second +
-                            "); its metrics use the samples that were stored");
-    }
-    if (rec.series.com_excluded) study.notes.push_back(Describe(rec) + ": CoM-SUP excluded: " + rec.series.com_reason);
-    if (rec.series.cop_excluded) study.notes.push_back(Describe(rec) + ": CoP-SUP excluded: " + rec.series.cop_reason);
-    tasks.insert(rec.task);
-    conditions.insert(rec.condition);
-    used_participants.push_back(rec.participant);
-    study.trials.push_back(std::move(rec));
-  }
+  study.notes.insert(study.notes.end(), trial_notes.begin(), trial_notes.end());
   study.tasks = Present(model::kTasks, tasks);
   study.conditions = Present(model::kConditions, conditions);
-  study.participants = OrderNames(used_participants, {});
+  study.participants.assign(used_participants.begin(), used_participants.end());
 
   // Per participant x condition means of the per-trial means, and time courses.
-  double curve_fs = 100.0;
-  for (const TrialRecord& t : study.trials) {
-    if (t.series.fs_hz > 0.0) {
-      curve_fs = std::round(t.series.fs_hz);
-      break;
-    }
-  }
-  std::map<model::Task, std::map<std::string, std::map<std::string, std::map<model::Condition, std::pair<double, int>>>>>
-      sums;
-  std::map<model::Task, std::map<std::string, std::map<model::Condition, std::map<std::string, Accumulator>>>> acc;
-  for (const TrialRecord& t : study.trials) {
-    const TrialSeries& s = t.series;
-    const std::pair<const char*, const std::vector<double>*> metrics[] = {{kComSup, &s.com_sup_m},
-                                                                           {kCopSup, &s.cop_sup_m}};
-    for (const auto& [metric, series] : metrics) {
-      const bool excluded = metric == kComSup ? s.com_excluded : s.cop_excluded;
-      if (excluded) continue;
-      const double mean = metric == kComSup ? s.com_sup_mean_m : s.cop_sup_mean_m;
-      auto& cell = sums[t.task][metric][t.participant][t.condition];
-      cell.first += mean;
-      ++cell.second;
-      Accumulator& a = acc[t.task][metric][t.condition][t.participant];
-      for (int f = 0; f < s.frames; ++f) {
-        if (std::isnan((*series)[f]) || s.t_s[f] < 0.0) continue;
-        a.Add(static_cast<std::size_t>(std::llround(s.t_s[f] * curve_fs)), (*series)[f]);
-      }
-    }
-  }
+  const double fs = curve_fs.value_or(100.0);
   for (const auto& [task, by_metric] : sums) {
     for (const auto& [metric, by_participant] : by_metric) {
       for (const auto& [pid, by_condition] : by_participant) {
@@ -256,29 +298,18 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, Dama
         auto& out = study.curves[task][metric][condition];
         Accumulator population;
         for (const auto& [pid, a] : by_participant) {
-          Curve c{curve_fs, a.Mean()};
+          Curve c{fs, a.Mean()};
           for (std::size_t k = 0; k < c.value.size(); ++k) {
             if (!std::isnan(c.value[k])) population.Add(k, c.value[k]);
           }
           out[pid] = std::move(c);
         }
-        out[""] = Curve{curve_fs, population.Mean()};
+        out[""] = Curve{fs, population.Mean()};
       }
     }
   }
 
-  // Horizontal GRF scatter and ellipses per task x condition.
-  for (const TrialRecord& t : study.trials) {
-    GrfScatter& g = study.grf[t.task][t.condition];
-    if (g.representative_participant.empty()) g.representative_participant = study.participants.front();
-    const TrialSeries& s = t.series;
-    for (int f = 0; f < s.frames; ++f) {
-      if (std::isnan(s.grf_x_n[f]) || s.t_s[f] < 0.0) continue;
-      const Eigen::Vector2d v(s.grf_x_n[f], s.grf_y_n[f]);
-      g.pooled.push_back(v);
-      if (t.participant == g.representative_participant) g.representative.push_back(v);
-    }
-  }
+  // GRF ellipses per task x condition.
   for (auto& [task, by_condition] : study.grf) {
     for (auto& [condition, g] : by_condition) {
       try {

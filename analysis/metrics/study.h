@@ -7,9 +7,16 @@
 // curves. Horizontal GRF (Fig. 3E): all valid samples of a task x condition pooled over trials and
 // participants, with the 95 % prediction ellipse (analysis/stats/ellipse.h) of the pooled samples;
 // the scatter dots of the first participant (by id) are kept as the representative one.
+//
+// Bounded memory (issue 25): the trials are read, reduced and freed one at a time (two at once
+// with two reader threads), in the order above; what stays per trial is its TrialRecord without
+// the per-frame series (the scalars, and the time-normalised CoM-SUP curve of Fig. 3A-C); the GRF
+// ellipse is fitted from streamed moments (analysis/stats/ellipse.h ScatterMoments). A caller that
+// needs the frames (the CSV export) sees each trial whole through a TrialVisitor, in that order.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -32,8 +39,21 @@ struct TrialRecord {
   model::Condition condition{model::Condition::kHOnly};
   int repetition{0};
   int attempt{0};
+  std::optional<double> duration_s;              // as stored, s
+  std::optional<model::StopReason> stop_reason;  // as stored
+  /// Whole while a TrialVisitor sees the trial; in StudyMetrics::trials only its scalars (counts,
+  /// means, maxima, exclusions, fs_hz): the per-frame vectors are released once it is reduced.
   TrialSeries series;
+  /// CoM-SUP at kNormalisedPoints fractions of the trial (time_normalise.h; empty for fewer than 2
+  /// frames), m, and the trial's span t_last - t_first, s: what the figures draw.
+  std::vector<double> com_sup_normalised;
+  double span_s{0.0};
 };
+
+/// Called once per trial used, in StudyMetrics::trials' order, with the whole series, before it is
+/// released (from one of ComputeStudy's reader threads, never two at once). An exception it throws
+/// stops the computation and is ComputeStudy's.
+using TrialVisitor = std::function<void(const TrialRecord&)>;
 
 inline constexpr const char* kComSup = "com_sup";
 inline constexpr const char* kCopSup = "cop_sup";
@@ -45,10 +65,10 @@ struct Curve {
 };
 
 struct GrfScatter {
-  std::vector<Eigen::Vector2d> pooled;          // N, every valid sample of the task x condition
+  ScatterMoments pooled;                        // N, of every valid sample of the task x condition
   std::vector<Eigen::Vector2d> representative;  // N, the representative participant's samples
   std::string representative_participant;
-  std::optional<PredictionEllipse> ellipse;     // of `pooled`; empty when it cannot be fitted
+  std::optional<PredictionEllipse> ellipse;     // from `pooled`; empty when it cannot be fitted
   std::string ellipse_error;
 };
 
@@ -83,9 +103,10 @@ enum class DamagedTrials {
 };
 
 /// Reads every completed trial of `db` (each stream checked against its digest) and computes the
-/// study's metrics with `params`.
+/// study's metrics with `params`, trial by trial (the file comment); `visit`, when given, sees
+/// each trial used whole. The first trial (in order) that fails stops the rest and is thrown.
 StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params,
-                          DamagedTrials damaged = DamagedTrials::kRefuse);
+                          DamagedTrials damaged = DamagedTrials::kRefuse, const TrialVisitor& visit = {});
 
 /// The per-trial rows of one trial series ("com_sup_mean_m", "cop_sup_mean_m", "com_valid_fraction",
 /// ...) and the per participant x condition rows, as analysis_results for `analysis_id`.

@@ -110,22 +110,29 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
   ro.read_only = true;
   store::Database db(db_path, ro);
   const MetricsParams params = analysis_id ? AnalysisParams(&db, *analysis_id) : MetricsParams{};
-  const StudyMetrics study = ComputeStudy(&db, params);
+  // When the export fails part-way (a trial that does not verify, a full disk), what this run
+  // wrote is removed again, and the folders it made: no half export is left that looks whole.
+  std::vector<std::filesystem::path> made;
+  for (const auto& dir : {out_dir, out_dir / "trials", out_dir / "participant_means"}) {
+    if (!std::filesystem::exists(dir)) made.push_back(dir);
+  }
   MakeOutputFolder(out_dir);
   std::filesystem::create_directories(out_dir / "trials");
   std::filesystem::create_directories(out_dir / "participant_means");
 
-  // metrics.csv and the per-trial series.
+  // The per-trial series, written as each trial is read (ComputeStudy frees its frames after),
+  // and metrics.csv's rows.
   DelimitedWriter metrics(Names(kMetricsColumns));
   std::map<std::string, int> completed;
   std::set<std::string> files;
-  for (const TrialRecord& t : study.trials) {
+  std::vector<std::string> written;
+  auto write_trial = [&](const TrialRecord& t) {
     const TrialSeries& s = t.series;
-    const store::Trial stored = db.GetTrial(t.trial_id);
     const std::string task(model::TaskName(t.task)), condition(model::ConditionName(t.condition));
     std::string name = "trials/" + FilePart(t.participant) + "_" + FilePart(task) + "_" + FilePart(condition) +
                        "_rep" + std::to_string(t.repetition) + ".csv";
     if (!files.insert(name).second) name = name.substr(0, name.size() - 4) + "_trial" + std::to_string(t.trial_id) + ".csv";
+    written.push_back(name);
     DelimitedWriter w(Names(kSeriesColumns));
     w.AddText(Cells(s.t_s, kDecimalsS));
     for (const auto* v : {&s.sup_x, &s.sup_y, &s.com_x, &s.com_y, &s.cop_x, &s.cop_y, &s.com_sup_m, &s.cop_sup_m}) {
@@ -137,14 +144,23 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
     ++completed[t.participant];
     const std::vector<std::string> row = {
         t.participant, task, condition, std::to_string(t.repetition), std::to_string(t.attempt),
-        std::to_string(t.trial_id), stored.duration_s ? Fixed(*stored.duration_s, kDecimalsS) : "",
-        stored.stop_reason ? std::string(model::StopReasonName(*stored.stop_reason)) : "", std::to_string(s.frames),
+        std::to_string(t.trial_id), t.duration_s ? Fixed(*t.duration_s, kDecimalsS) : "",
+        t.stop_reason ? std::string(model::StopReasonName(*t.stop_reason)) : "", std::to_string(s.frames),
         Fixed(s.com_sup_mean_m, kDecimalsM), Fixed(s.cop_sup_mean_m, kDecimalsM), Fixed(s.com_sup_max_m, kDecimalsM),
         Fixed(s.cop_sup_max_m, kDecimalsM),
         s.frames_expected ? Fixed(static_cast<double>(s.com_valid) / s.frames_expected, kDecimalsFraction) : "",
         s.frames_expected ? Fixed(static_cast<double>(s.cop_valid) / s.frames_expected, kDecimalsFraction) : "",
         s.com_excluded ? s.com_reason : "", s.cop_excluded ? s.cop_reason : "", name};
     metrics.AddRow(row);
+  };
+  StudyMetrics study;
+  try {
+    study = ComputeStudy(&db, params, DamagedTrials::kRefuse, write_trial);
+  } catch (...) {
+    std::error_code ignored;
+    for (const std::string& name : written) std::filesystem::remove(out_dir / name, ignored);
+    for (auto dir = made.rbegin(); dir != made.rend(); ++dir) std::filesystem::remove(*dir, ignored);  // if empty
+    throw;
   }
   metrics.WriteTo(out_dir / "metrics.csv");
 

@@ -37,9 +37,34 @@ double ChiSquared2Quantile(double level);
 /// 2 (n - 1)(n + 1) / (n (n - 2)) F_{2, n-2}(level) (Boost.Math fisher_f), n >= 3, 0 < level < 1.
 double PredictionFQuantile(int n, double level);
 
+/// The running mean and co-moments of a 2-D scatter, one point at a time (Welford 1962, in 2-D):
+/// with d = p - m_{n-1}, m_n = m_{n-1} + d / n and M_n = M_{n-1} + d (p - m_n)^T, so that the
+/// covariance is M_n / (n - 1) without holding the points (a study's pooled GRF samples stream
+/// trial by trial). Agrees with the two-pass mean and covariance to rounding (~1e-15 relative).
+class ScatterMoments {
+ public:
+  void Add(const Eigen::Vector2d& p);
+  int n() const { return n_; }
+  const Eigen::Vector2d& mean() const { return mean_; }
+  /// Divisor n - 1 (zero for fewer than 2 points).
+  Eigen::Matrix2d Covariance() const;
+  /// The first point (from 1) that was not finite, 0 when every one was.
+  int first_non_finite() const { return first_non_finite_; }
+
+ private:
+  int n_ = 0;
+  int first_non_finite_ = 0;
+  Eigen::Vector2d mean_ = Eigen::Vector2d::Zero();
+  double mxx_ = 0.0, myy_ = 0.0, mxy_ = 0.0;
+};
+
 /// Throws slb::Error for fewer than 3 points, a non-finite coordinate, level outside (0, 1) or
 /// (with DegenerateScatter::kThrow) a scatter of rank < 2.
 PredictionEllipse FitPredictionEllipse(const std::vector<Eigen::Vector2d>& points, double level = 0.95,
+                                       EllipseQuantile quantile = EllipseQuantile::kChiSquared,
+                                       DegenerateScatter degenerate = DegenerateScatter::kThrow);
+/// The same from streamed moments (the same errors).
+PredictionEllipse FitPredictionEllipse(const ScatterMoments& moments, double level = 0.95,
                                        EllipseQuantile quantile = EllipseQuantile::kChiSquared,
                                        DegenerateScatter degenerate = DegenerateScatter::kThrow);
 

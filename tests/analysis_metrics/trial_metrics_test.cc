@@ -36,10 +36,13 @@ class TrialMetricsTest : public ::testing::Test {
     models_ = LoadStudyModels(params_);
     session_ = slb::testing::AddParticipantSession(db_.get(), "P01", 1.74, 73.7);
   }
+  // The last trial whole, as ComputeStudy's visitor sees it (StudyMetrics keeps its scalars only).
   const TrialRecord& Run(const SyntheticTrial& trial) {
     slb::testing::WriteTrial(db_.get(), session_, idx_++, trial, models_.marker_set, models_.backpack);
-    study_ = ComputeStudy(db_.get(), params_);
-    return study_.trials.back();
+    study_ = ComputeStudy(db_.get(), params_, DamagedTrials::kRefuse, [this](const TrialRecord& t) { whole_ = t; });
+    EXPECT_EQ(whole_.trial_id, study_.trials.back().trial_id);
+    EXPECT_TRUE(study_.trials.back().series.t_s.empty()) << "the frames are released once the trial is reduced";
+    return whole_;
   }
   MetricsParams params_;
   StudyModels models_;
@@ -47,6 +50,7 @@ class TrialMetricsTest : public ::testing::Test {
   std::int64_t session_{0};
   int idx_{0};
   StudyMetrics study_;
+  TrialRecord whole_;
 };
 
 TEST_F(TrialMetricsTest, StandingStillWithATiltedTrunkGivesTheClosedForm) {

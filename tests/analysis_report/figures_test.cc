@@ -11,7 +11,7 @@
 #include <regex>
 
 #include "analysis/figures/study_figures.h"
-#include "analysis/figures/time_normalise.h"
+#include "analysis/metrics/time_normalise.h"
 #include "model/study.h"
 #include "tests/analysis_report/report_fixture.h"
 
@@ -19,6 +19,13 @@ namespace slb::analysis {
 namespace {
 
 constexpr double kFs = 100.0;
+
+// What ComputeStudy keeps of a trial for the figures: its normalised CoM-SUP curve and span.
+TrialRecord Reduced(TrialRecord t) {
+  t.com_sup_normalised = NormaliseTime(t.series.t_s, t.series.com_sup_m);
+  t.span_s = t.series.t_s.back() - t.series.t_s.front();
+  return t;
+}
 
 // CoM-SUP of a trial of `duration_s`: 20 mm + 30 mm x (fraction of the trial) + offset.
 TrialRecord Trial(const std::string& pid, model::Condition condition, double duration_s, double offset_m) {
@@ -33,7 +40,7 @@ TrialRecord Trial(const std::string& pid, model::Condition condition, double dur
     t.series.com_sup_m.push_back(0.020 + 0.030 * time / duration_s + offset_m);
   }
   t.series.frames = frames;
-  return t;
+  return Reduced(t);
 }
 
 StudyMetrics Study(const std::vector<double>& durations) {
@@ -123,7 +130,7 @@ TEST(StudyFiguresTest, ThePopulationMeanIsContinuousWhereDataExistWithItsBand) {
     const double u = occluded.series.t_s[k] / 6.0;
     if (u >= 0.30 && u <= 0.40) occluded.series.com_sup_m[k] = std::nan("");
   }
-  study.trials = {occluded, Trial("P1", model::Condition::kNoComp, 6.0, 0.002)};
+  study.trials = {Reduced(occluded), Trial("P1", model::Condition::kNoComp, 6.0, 0.002)};
   study.participants = {"P0", "P1"};
   const std::vector<FigureSpec> figures = StudyFigures(study);
   const FigureSpec& b = figures[0].panels[1];

@@ -155,6 +155,9 @@ TEST_F(ReportCliTest, ADamagedTrialIsRefusedByEveryReaderOrLeftOutAndListed) {
     EXPECT_EQ(r.code, 2) << cmd << "\n" << r.out;
     EXPECT_NE(r.out.find(where), std::string::npos) << cmd << "\n" << r.out;
   }
+  // The CSV export writes trial by trial (trials 1-4 come before the damaged one): what it wrote,
+  // and the folder it made, are removed again.
+  EXPECT_FALSE(std::filesystem::exists(Path("damaged_csv"))) << "a failed export leaves no half export";
   EXPECT_EQ(RunSlb("reanalyze --db " + db).code, 2);
   r = RunSlb("report --db " + db + " --out " + Path("damaged_rep2") + " --leave-out-damaged");
   ASSERT_EQ(r.code, 0) << r.out;

@@ -42,6 +42,45 @@ TEST(EllipseTest, FactsReference) {
   EXPECT_NEAR(e.semi_minor, 35.7155, 5e-5);
 }
 
+// Streamed moments (one point at a time, Welford) against the FACTS.md reference values and the
+// two-pass fit; offsetting the points by 1e4 keeps the covariance (the one-pass sum of squares
+// would lose ~8 digits there).
+TEST(EllipseTest, StreamedMomentsMatchTheTwoPassFit) {
+  for (const double offset : {0.0, 1e4}) {
+    ScatterMoments m;
+    std::vector<Eigen::Vector2d> pts;
+    for (const Eigen::Vector2d& p : FactsPoints()) {
+      pts.push_back(p + Eigen::Vector2d(offset, -offset));
+      m.Add(pts.back());
+    }
+    const PredictionEllipse streamed = FitPredictionEllipse(m);
+    const PredictionEllipse two_pass = FitPredictionEllipse(pts);
+    EXPECT_NEAR(streamed.covariance(0, 0), 301.0606, 5e-5);
+    EXPECT_NEAR(streamed.covariance(0, 1), 12.3636, 5e-5);
+    EXPECT_NEAR(streamed.covariance(1, 1), 214.6364, 5e-5);
+    EXPECT_NEAR(streamed.area, 4779.1119, 5e-5);
+    EXPECT_NEAR(streamed.mean.x(), two_pass.mean.x(), 1e-12 * (1 + offset));
+    EXPECT_NEAR(streamed.semi_major, two_pass.semi_major, 1e-9);
+    EXPECT_NEAR(streamed.semi_minor, two_pass.semi_minor, 1e-9);
+    EXPECT_NEAR(streamed.orientation_rad, two_pass.orientation_rad, 1e-12);
+  }
+  ScatterMoments bad;
+  bad.Add({0, 0});
+  bad.Add({1, std::nan("")});
+  bad.Add({2, 1});
+  bad.Add({3, 0});
+  try {
+    FitPredictionEllipse(bad);
+    ADD_FAILURE() << "a non-finite point must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("point 2 is not finite"), std::string::npos) << e.what();
+  }
+  ScatterMoments two;
+  two.Add({0, 0});
+  two.Add({1, 1});
+  EXPECT_THROW(FitPredictionEllipse(two), Error);
+}
+
 TEST(EllipseTest, AxesAreEigenvectors) {
   const PredictionEllipse e = FitPredictionEllipse(FactsPoints());
   const Eigen::Vector2d v1(std::cos(e.orientation_rad), std::sin(e.orientation_rad));

@@ -1,4 +1,4 @@
-#include "analysis/figures/time_normalise.h"
+#include "analysis/metrics/time_normalise.h"
 
 #include <algorithm>
 #include <cmath>
