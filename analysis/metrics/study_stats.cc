@@ -41,6 +41,13 @@ MetricStats ComputeMetricStats(const ParticipantMeans& means, const std::vector<
   } catch (const Error& e) {
     out.friedman_error = e.what();
   }
+  if (out.friedman) {
+    try {
+      out.kendall_w_ci = KendallWBootstrapCi(columns);
+    } catch (const Error& e) {
+      out.kendall_w_ci_error = e.what();
+    }
+  }
   const std::string small = SmallSampleWarning(static_cast<int>(out.participants.size()), kAlpha);
   if (!small.empty() && conditions.size() > 1) out.warnings.push_back(small);
   std::vector<double> p;
@@ -54,6 +61,7 @@ MetricStats ComputeMetricStats(const ParticipantMeans& means, const std::vector<
         row.wilcoxon = WilcoxonSignedRank(columns[i], columns[j], options);
         p.push_back(row.wilcoxon->p);
         tested.push_back(out.posthoc.size());
+        row.rank_biserial = MatchedPairsRankBiserial(*row.wilcoxon);
       } catch (const Error& e) {
         row.error = e.what();
       }
@@ -100,6 +108,13 @@ nlohmann::json Conventions(const StudyMetrics& study, const WilcoxonOptions& opt
                   " x the largest |value| are zeros / ties";
   c["p_holm"] = "Holm step-down adjustment over the post-hoc pairs of one task x metric (R p.adjust 'holm')";
   c["cohen_d"] = "d_av = (mean a - mean b) / sqrt((s_a^2 + s_b^2) / 2) (pingouin paired); d_z = mean(a - b) / SD(a - b)";
+  const BootstrapOptions boot;
+  c["effect_sizes"] =
+      "Friedman: Kendall's W, 95% CI by percentile bootstrap over participants (B = " + std::to_string(boot.resamples) +
+      " resamples of the participants with replacement, std::mt19937_64 seed " + std::to_string(boot.seed) +
+      ", type-7 quantiles; as rcompanion::kendallW); Wilcoxon pairs: matched-pairs rank-biserial r = (W+ - W-) / "
+      "(W+ + W-) of a - b over the non-zero differences, 95% CI tanh(atanh(r) +- 1.96 SE), SE = sqrt((2n^3 + 3n^2 + n) "
+      "/ 6) / (n (n + 1) / 2) (as R effectsize::rank_biserial, paired); at |r| = 1 that interval is the point";
   c["alpha"] = kAlpha;
   c["posthoc"] = "computed for every pair; read only when the Friedman test is significant";
   c["grf"] = "horizontal ground reaction force on the body = -(sum over plates of the stored Fx, Fy), N";
@@ -140,6 +155,14 @@ nlohmann::json StatsJson(const StudyMetrics& study, std::optional<std::int64_t> 
         m["friedman"] = {{"chi2", s.friedman->chi2}, {"df", s.friedman->df}, {"p", s.friedman->p},
                          {"kendall_w", s.friedman->kendall_w}, {"n", s.friedman->n}, {"k", s.friedman->k},
                          {"rank_sums", s.friedman->rank_sums}, {"significant", s.friedman->p < kAlpha}};
+        if (s.kendall_w_ci) {
+          m["friedman"]["kendall_w_ci"] = {s.kendall_w_ci->ci.low, s.kendall_w_ci->ci.high};
+          m["friedman"]["kendall_w_ci_resamples"] = s.kendall_w_ci->resamples;
+          m["friedman"]["kendall_w_ci_undefined"] = s.kendall_w_ci->undefined;
+        } else {
+          m["friedman"]["kendall_w_ci"] = nullptr;
+          m["friedman"]["kendall_w_ci_error"] = s.kendall_w_ci_error;
+        }
       } else {
         m["friedman"] = {{"error", s.friedman_error}};
       }
@@ -152,6 +175,10 @@ nlohmann::json StatsJson(const StudyMetrics& study, std::optional<std::int64_t> 
         row["method"] = r.wilcoxon ? nlohmann::json(r.wilcoxon->method) : nlohmann::json(nullptr);
         row["d_av"] = r.cohen_d ? Number(r.cohen_d->d_av) : nlohmann::json(nullptr);
         row["d_z"] = r.cohen_d ? Number(r.cohen_d->d_z) : nlohmann::json(nullptr);
+        row["r_rb"] = r.rank_biserial ? Number(r.rank_biserial->r) : nlohmann::json(nullptr);
+        row["r_rb_ci"] = r.rank_biserial ? nlohmann::json{r.rank_biserial->ci.low, r.rank_biserial->ci.high}
+                                         : nlohmann::json(nullptr);
+        if (r.rank_biserial && r.rank_biserial->degenerate) row["r_rb_ci_degenerate"] = true;
         if (!r.error.empty()) row["error"] = r.error;
         posthoc.push_back(std::move(row));
       }

@@ -4,7 +4,10 @@
 //  - Friedman chi2 (df = k - 1), p and Kendall's W (as R friedman.test),
 //  - post-hoc Wilcoxon signed-rank for every pair of conditions (R convention by default: exact
 //    without ties/zeros when n < 50, else normal with tie and continuity correction), Holm-adjusted
-//    over the pairs of this task x metric, with Cohen's d_av and d_z of a - b.
+//    over the pairs of this task x metric, with Cohen's d_av and d_z of a - b,
+//  - effect sizes with 95 % CIs (analysis/stats/rank_effect_size.h): Kendall's W with a
+//    percentile-bootstrap CI over the participants, the matched-pairs rank-biserial r of each pair
+//    with its Fisher-z CI (as R effectsize).
 // Post-hoc rows are computed for every pair; they are to be read only when Friedman p < alpha.
 // Every test that cannot be computed (too few participants, all ties) records its reason; a sample
 // too small for any exact Wilcoxon test to reach alpha is a warning (results_text.h).
@@ -22,6 +25,7 @@
 #include "analysis/stats/descriptives.h"
 #include "analysis/stats/effect_size.h"
 #include "analysis/stats/friedman.h"
+#include "analysis/stats/rank_effect_size.h"
 #include "analysis/stats/shapiro_wilk.h"
 #include "analysis/stats/wilcoxon.h"
 
@@ -34,6 +38,7 @@ struct PosthocRow {
   std::optional<WilcoxonResult> wilcoxon;
   double p_holm{std::numeric_limits<double>::quiet_NaN()};
   std::optional<CohenDResult> cohen_d;
+  std::optional<RankBiserialResult> rank_biserial;  // of a - b
   std::string error;
 };
 
@@ -47,6 +52,8 @@ struct MetricStats {
   std::map<model::Condition, std::string> shapiro_error;
   std::optional<FriedmanResult> friedman;
   std::string friedman_error;
+  std::optional<BootstrapInterval> kendall_w_ci;
+  std::string kendall_w_ci_error;
   std::vector<PosthocRow> posthoc;
 };
 

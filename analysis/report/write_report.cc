@@ -180,13 +180,17 @@ void MetricSection(Doc* doc, const std::string& label, const nlohmann::json& m, 
     doc->Para("Friedman test, " + who + ": " +
               FriedmanSentence(f["df"].get<int>(), f["chi2"].get<double>(), f["p"].get<double>(),
                                f["kendall_w"].get<double>()) +
+              (f["kendall_w_ci"].is_array() ? ", " + FormatCi(f["kendall_w_ci"][0].get<double>(),
+                                                                f["kendall_w_ci"][1].get<double>())
+                                            : "") +
               (significant ? " (significant at \u03b1 = .05)." : " (not significant at \u03b1 = .05)."));
   }
   for (const auto& w : m["warnings"]) doc->Para("Warning: " + w.get<std::string>() + ".", "warning");
   PosthocFloor(doc, static_cast<int>(n), static_cast<int>(m["posthoc"].size()));
   // Post-hoc pairs that were computed; none: a sentence instead of an empty table.
   Table posthoc;
-  posthoc.header = {"pair", "V", "p", "p (Holm)", "d_av", "d_z", "method"};
+  // r_rb's CI is in the sentences: one more column would not fit a 600 px page.
+  posthoc.header = {"pair", "V", "p", "p (Holm)", "r_rb", "d_av", "d_z", "method"};
   std::vector<std::string> sentences, errors;
   for (const auto& r : m["posthoc"]) {
     const std::string pair = r["a"].get<std::string>() + " vs " + r["b"].get<std::string>();
@@ -194,11 +198,17 @@ void MetricSection(Doc* doc, const std::string& label, const nlohmann::json& m, 
       errors.push_back(pair + ": " + (r.contains("error") ? r["error"].get<std::string>() : "not computed"));
       continue;
     }
-    posthoc.rows.push_back({pair, Fmt(r["v"]), Fmt(r["p"]), Fmt(r["p_holm"]), Fmt(r["d_av"], "%.3f"),
+    const bool has_r = r.contains("r_rb_ci") && r["r_rb_ci"].is_array();
+    posthoc.rows.push_back({pair, Fmt(r["v"]), Fmt(r["p"]), Fmt(r["p_holm"]), Fmt(r["r_rb"], "%.2f"),
+                            Fmt(r["d_av"], "%.3f"),
                             Fmt(r["d_z"], "%.3f"), r["method"].is_string() ? r["method"].get<std::string>() : "-"});
     // "V = 0, p = .250, Holm-adjusted p = .750, d_av = −1.20"
     std::string s = WilcoxonSentence(r["v"].get<double>(), r["p"].get<double>());
     if (r["p_holm"].is_number()) s += ", Holm-adjusted p " + FormatP(r["p_holm"].get<double>());
+    if (has_r) {
+      s += ", r_rb = " + FormatStat(r["r_rb"].get<double>()) + ", " +
+           FormatCi(r["r_rb_ci"][0].get<double>(), r["r_rb_ci"][1].get<double>());
+    }
     if (r["d_av"].is_number()) s += ", d_av = " + FormatStat(r["d_av"].get<double>());
     sentences.push_back(pair + ": " + s);
     if (r.contains("error")) errors.push_back(pair + ": " + r["error"].get<std::string>());  // e.g. d undefined
@@ -208,6 +218,13 @@ void MetricSection(Doc* doc, const std::string& label, const nlohmann::json& m, 
               (significant ? ":" : " (for completeness only: the Friedman test is not significant):"));
     doc->List(sentences);
     doc->Add(posthoc);
+  }
+  if (!f.contains("error")) {
+    doc->Para("Effect sizes: Kendall's W with its 95 % CI by percentile bootstrap over the participants (B = " +
+              std::to_string(BootstrapOptions{}.resamples) +
+              " resamples, fixed seed); r_rb, the matched-pairs rank-biserial correlation of the pair's first "
+              "condition minus its second, with its 95 % Fisher-z CI (as R effectsize); at r_rb = \u00b11 (every "
+              "difference of one sign) that interval is the point.");
   }
   if (!errors.empty()) {
     doc->Para(posthoc.rows.empty() ? "No post-hoc comparison could be computed:" : "Not computed:");

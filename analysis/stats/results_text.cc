@@ -33,6 +33,12 @@ std::string FormatStat(double v, int decimals) {
   return TrueMinus(s);
 }
 
+std::string FormatCi(double low, double high, double level) {
+  char pct[16];
+  std::snprintf(pct, sizeof pct, "%g", 100.0 * level);
+  return std::string(pct) + " % CI [" + FormatStat(low) + ", " + FormatStat(high) + "]";
+}
+
 std::string FriedmanSentence(int df, double chi2, double p, double kendall_w) {
   return "\u03c7\u00b2(" + std::to_string(df) + ") = " + FormatStat(chi2) + ", p " + FormatP(p) +
          ", W = " + FormatStat(kendall_w);

@@ -1,6 +1,7 @@
 // Results sentences in the usual (APA 7) form, and what a sample size allows:
 //   Friedman:  "χ²(2) = 6.00, p = .050, W = 1.00"
 //   Wilcoxon:  "V = 4, p = .014, d_av = −0.98"   (R's V = W+; d_av as in effect_size.h)
+//   intervals: "95 % CI [0.44, 1.00]"
 // p: three decimals without the leading zero, "p < .001" below 0.001 (APA 7, section 6.36);
 // statistics with two decimals; V as an integer (or with .5 for tied ranks); minus as U+2212.
 #pragma once
@@ -18,6 +19,9 @@ namespace slb::analysis {
 std::string FormatP(double p);
 /// Two decimals with a true minus sign: "−0.98", "14.60".
 std::string FormatStat(double v, int decimals = 2);
+
+/// "95 % CI [0.44, 1.00]" (two decimals, true minus signs).
+std::string FormatCi(double low, double high, double level = 0.95);
 
 std::string FriedmanSentence(int df, double chi2, double p, double kendall_w);
 std::string FriedmanSentence(const FriedmanResult& r);

@@ -225,6 +225,12 @@ void ExpectFriedman(const std::vector<std::vector<double>>& columns, const nlohm
   EXPECT_NEAR(f["kendall_w"].get<double>(), chi2 / (nk * (kk - 1.0)), 1e-12) << what;
   EXPECT_EQ(f["df"].get<int>(), 2) << what;
   for (std::size_t j = 0; j < k; ++j) EXPECT_DOUBLE_EQ(f["rank_sums"][j].get<double>(), rank_sums[j]) << what;
+  // W's bootstrap interval: resampled W lie in [0, 1], so does the interval, ordered.
+  ASSERT_TRUE(f["kendall_w_ci"].is_array()) << what;
+  EXPECT_GE(f["kendall_w_ci"][0].get<double>(), 0.0) << what;
+  EXPECT_LE(f["kendall_w_ci"][0].get<double>(), f["kendall_w_ci"][1].get<double>()) << what;
+  EXPECT_LE(f["kendall_w_ci"][1].get<double>(), 1.0) << what;
+  EXPECT_EQ(f["kendall_w_ci_resamples"].get<int>(), 2000) << what;
 }
 
 // W+ of a - b and its exact two-sided p (R: 2 min(P(W+ <= v), P(W+ >= v)), at most 1).
@@ -296,6 +302,11 @@ TEST(ReportGoldenTest, TheGoldenFileIsTheSyntheticStudysClosedForms) {
         EXPECT_EQ(row["b"], std::string(model::ConditionName(model::kConditions[pairs[r].second]))) << what;
         EXPECT_EQ(row["v"].get<double>(), v) << what << " " << r;
         EXPECT_NEAR(row["p"].get<double>(), exact_p, 1e-15) << what << " " << r;
+        // The rank-biserial r of 4 pairs: (W+ - W-) / 10, inside its CI (the Fisher-z closed form
+        // is checked against effectsize's definition in tests/analysis_stats).
+        EXPECT_NEAR(row["r_rb"].get<double>(), (v - (10.0 - v)) / 10.0, 1e-15) << what << " " << r;
+        EXPECT_LE(row["r_rb_ci"][0].get<double>(), row["r_rb"].get<double>()) << what << " " << r;
+        EXPECT_GE(row["r_rb_ci"][1].get<double>(), row["r_rb"].get<double>()) << what << " " << r;
         p[r] = exact_p;
         std::vector<double> d;
         for (std::size_t i = 0; i < a.size(); ++i) d.push_back(a[i] - b[i]);

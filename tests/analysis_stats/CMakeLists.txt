@@ -1,5 +1,5 @@
 slb_add_test(NAME analysis_stats_test
-  SOURCES shapiro_wilk_test.cc friedman_test.cc wilcoxon_test.cc effect_size_test.cc holm_test.cc ellipse_test.cc
+  SOURCES shapiro_wilk_test.cc friedman_test.cc wilcoxon_test.cc effect_size_test.cc rank_effect_size_test.cc holm_test.cc ellipse_test.cc
     results_text_test.cc
   DEPS slb_analysis_stats LABELS analysis)
 

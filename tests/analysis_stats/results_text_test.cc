@@ -40,6 +40,8 @@ TEST(ResultsTextTest, PValuesInApaForm) {
   EXPECT_EQ(FormatP(1.0), "= 1.000");
   EXPECT_EQ(FormatStat(-0.979828280), "\u22120.98");
   EXPECT_EQ(FormatStat(-0.001), "0.00");
+  EXPECT_EQ(FormatCi(-0.9619941837206667, -0.5179561828249588), "95 % CI [\u22120.96, \u22120.52]");
+  EXPECT_EQ(FormatCi(0.4444, 1.0, 0.99), "99 % CI [0.44, 1.00]");
 }
 
 TEST(ResultsTextTest, SentencesMatchRonTheReferenceData) {
