@@ -93,6 +93,9 @@ std::vector<double> Values(const FigureSpec& f, bool x) {
         out.push_back(ser.y2[i]);
     }
   }
+  for (const Label& l : f.labels) {
+    if (std::isfinite(l.x) && std::isfinite(l.y)) out.push_back(x ? l.x : l.y);
+  }
   return out;
 }
 
@@ -126,6 +129,10 @@ void PanelCommands(const FigureSpec& f, const std::vector<std::string>& blocks, 
   }
   *s << "set xrange [" << Number(xr.lo) << ":" << Number(xr.hi) << "]\nset yrange [" << Number(yr.lo) << ":"
      << Number(yr.hi) << "]\n";
+  for (std::size_t i = 0; i < f.labels.size(); ++i) {  // label 1 is "no data"
+    *s << "set label " << i + 2 << " " << Quote(f.labels[i].text) << " at " << Number(f.labels[i].x) << ", "
+       << Number(f.labels[i].y) << " center front noenhanced\n";
+  }
   std::string plot;
   for (std::size_t k = 0; k < f.series.size(); ++k) {
     if (blocks[k].empty()) continue;

@@ -21,6 +21,12 @@ struct Series {
   std::vector<double> y2{};    // not empty: a band from y to y2 (gnuplot `using 1:2:3`, e.g. filledcurves)
 };
 
+/// A text drawn centred at (x, y) in the panel's data coordinates (e.g. the p over a bracket).
+struct Label {
+  double x{0.0}, y{0.0};
+  std::string text;
+};
+
 struct Range {
   double lo{0.0}, hi{1.0};
 };
@@ -31,6 +37,7 @@ struct FigureSpec {
   std::string caption;  // for the report (not drawn)
   std::string xlabel, ylabel;
   std::vector<Series> series;
+  std::vector<Label> labels;       // inside the range the axes get (their y counts in the data's extent)
   std::vector<std::string> xtics;  // category labels at x = 1, 2, ... (empty: numeric axis)
   bool equal_axes{false};          // same range and scale on x and y (force scatter): a square plot
   std::optional<Range> xrange, yrange;  // empty: the data's extent, padded by 5 %

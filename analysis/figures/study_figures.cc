@@ -6,8 +6,11 @@
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <tuple>
 
+#include "analysis/metrics/study_stats.h"
 #include "analysis/metrics/time_normalise.h"
+#include "analysis/stats/results_text.h"
 #include "model/study.h"
 
 namespace slb::analysis {
@@ -16,6 +19,12 @@ namespace {
 constexpr std::size_t kMaxScatterPoints = 1000;
 
 constexpr double kMmPerM = 1000.0;
+
+// What the brackets of the condition-means panels are (AddSignificanceBrackets), for the captions.
+constexpr const char* kBrackets =
+    "brackets: the pairs of conditions whose Wilcoxon signed-rank test is significant after Holm's "
+    "correction over the pairs (adjusted p < .05, written on the bracket); pairs without a bracket "
+    "are not.";
 
 std::string Letter(std::size_t i) { return std::string(1, static_cast<char>('A' + i)); }
 
@@ -33,6 +42,47 @@ std::vector<std::string> Words(const std::vector<model::Condition>& conditions) 
   std::vector<std::string> out;
   for (const model::Condition c : conditions) out.push_back(Word(c));
   return out;
+}
+
+// Significance brackets over a panel of condition means (x = 1, 2, ... in `conditions`' order):
+// one per post-hoc pair whose Holm-adjusted Wilcoxon p (study_stats.h, the tests of stats.json)
+// is below alpha, none for the others; the shorter pairs lower, stacked above the data (level l
+// at top + (0.08 + 0.18 l) h, h the data's span), tips 0.03 h down, the adjusted p written 0.07 h
+// above its bar; the first bracket's legend entry says what they are.
+void AddSignificanceBrackets(const ParticipantMeans& means, const std::vector<model::Condition>& conditions,
+                             FigureSpec* f) {
+  const MetricStats stats = ComputeMetricStats(means, conditions);
+  double top = -INFINITY, bottom = INFINITY;
+  for (const Series& ser : f->series) {
+    for (double y : ser.y) {
+      if (std::isfinite(y)) top = std::max(top, y), bottom = std::min(bottom, y);
+    }
+  }
+  if (!std::isfinite(top)) return;
+  const double h = std::max({top - bottom, 0.25 * std::abs(top), 1e-6});
+  auto x_of = [&](model::Condition c) {
+    return static_cast<double>(std::find(conditions.begin(), conditions.end(), c) - conditions.begin() + 1);
+  };
+  std::vector<std::tuple<double, double, double>> pairs;  // span, x_a, p_holm (x_b = x_a + span)
+  for (const PosthocRow& row : stats.posthoc) {
+    if (std::isfinite(row.p_holm) && row.p_holm < kAlpha) {
+      pairs.emplace_back(x_of(row.b) - x_of(row.a), x_of(row.a), row.p_holm);
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(), [](const auto& l, const auto& r) {
+    return std::tie(std::get<0>(l), std::get<1>(l)) < std::tie(std::get<0>(r), std::get<1>(r));
+  });
+  int level = 0;
+  for (const auto& [span, xa, p_holm] : pairs) {
+    const double y = top + (0.08 + 0.18 * level++) * h, xb = xa + span;
+    Series bracket;
+    bracket.title = level == 1 ? "Holm-adjusted Wilcoxon p < .05" : "";
+    bracket.style = "lines lw 1.5 lc rgb '#000000'";
+    bracket.x = {xa, xa, xb, xb};
+    bracket.y = {y - 0.03 * h, y, y, y - 0.03 * h};
+    f->series.push_back(std::move(bracket));
+    f->labels.push_back(Label{0.5 * (xa + xb), y + 0.07 * h, "p " + FormatP(p_holm)});
+  }
 }
 
 FigureSpec MeansPanel(const StudyMetrics& study, model::Task task, const char* metric, const std::string& title,
@@ -72,6 +122,7 @@ FigureSpec MeansPanel(const StudyMetrics& study, model::Task task, const char* m
     mean.y.push_back(count[c] ? sum[c] / count[c] : std::nan(""));
   }
   f.series.push_back(std::move(mean));
+  AddSignificanceBrackets(means, study.conditions, &f);
   return f;
 }
 
@@ -245,7 +296,7 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
         "mean is over the curves with a value at that time (an occluded stretch of one trial does not cut " +
         "the line); band: \u00b11 SD over the participants; one y-axis, mm. " + Letter(k) +
         ": average CoM-SUP distance per participant (mean of its trials' means) in each condition; thick: " +
-        "mean over participants. " + Letter(k + 1) +
+        "mean over participants; " + kBrackets + " " + Letter(k + 1) +
         ": horizontal ground reaction force on the body (the negative of the plates' summed Fx, Fy), equal " +
         "axes; dots: every sample of the representative participant " + representative +
         " (thinned to at most 1000 per condition); ellipses: " +
@@ -265,11 +316,13 @@ std::vector<FigureSpec> StudyFigures(const StudyMetrics& study) {
     g.panels.push_back(MeansPanel(study, study.tasks[ti], kCopSup, Letter(ti) + "  " + Human(study.tasks[ti]),
                                   "CoP-SUP distance"));
     for (const Series& s : g.panels.back().series) all.insert(all.end(), s.y.begin(), s.y.end());
+    for (const Label& l : g.panels.back().labels) all.push_back(l.y);
     parts.push_back(Letter(ti) + " " + Human(study.tasks[ti]));
   }
   for (FigureSpec& p : g.panels) p.yrange = PaddedRange(all);
   g.caption = "CoP-SUP distance. Average distance over each trial for every participant (mean of its trials' means) " +
-              std::string("in each condition, ") + Join(parts) + " trials; thick: mean over participants; one y-axis, mm.";
+              std::string("in each condition, ") + Join(parts) + " trials; thick: mean over participants; one y-axis, mm; " +
+              kBrackets;
   if (!study.tasks.empty()) out.push_back(std::move(g));
   return out;
 }

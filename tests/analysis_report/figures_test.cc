@@ -10,8 +10,10 @@
 #include <cmath>
 #include <regex>
 
+#include "tests/support/test_files.h"
 #include "analysis/figures/study_figures.h"
 #include "analysis/metrics/time_normalise.h"
+#include "analysis/stats/results_text.h"
 #include "model/study.h"
 #include "tests/analysis_report/report_fixture.h"
 
@@ -212,6 +214,85 @@ TEST(StudyFiguresTest, PanelsShareOneAxisInMillimetresAndTheGrfIsSquare) {
   EXPECT_NE(panel.find("set size ratio -1"), std::string::npos);
   const Range r = PaddedRange(e.series[0].x);
   EXPECT_LT(r.lo, -19.0);  // the x extent (±20 N) sets both ranges
+}
+
+// Issue 25 item 6: significance brackets on the condition panels (Fig. 3 D, Fig. 4) from the
+// Holm-adjusted post-hoc tests. 8 participants: CoM-SUP in HOnly 10-17 mm below NoComp for every one
+// (exact two-sided signed-rank p = 2 / 2^8, the smallest of the three, so Holm's p = 3 x 2 / 2^8 =
+// 0.0234: significant), Comp scattered above and below both (differences of both signs: not); for
+// CoP-SUP, Comp below NoComp for every one. One bracket each, between those two conditions, with
+// the adjusted p on it; none for the other pairs.
+TEST(StudyFiguresTest, ASignificantPairGetsABracketAndTheOthersDoNot) {
+  StudyMetrics study;
+  study.tasks = {model::Task::kLateralBow};
+  study.conditions = {model::Condition::kHOnly, model::Condition::kNoComp, model::Condition::kComp};
+  const double honly[8] = {10, 11, 12, 13, 14, 15, 16, 17};
+  const double comp[8] = {5, 30, 8, 35, 9, 28, 12, 40};
+  for (int i = 0; i < 8; ++i) {
+    const std::string pid = "P" + std::to_string(i + 1);
+    study.participants.push_back(pid);
+    auto& com = study.means[model::Task::kLateralBow][kComSup][pid];
+    com[model::Condition::kHOnly] = 1e-3 * honly[i];
+    com[model::Condition::kNoComp] = 1e-3 * (honly[i] + 10.0 + i);  // distinct differences: the exact test
+    com[model::Condition::kComp] = 1e-3 * comp[i];
+    auto& cop = study.means[model::Task::kLateralBow][kCopSup][pid];
+    cop[model::Condition::kHOnly] = 1e-3 * comp[i];
+    cop[model::Condition::kNoComp] = 1e-3 * (honly[i] + 10.0 + i);
+    cop[model::Condition::kComp] = 1e-3 * honly[i];
+  }
+  const double holm = 3.0 * 2.0 / 256.0;
+  const std::vector<FigureSpec> figures = StudyFigures(study);
+  ASSERT_EQ(figures.size(), 2u);
+  const std::pair<const FigureSpec*, std::pair<double, double>> panels[] = {{&figures[0].panels[3], {1.0, 2.0}},
+                                                                            {&figures[1].panels[0], {2.0, 3.0}}};
+  for (const auto& [panel, pair] : panels) {
+    SCOPED_TRACE(panel->title);
+    std::vector<const Series*> brackets;
+    for (const Series& ser : panel->series) {
+      if (ser.style == "lines lw 1.5 lc rgb '#000000'") brackets.push_back(&ser);
+    }
+    ASSERT_EQ(brackets.size(), 1u) << "one significant pair, one bracket";
+    EXPECT_EQ(brackets[0]->title, "Holm-adjusted Wilcoxon p < .05");
+    EXPECT_EQ(brackets[0]->x, (std::vector<double>{pair.first, pair.first, pair.second, pair.second}));
+    const double bar = brackets[0]->y[1];
+    for (const Series& ser : panel->series) {
+      for (double y : ser.y) {
+        if (&ser != brackets[0] && std::isfinite(y)) {
+          EXPECT_LT(y, bar) << "the bracket is above the data";
+        }
+      }
+    }
+    ASSERT_EQ(panel->labels.size(), 1u);
+    EXPECT_EQ(panel->labels[0].text, "p " + FormatP(holm));
+    EXPECT_EQ(panel->labels[0].text, "p = .023");
+    EXPECT_DOUBLE_EQ(panel->labels[0].x, 0.5 * (pair.first + pair.second));
+    EXPECT_GT(panel->labels[0].y, bar);
+  }
+  EXPECT_NE(figures[0].caption.find("Holm"), std::string::npos);
+  EXPECT_NE(figures[1].caption.find("Holm"), std::string::npos);
+  // The script draws the label, and the SVG shows it.
+  const std::string script = GnuplotScript(figures[0], 0);
+  EXPECT_NE(script.find("set label 2 'p = .023' at 1.5, "), std::string::npos) << script;
+  slb::testing::ScratchDir dir;
+  const std::vector<std::string> messages = RenderFigures(figures, dir.path());
+  EXPECT_TRUE(messages.empty()) << messages.front();
+  for (const char* name : {"lateral_bow_fig3.svg", "cop_sup_fig4.svg"}) {
+    const std::string svg = testutil::ReadBytes(dir.path() / name);
+    EXPECT_NE(svg.find("p = .023"), std::string::npos) << name;
+  }
+}
+
+// No pair below alpha: no bracket, no label (4 participants cannot reach .05 after Holm).
+TEST(StudyFiguresTest, NoSignificantPairNoBracket) {
+  StudyMetrics study = Study({5.0, 5.0, 5.0, 5.0, 5.0, 5.0, 5.0, 5.0});
+  for (const std::string& pid : study.participants) {
+    auto& com = study.means[model::Task::kLateralBow][kComSup][pid];
+    com[model::Condition::kHOnly] = com[model::Condition::kNoComp] - 0.010;
+    com[model::Condition::kComp] = com[model::Condition::kNoComp] + 0.010;
+  }
+  const FigureSpec& d = StudyFigures(study)[0].panels[3];
+  for (const Series& ser : d.series) EXPECT_NE(ser.style, "lines lw 1.5 lc rgb '#000000'");
+  EXPECT_TRUE(d.labels.empty());
 }
 
 TEST(StudyFiguresTest, ATinyStudyRendersWithoutGnuplotMessages) {
