@@ -104,7 +104,8 @@ enum class DamagedTrials {
 
 /// Reads every completed trial of `db` (each stream checked against its digest) and computes the
 /// study's metrics with `params`, trial by trial (the file comment); `visit`, when given, sees
-/// each trial used whole. The first trial (in order) that fails stops the rest and is thrown.
+/// each trial used whole. A trial that fails stops the reading of those not yet read; the failing
+/// trial first in the study's order among those read is thrown (the store's message, naming it).
 StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params,
                           DamagedTrials damaged = DamagedTrials::kRefuse, const TrialVisitor& visit = {});
 
