@@ -8,6 +8,7 @@
 
 #include "analysis/stats/effect_size.h"
 #include "analysis/stats/friedman.h"
+#include "analysis/stats/rank_effect_size.h"
 #include "analysis/stats/shapiro_wilk.h"
 #include "common/error.h"
 #include "common/text.h"
@@ -72,10 +73,24 @@ CsvStatsResult FriedmanCsv(const CsvStatsRequest& q) {
     Rethrow(e, q.file);
   }
   out.json = {{"n", r.n}, {"k", r.k}, {"chi2", r.chi2}, {"df", r.df}, {"p", r.p}, {"kendall_w", r.kendall_w}};
+  const BootstrapOptions boot;
+  std::string ci_text;
+  try {
+    const BootstrapInterval ci = KendallWBootstrapCi(data, boot);
+    out.json["kendall_w_ci"] = {ci.ci.low, ci.ci.high};
+    ci_text = Line("95%% CI of W [%.4f, %.4f]: percentile bootstrap over the rows, B = %d, seed %llu\n", ci.ci.low,
+                   ci.ci.high, ci.resamples, static_cast<unsigned long long>(ci.seed));
+  } catch (const Error& e) {
+    out.json["kendall_w_ci"] = nullptr;
+    ci_text = "95% CI of W not computed: " + std::string(e.what()) + "\n";
+  }
+  out.json["kendall_w_ci_method"] = "percentile bootstrap over the rows, B = " + std::to_string(boot.resamples) +
+                                    ", std::mt19937_64 seed " + std::to_string(boot.seed);
   out.text = "Friedman rank-sum test (tie-corrected, as R friedman.test), " + q.file + "\n" +
              Line("n = %d participants, k = %d conditions; rank sums:", r.n, r.k);
   for (int j = 0; j < r.k; ++j) out.text += Line(" %s %.1f", names[j].c_str(), r.rank_sums[j]);
   out.text += Line("\nchi2 = %.6g, df = %d, p = %.6g; Kendall's W = %.6g\n", r.chi2, r.df, r.p, r.kendall_w);
+  out.text += ci_text;
   return out;
 }
 
@@ -106,6 +121,9 @@ CsvStatsResult WilcoxonCsv(const CsvStatsRequest& q) {
               {"method", r.method},
               {"zero_method", r.zero_method},
               {"correction", r.correction}};
+  const RankBiserialResult rb = MatchedPairsRankBiserial(r);  // r has a non-zero difference
+  out.json["r_rb"] = rb.r;
+  out.json["r_rb_ci"] = {rb.ci.low, rb.ci.high};
   out.text = Line("Wilcoxon signed-rank test, paired, two-sided, %s - %s (%s convention), %s\n", q.a.c_str(),
                   q.b.c_str(), WilcoxonConventionName(r.convention), q.file.c_str()) +
              Line("n = %d pairs, %d zero differences dropped, %d ranked%s\n", r.n, r.n - r.n_used, r.n_used,
@@ -117,6 +135,8 @@ CsvStatsResult WilcoxonCsv(const CsvStatsRequest& q) {
     out.text += Line("p = %.6g (normal approximation, z = %.4f, tie correction, %s continuity correction)\n",
                      r.p, r.z, r.correction ? "with" : "without");
   }
+  out.text += Line("matched-pairs rank-biserial r = %.4f, 95%% CI [%.4f, %.4f] (Fisher z, as R effectsize%s)\n", rb.r,
+                   rb.ci.low, rb.ci.high, rb.degenerate ? "; every difference of one sign: the point" : "");
   return out;
 }
 

@@ -17,8 +17,8 @@ constexpr const char* kUsage =
     "repetition, participant, ...) are refused unless --columns names the columns to test.\n"
     "tests:\n"
     "  shapiro   Shapiro-Wilk normality test (Royston AS R94, as R) of each numeric column\n"
-    "  friedman  Friedman test with tie correction and Kendall's W over the numeric columns\n"
-    "  wilcoxon  Wilcoxon signed-rank test of two paired columns (R or SciPy conventions)\n"
+    "  friedman  Friedman test with tie correction over the numeric columns; Kendall's W, 95 % CI\n"
+    "  wilcoxon  Wilcoxon signed-rank test of two paired columns (R or SciPy conventions); r_rb, 95 % CI\n"
     "  cohend    Cohen's d for two paired columns: d_z, d_av and Hedges' g of d_av\n";
 
 int Print(const analysis::CsvStatsResult& r, bool json) {

@@ -99,7 +99,13 @@ TEST_F(CliTest, FriedmanJson) {
   EXPECT_NEAR(j["chi2"].get<double>(), 14.6, 1e-12);
   EXPECT_NEAR(j["p"].get<double>(), 6.75538775193844e-4, 1e-15);
   EXPECT_NEAR(j["kendall_w"].get<double>(), 0.73, 1e-13);
-  EXPECT_EQ(j.size(), 6u);
+  // W's percentile-bootstrap CI (tested against the ideal bootstrap in rank_effect_size_test).
+  ASSERT_TRUE(j["kendall_w_ci"].is_array());
+  EXPECT_LT(j["kendall_w_ci"][0].get<double>(), 0.73);
+  EXPECT_GE(j["kendall_w_ci"][1].get<double>(), 0.73);
+  EXPECT_LE(j["kendall_w_ci"][1].get<double>(), 1.0);
+  EXPECT_NE(j["kendall_w_ci_method"].get<std::string>().find("B = 2000"), std::string::npos);
+  EXPECT_EQ(j.size(), 8u);
 }
 
 TEST_F(CliTest, WilcoxonJsonBothConventions) {
@@ -112,7 +118,11 @@ TEST_F(CliTest, WilcoxonJsonBothConventions) {
   EXPECT_EQ(j["method"], "exact");
   EXPECT_EQ(j["zero_method"], "wilcox");
   EXPECT_EQ(j["correction"], false);
-  EXPECT_EQ(j.size(), 8u);
+  // r_rb = (4 - 51) / 55 and effectsize's Fisher-z CI (rank_effect_size_test.cc has the derivation).
+  EXPECT_NEAR(j["r_rb"].get<double>(), -0.8545454545454545, 1e-12);
+  EXPECT_NEAR(j["r_rb_ci"][0].get<double>(), -0.9619941837206667, 1e-9);
+  EXPECT_NEAR(j["r_rb_ci"][1].get<double>(), -0.5179561828249588, 1e-9);
+  EXPECT_EQ(j.size(), 10u);
 
   const std::string ties = Write("ties.csv", "t1,t2\n1,2\n2,2\n3,5\n4,5\n5,7\n6,7\n7,9\n8,9\n9,12\n10,12\n");
   const nlohmann::json r = Json(Slb("stats wilcoxon " + ties + " --a t1 --b t2 --json"));
