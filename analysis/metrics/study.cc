@@ -83,6 +83,7 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, Dama
   using Key = std::tuple<std::string, std::string_view, std::string_view, int>;
   std::map<Key, Selected> selected;
   std::map<std::int64_t, std::string> dropped;  // trial id -> what the recorder could not store
+  std::map<Key, std::string> not_whole;         // the last attempt of a key that was not whole, and why
   const std::vector<store::Participant> participants = db->ListParticipants();
   std::map<std::string, store::Participant> by_id;
   for (const store::Participant& p : participants) {
@@ -92,8 +93,17 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, Dama
         if (e.kind == model::EventKindName(model::EventKind::kSamplesDropped) && e.trial_id) dropped[*e.trial_id] += (dropped[*e.trial_id].empty() ? "" : "; ") + e.detail;
       }
       for (const store::Trial& t : db->ListTrials(session.id)) {
-        if (t.status != model::TrialStatus::kCompleted) continue;
         const Key key{p.id, model::TaskName(t.spec.task), model::ConditionName(t.spec.condition), t.spec.repetition};
+        if (t.status == model::TrialStatus::kIncomplete) {  // not whole at the source: left out, said why
+          const std::string missing = store::NotWholeText(store::ReadCompleteness(db, t.id));
+          if (!missing.empty()) {
+            not_whole[key] = "trial " + std::to_string(t.id) + " (" + p.id + " " +
+                             std::string(std::get<1>(key)) + " " + std::string(std::get<2>(key)) + " rep " +
+                             std::to_string(t.spec.repetition) +
+                             "): excluded: its streams were not whole: " + missing;
+          }
+        }
+        if (t.status != model::TrialStatus::kCompleted) continue;
         auto it = selected.find(key);
         if (it == selected.end() || std::tie(session.id, t.spec.attempt, t.id) >
                                         std::tie(it->second.session_id, it->second.trial.spec.attempt,
@@ -102,6 +112,10 @@ StudyMetrics ComputeStudy(store::Database* db, const MetricsParams& params, Dama
         }
       }
     }
+  }
+
+  for (const auto& [key, why] : not_whole) {
+    if (selected.count(key) == 0) study.notes.push_back(why);  // no completed attempt stands for it
   }
 
   std::set<model::Task> tasks;

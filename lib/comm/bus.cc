@@ -166,6 +166,14 @@ bool Bus::PublishInPlace(const std::string& channel, std::uint8_t* buffer, std::
   return lcm_.publish(channel, buffer, static_cast<unsigned int>(size)) == 0;
 }
 
+std::string AddressText(std::uint64_t address) {
+  if (address == 0) return "";
+  const std::uint64_t ip = address >> 16;
+  return std::to_string((ip >> 24) & 0xFF) + "." + std::to_string((ip >> 16) & 0xFF) + "." +
+         std::to_string((ip >> 8) & 0xFF) + "." + std::to_string(ip & 0xFF) + ":" +
+         std::to_string(address & 0xFFFF);
+}
+
 bool Bus::Wanted(std::string_view channel) const {
   return std::any_of(routes_.begin(), routes_.end(), [channel](const Route& r) { return r.channel == channel; });
 }
@@ -175,6 +183,7 @@ void Bus::Dispatch(std::string_view channel, const std::uint8_t* data, std::uint
     std::size_t payload = 0;
     if (!auth_->Verify(channel, data, size, &payload)) return;  // counted per channel and reason
     size = static_cast<std::uint32_t>(payload);
+    origin_.sender_id = auth_->last_sender();
   }
   for (std::size_t i = 0; i < routes_.size(); ++i) {  // by index: a handler may subscribe
     if (routes_[i].channel == channel) routes_[i].sink->Deliver(data, size);
@@ -205,6 +214,7 @@ int Bus::ReadOne() {
     return 1;
   }
   const std::uint64_t sender = (std::uint64_t{ntohl(from.sin_addr.s_addr)} << 16) | ntohs(from.sin_port);
+  origin_.address = sender;  // a message is dispatched inside Feed, from its last datagram
   parser_.Feed(buffer_.data(), static_cast<std::size_t>(n), sender);
   return 1;
 }

@@ -56,6 +56,17 @@ struct UdpmAddress {
 /// Reads a udpm:// URL; throws slb::Error naming the URL when it is not one.
 UdpmAddress ParseUdpmUrl(const std::string& url);
 
+/// Who sent the message a subscriber is being given: the lab key's sender id (message_auth.h, signed:
+/// a process holding the key cannot take another's) and the datagram's source (IPv4 address << 16 |
+/// port, as the kernel gave it: not signed). 0 where there is none (no key; a bus that does not
+/// read its own socket).
+struct MessageOrigin {
+  std::uint64_t sender_id{0};
+  std::uint64_t address{0};
+};
+/// "a.b.c.d:port" of MessageOrigin::address ("" for 0).
+std::string AddressText(std::uint64_t address);
+
 class Bus {
  public:
   /// Opens `url` (throws slb::Error when LCM cannot, or the socket cannot be bound or joined);
@@ -99,6 +110,9 @@ class Bus {
   /// what is left waits in the socket, whose buffer then drops the excess). Returns how many.
   int HandleReady(int max = 256);
 
+  /// The sender of the message being delivered (valid inside a subscriber's handler).
+  const MessageOrigin& origin() const { return origin_; }
+
   /// Datagram-level counts (udpm only; zero otherwise).
   const DatagramCounts& datagrams() const { return parser_.counts(); }
 
@@ -122,6 +136,7 @@ class Bus {
   std::vector<std::uint8_t> buffer_;                         // one datagram
   std::unique_ptr<MessageAuth> auth_;                        // with a lab key
   std::vector<std::uint8_t> out_;                            // Publish's encoding buffer
+  MessageOrigin origin_;                                     // of the datagram being handled
 };
 
 }  // namespace slb::comm

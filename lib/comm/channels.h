@@ -30,4 +30,14 @@ inline constexpr const char* kControllerStatusChannel = "SLB_CONTROLLER_STATUS";
 inline constexpr const char* kTrialEventChannel = "SLB_TRIAL_EVENT";
 inline constexpr const char* kClockChannel = "SLB_CLOCK";
 
+// The streams' nominal rates (the table above, the one place they are defined): what a trial's
+// completeness expects of each (lib/lab/stream_tally.h), per plate or per arm where the table says so.
+inline constexpr double kMocapRateHz = 100.0;
+inline constexpr double kForcePlateRateHz = 100.0;  // per plate
+inline constexpr double kTreadmillStatusRateHz = 100.0;
+inline constexpr double kButtonRateHz = 100.0;
+inline constexpr double kArmStatusRateHz = 1000.0;   // per arm
+inline constexpr double kArmCommandRateHz = 1000.0;  // per arm
+inline constexpr double kControllerStatusRateHz = 1000.0;
+
 }  // namespace slb::comm

@@ -93,6 +93,7 @@ bool MessageAuth::Verify(std::string_view channel, const std::uint8_t* data, std
   if (crypto_verify_32(tag, trailer + 20) != 0) return refuse(AuthFault::kBadMac);
   if (!window_.Accept(GetBe64(trailer + 4), GetBe64(trailer + 12))) return refuse(AuthFault::kReplayed);
   ++c.verified;
+  last_sender_ = GetBe64(trailer + 4);
   *payload_size = n;
   return true;
 }

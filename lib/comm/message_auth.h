@@ -72,6 +72,8 @@ class MessageAuth {
               std::size_t* payload_size);
   /// Why the last Verify that failed did.
   AuthFault last_fault() const { return last_fault_; }
+  /// The sender id of the last message Verify accepted (its signed trailer).
+  std::uint64_t last_sender() const { return last_sender_; }
 
   /// Registers a channel to be counted (the bus does so at each subscription; a channel verified
   /// without one is counted under "(other)").
@@ -90,6 +92,7 @@ class MessageAuth {
   std::uint64_t seq_{0};
   ReplayWindow window_;
   AuthFault last_fault_{AuthFault::kUnsigned};
+  std::uint64_t last_sender_{0};
   std::vector<ChannelAuthCounts> counts_;
 };
 

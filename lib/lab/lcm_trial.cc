@@ -24,11 +24,14 @@
 #include "lab/fault_report.h"
 #include "lab/live_com_sup.h"
 #include "lab/stop_rules.h"
+#include "lab/stream_tally.h"
 #include "lab/wire_record.h"
 #include "model/model_files.h"
+#include "sim/force_plates.h"
 #include "slb_lcm/button_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
+#include "store/sample_io.h"
 
 namespace slb::lab {
 
@@ -88,6 +91,8 @@ struct LcmTrialExecutor::Receiver {
     long mocap_frames{0}, mocap_repeated{0}, mocap_gaps{0};
     std::int64_t first_mocap_frame{0}, last_mocap_frame{0}, mocap_missing{0}, longest_mocap_gap{0};
     std::string first_repeat;
+    // Every stream's counts while recording (stream_tally.h): what should have come, what came.
+    StreamTally tally;
     // The belt's stop, confirmed by this trial's treadmill status after `stop_us`.
     std::int64_t stop_us{0};
     bool belt_stopped{false};
@@ -95,11 +100,14 @@ struct LcmTrialExecutor::Receiver {
     std::int64_t TrialTime(std::int64_t utime) const { return target.origin_us + (utime - t0_us); }
   };
 
-  Receiver(const model::MarkerSet& marker_set, const model::BackpackModel& backpack_model)
-      : markers(marker_set),
+  Receiver(const model::MarkerSet& marker_set, const model::BackpackModel& backpack_model,
+           const comm::Bus* the_bus)
+      : bus(the_bus),
+        markers(marker_set),
         backpack(backpack_model),
         num_arms(static_cast<int>(backpack_model.arms.size())),
         trial(marker_set.size(), {}) {}
+  const comm::Bus* bus;  // whose origin() names the sender of the message being handled
   const model::MarkerSet& markers;
   const model::BackpackModel& backpack;
   int num_arms;
@@ -124,6 +132,14 @@ struct LcmTrialExecutor::Receiver {
     if (msg_session == trial.target.session && msg_nonce == trial.target.nonce && trial.target.nonce != 0) return true;
     ++trial.foreign;
     return false;
+  }
+  // While the trial records: is this message of `stream` (of plate or arm `index`) recorded? No for
+  // a second sender's or a duplicate (the tally counts both).
+  bool Take(store::Stream stream, int index, std::int64_t utime) {
+    return trial.tally.Arrived(stream, bus->origin(), index, utime) == StreamTally::Verdict::kRecord;
+  }
+  void Refuse(store::Stream stream, Refusal why) {
+    if (trial.recording) trial.tally.Refused(stream, why);
   }
   template <typename Sample>
   void Record(const Sample& row) {
@@ -151,11 +167,14 @@ struct LcmTrialExecutor::Receiver {
     if (!comm::FromMessage(msg, markers, &t.frame)) {
       t.have_frame = false;
       ++t.rejected;
+      Refuse(store::Stream::kMocap, Refusal::kMalformed);
       return;
     }
     t.have_frame = Plausible(msg.utime, "motion capture", comm::PlausibleMarkers(t.frame, bounds, &why), why);
+    if (!t.have_frame) Refuse(store::Stream::kMocap, Refusal::kImplausible);
     t.new_frame = t.new_frame || t.have_frame;
     if (!t.have_frame || !t.recording) return;
+    if (!Take(store::Stream::kMocap, 0, msg.utime)) return;
     if (t.mocap_frames > 0 && msg.frame <= t.last_mocap_frame) {  // never two streams in one recording
       if (t.mocap_repeated++ == 0) {
         t.first_repeat = "frame " + std::to_string(msg.frame) + " after frame " + std::to_string(t.last_mocap_frame);
@@ -186,12 +205,17 @@ struct LcmTrialExecutor::Receiver {
     model::PlateReading r;
     if (!comm::FromMessage(msg, &r) || msg.plate < 0 || msg.plate >= model::kMaxPlates) {
       ++trial.rejected;
+      Refuse(store::Stream::kForcePlate, Refusal::kMalformed);
       return;
     }
     std::string why;
-    if (!Plausible(msg.utime, "force plate", comm::PlausiblePlate(r, bounds, &why), why)) return;
+    if (!Plausible(msg.utime, "force plate", comm::PlausiblePlate(r, bounds, &why), why)) {
+      Refuse(store::Stream::kForcePlate, Refusal::kImplausible);
+      return;
+    }
     store::ForcePlateSample row;
-    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
+    if (trial.recording && Take(store::Stream::kForcePlate, msg.plate, msg.utime) &&
+        ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
       Record(row);
       trial.plate_fz[static_cast<std::size_t>(msg.plate)] = r.force_n.z();
       double fz = 0;
@@ -200,21 +224,29 @@ struct LcmTrialExecutor::Receiver {
     }
   }
   void OnTreadmill(const slb_lcm::treadmill_t& msg) {
-    if (!Ours(msg.session, msg.nonce)) return;
+    if (!Ours(msg.session, msg.nonce)) return Refuse(store::Stream::kTreadmill, Refusal::kForeign);
     std::string why;
-    if (!Plausible(msg.utime, "treadmill status", comm::PlausibleBelt(msg.belt_speed, bounds, &why), why)) return;
+    if (!Plausible(msg.utime, "treadmill status", comm::PlausibleBelt(msg.belt_speed, bounds, &why), why)) {
+      return Refuse(store::Stream::kTreadmill, Refusal::kImplausible);
+    }
     TrialState& t = trial;
     t.last_lab_us = BusClockUs();
     t.belt_mps = msg.belt_speed;
     if (t.stop_us != 0 && msg.utime > t.stop_us && std::abs(msg.belt_speed) < 0.005) t.belt_stopped = true;
     store::TreadmillSample row;
-    if (t.recording && ToSample(msg, -t.commanded_mps, t.target.trial_id, t.TrialTime(msg.utime), &row)) Record(row);
+    if (t.recording && Take(store::Stream::kTreadmill, 0, msg.utime) &&
+        ToSample(msg, -t.commanded_mps, t.target.trial_id, t.TrialTime(msg.utime), &row)) {
+      Record(row);
+    }
   }
   void OnButton(const slb_lcm::button_t& msg) {
-    if (!Ours(msg.session, msg.nonce) || !Plausible(msg.utime, "button", true, "")) return;
+    if (!Ours(msg.session, msg.nonce)) return Refuse(store::Stream::kButton, Refusal::kForeign);
+    if (!Plausible(msg.utime, "button", true, ""))
+      return Refuse(store::Stream::kButton, Refusal::kImplausible);
     TrialState& t = trial;
     t.last_lab_us = BusClockUs();
     if (!t.recording) return;  // the stop rules watch the trial only
+    if (!Take(store::Stream::kButton, 0, msg.utime)) return;
     t.button_seen = true;
     t.button_pressed = msg.pressed;
     t.foot_lift = t.foot_lift || msg.foot_lift;
@@ -225,39 +257,54 @@ struct LcmTrialExecutor::Receiver {
     drivers::ArmState st;
     if (!comm::FromMessage(msg, num_arms, &st)) {
       ++trial.rejected;
-      return;
+      return Refuse(store::Stream::kArmStatus, Refusal::kMalformed);
     }
     std::string why;
     const model::ArmModel& arm = backpack.arms[static_cast<std::size_t>(msg.arm)];
-    if (!Plausible(msg.utime, "arm status", comm::PlausibleArm(st, arm, bounds, &why), why)) return;
+    if (!Plausible(msg.utime, "arm status", comm::PlausibleArm(st, arm, bounds, &why), why)) {
+      return Refuse(store::Stream::kArmStatus, Refusal::kImplausible);
+    }
     trial.arm_q[static_cast<std::size_t>(msg.arm)] = st.q;
     trial.arm_state[static_cast<std::size_t>(msg.arm)] = msg.state;
     trial.last_arm_status_us = BusClockUs();
     store::ArmStatusSample row;
-    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) Record(row);
+    if (trial.recording && Take(store::Stream::kArmStatus, msg.arm, msg.utime) &&
+        ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
+      Record(row);
+    }
   }
   void OnArmCommand(const slb_lcm::arm_command_t& msg) {
     drivers::ArmCommand c;
     bool hold = false;
     if (!comm::FromMessage(msg, num_arms, &c, &hold)) {
       ++trial.rejected;
-      return;
+      return Refuse(store::Stream::kArmCommand, Refusal::kMalformed);
     }
-    if (!Ours(msg.session, msg.nonce)) return;
+    if (!Ours(msg.session, msg.nonce)) return Refuse(store::Stream::kArmCommand, Refusal::kForeign);
     std::string why;
     const model::ArmModel& arm = backpack.arms[static_cast<std::size_t>(msg.arm)];
-    if (!Plausible(msg.utime, "arm command", hold || comm::PlausibleCommand(c, arm, bounds, &why), why)) return;
+    if (!Plausible(msg.utime, "arm command", hold || comm::PlausibleCommand(c, arm, bounds, &why), why)) {
+      return Refuse(store::Stream::kArmCommand, Refusal::kImplausible);
+    }
     store::ArmCommandSample row;
-    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) Record(row);
+    if (trial.recording && Take(store::Stream::kArmCommand, msg.arm, msg.utime) &&
+        ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
+      Record(row);
+    }
   }
   void OnController(const slb_lcm::controller_status_t& msg) {
     const bool ok = msg.mode >= 0 && msg.mode <= 3 && std::isfinite(msg.com_sup_distance) &&
                     std::abs(msg.com_sup_distance) < 10.0;
-    if (!Plausible(msg.utime, "controller status", ok, "mode or CoM-SUP distance out of range")) return;
+    if (!Plausible(msg.utime, "controller status", ok, "mode or CoM-SUP distance out of range")) {
+      return Refuse(store::Stream::kController, Refusal::kImplausible);
+    }
     trial.last_controller_us = BusClockUs();
     trial.controller_mode = msg.mode;
     store::ControllerSample row;
-    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) Record(row);
+    if (trial.recording && Take(store::Stream::kController, 0, msg.utime) &&
+        ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
+      Record(row);
+    }
   }
 };
 
@@ -354,6 +401,7 @@ class LcmTrialExecutor::Trial {
     Receiver::TrialState& t = r_.trial;
     t.t0_us = BusClockUs();
     t.commanded_mps = plan_.treadmill_speed_mps;
+    t.tally.Begin(plan_.condition, sim::kNumPlates, r_.num_arms, t.t0_us);
     t.recording = true;
     CommandBelt(-plan_.treadmill_speed_mps);
     Publish(comm::kEventTreadmillOn, "");
@@ -368,6 +416,11 @@ class LcmTrialExecutor::Trial {
           StopNow(plan_, StopSignals{since, t.foot_lift, t.button_seen && !t.button_pressed, Aborted()});
       if (stop) return Ending{*stop, "", false, since * 1e-6};
       if (!t.lab_fault.empty()) return ProcessFault(t.lab_fault, since * 1e-6);  // a process's "fault" event
+      if (!t.tally.second_sender().empty()) {
+        return Fault("a second publisher of " + t.tally.second_sender() + " on the bus" + where_ +
+                         ": two streams are never recorded as one",
+                     since * 1e-6, FaultSource::kOther);
+      }
       if (t.mocap_repeated > 0) {
         return Fault("a second publisher of " + std::string(comm::kMocapChannel) + " on the bus" + where_ +
                          " (motion-capture " + t.first_repeat + "): two streams are never recorded as one",
@@ -409,7 +462,12 @@ class LcmTrialExecutor::Trial {
       }
       if (!t.belt_stopped) stop_note = "the treadmill did not confirm the belt's stop within 2 s";
     }
-    TrialOutcome out{end.reason, end.duration_s, end.why, t.t0_us != 0};
+    TrialOutcome out;
+    out.reason = end.reason;
+    out.duration_s = end.duration_s;
+    out.detail = end.why;
+    out.belt_ran = t.t0_us != 0;
+    if (t.t0_us != 0) Count(end, &out);
     if (end.reason == model::StopReason::kFault) {
       out.detail = DescribeFault(StateAtTheEnd(end));
       return out;
@@ -431,6 +489,25 @@ class LcmTrialExecutor::Trial {
     }
     for (const std::string& n : notes) out.detail += (out.detail.empty() ? "" : "; ") + n;
     return out;
+  }
+
+  // Each stream's completeness (stream_tally.h), after its rows are committed: stored counted in the
+  // database, an independent count of what the recorder kept.
+  void Count(const Ending& end, TrialOutcome* out) const {
+    const Receiver::TrialState& t = r_.trial;
+    try {
+      t.target.recorder->Flush();
+      store::Database* db = t.target.database;
+      const std::int64_t trial_id = t.target.trial_id;
+      out->completeness = t.tally.Finish(
+          end.duration_s, t.stop_us,
+          [&](store::Stream s) { return store::CountStoredMessages(db, s, trial_id); },
+          ex_.options_.completeness);
+      out->not_whole = store::NotWholeText(out->completeness);
+    } catch (const std::exception& e) {
+      out->completeness.clear();
+      out->not_whole = std::string("its streams could not be counted: ") + e.what();
+    }
   }
 
   // The belt's and the arms' state at the end of a faulted trial, for the operator.
@@ -553,7 +630,7 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bu
   markers_ = std::move(files.markers);
   backpack_ = std::move(files.backpack);
   anthropometrics_ = std::move(files.anthropometrics);
-  receiver_ = std::make_unique<Receiver>(markers_, backpack_);
+  receiver_ = std::make_unique<Receiver>(markers_, backpack_, bus_);
   Receiver* r = receiver_.get();
   subs_ = std::make_unique<comm::Subscriptions>(bus_, "slb session run");
   subs_->Add<slb_lcm::trial_event_t>(comm::kTrialEventChannel, [r](const auto& m) { r->OnEvent(m); });

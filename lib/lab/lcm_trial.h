@@ -26,12 +26,13 @@
 #include <memory>
 #include <string>
 
-#include "model/backpack.h"
-#include "model/marker_set.h"
-#include "model/anthropometrics.h"
 #include "comm/bus_trust.h"
 #include "comm/lab_key.h"
+#include "lab/stream_tally.h"
 #include "lab/trial_executor.h"
+#include "model/anthropometrics.h"
+#include "model/backpack.h"
+#include "model/marker_set.h"
 
 namespace slb::comm {
 class Subscriptions;
@@ -53,6 +54,7 @@ struct LcmTrialOptions {
   double controller_timeout_s{3.0};
   double silence_s{0.5};
   double preflight_s{3.0};  // the lab says lab_idle once a second
+  CompletenessRules completeness;  // when a stream is not whole (stream_tally.h)
 };
 
 class LcmTrialExecutor final : public TrialExecutor {

@@ -11,6 +11,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "model/marker_set.h"
 #include "model/study.h"
@@ -106,6 +107,11 @@ struct TrialOutcome {
   /// The belt was commanded on in this trial (false: a fault or an abort before the belt started;
   /// the participant stood still, so the runner gives no rest).
   bool belt_ran{true};
+  /// Each stream's counts at the source (lib/lab/stream_tally.h; empty: not counted, e.g. the
+  /// in-process lab, whose streams are its own) and what makes the trial not whole: "" when every
+  /// stream is whole. A trial that is not whole is not completed (model::StatusFor).
+  std::vector<store::StreamCompleteness> completeness{};
+  std::string not_whole{};
 };
 
 class TrialExecutor {

@@ -28,8 +28,10 @@ enum class Condition { kHOnly, kNoComp, kComp };
 
 /// What became of a trial attempt (lib/store/SCHEMA.md trials.status):
 ///  kRunning    started, not finished (at most one per session);
-///  kCompleted  ended by a stop rule (timeout, button release, foot lift): the data the study uses;
-///  kIncomplete its process died, or it ended by a fault;
+///  kCompleted  ended by a stop rule (timeout, button release, foot lift) with every stream whole:
+///              the data the study uses;
+///  kIncomplete its process died, it ended by a fault, or a stream was not whole (what is missing:
+///              lib/store/completeness.h);
 ///  kSkipped    the operator skipped it (never ran);
 ///  kAborted    the operator aborted it while it ran;
 ///  kSuperseded a completed or skipped attempt the operator redid (a later attempt replaces it;
@@ -70,13 +72,13 @@ inline constexpr EventKind kEventKinds[] = {EventKind::kSessionStart,   EventKin
                                             EventKind::kLcmImport,      EventKind::kC3dImport,
                                             EventKind::kC3dEvent};
 
-/// The stop rule's verdict on a trial: a fault leaves it incomplete, the operator's abort aborted,
-/// every other stop (timeout, button release, foot lift) completed.
-constexpr TrialStatus StatusFor(StopReason reason) {
+/// The verdict on a trial: a fault leaves it incomplete, the operator's abort aborted, every other
+/// stop (timeout, button release, foot lift) completed when its streams are `whole`, else incomplete.
+constexpr TrialStatus StatusFor(StopReason reason, bool whole = true) {
   switch (reason) {
     case StopReason::kFault: return TrialStatus::kIncomplete;
     case StopReason::kOperatorAbort: return TrialStatus::kAborted;
-    default: return TrialStatus::kCompleted;
+    default: return whole ? TrialStatus::kCompleted : TrialStatus::kIncomplete;
   }
 }
 

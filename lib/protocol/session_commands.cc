@@ -137,6 +137,7 @@ SessionStatusReport SessionStatus(const SessionStatusRequest& r) {
       row.stop_reason = t.latest->stop_reason;
       row.duration_s = t.latest->duration_s;
       // Every stream of the attempt against its digest: a status never vouches for damaged data.
+      row.not_whole = store::NotWholeText(store::ReadCompleteness(&db, t.latest->id));
       const std::vector<store::StreamProblem> problems = store::VerifyTrial(&db, t.latest->id);
       if (!problems.empty()) {
         row.damaged = problems.front().message;
@@ -162,6 +163,7 @@ nlohmann::json SessionStatusReport::ToJson() const {
                        {"duration_s", nullptr}};
     if (t.stop_reason) row["stop_reason"] = model::StopReasonName(*t.stop_reason);
     if (t.duration_s) row["duration_s"] = *t.duration_s;
+    row["not_whole"] = t.not_whole.empty() ? nlohmann::json(nullptr) : nlohmann::json(t.not_whole);
     row["damaged"] = t.damaged.empty() ? nlohmann::json(nullptr) : nlohmann::json(t.damaged);
     rows.push_back(std::move(row));
   }
@@ -200,6 +202,10 @@ std::string SessionStatusText(const SessionStatusReport& s) {
                   std::string(model::ConditionName(t.condition)).c_str(), t.repetition, t.attempt,
                   status.c_str(), reason.c_str(), duration.c_str());
     out += line;
+  }
+  for (const TrialIndexStatus& t : s.trials) {
+    if (!t.not_whole.empty())
+      out += "not whole: trial " + std::to_string(t.index + 1) + ": " + t.not_whole + "\n";
   }
   for (const TrialIndexStatus& t : s.trials) {
     if (!t.damaged.empty()) out += "damaged: index " + std::to_string(t.index) + ": " + t.damaged + "\n";

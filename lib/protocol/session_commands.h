@@ -52,6 +52,7 @@ struct TrialIndexStatus {
   std::optional<model::StopReason> stop_reason;
   std::optional<double> duration_s;
   std::string damaged;  // the latest attempt's data do not verify (store/digests.h): the first problem; empty when whole
+  std::string not_whole;  // what its streams missed at the source (store/completeness.h); "": whole or not counted
 };
 
 /// Where a participant stands in a protocol (progress.h), as `slb session status` shows it.
@@ -63,8 +64,8 @@ struct SessionStatusReport {
 
   /// {participant, protocol, total, completed, skipped, incomplete, remaining, trials[{index (0-based),
   /// trial (index + 1: the number the prompt and the text show), task, condition, repetition,
-  /// attempt, status ("pending" when never attempted), stop_reason, duration_s, damaged (null or the
-  /// problem)}], damaged}: what `slb session status --json` prints.
+  /// attempt, status ("pending" when never attempted), stop_reason, duration_s, not_whole (null or what its
+  /// streams missed), damaged (null or the problem)}], damaged}: what `slb session status --json` prints.
   nlohmann::json ToJson() const;
 };
 

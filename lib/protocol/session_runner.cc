@@ -205,9 +205,10 @@ struct SessionRunner::Loop {
     return prompt;
   }
 
-  // Counts consecutive faults of one trial (what AutoOperator's retry-once rule reads).
+  // Counts consecutive faults of one trial, and trials not whole (what AutoOperator's retry-once
+  // rule reads).
   void NoteResult(const TrialResult& result) {
-    if (result.outcome.reason == model::StopReason::kFault) {
+    if (result.status == model::TrialStatus::kIncomplete) {
       faults_in_a_row = (fault_index == index) ? faults_in_a_row + 1 : 1;
       fault_index = index;
       last_fault = result.outcome.detail;
@@ -483,11 +484,18 @@ TrialResult SessionRunner::RunTrial(const Protocol& protocol, const store::Parti
     db_->AddEvent(session_id_, result.trial_id, NowUs(), model::EventKind::kFault, std::string("samples not stored: ") + e.what());
     throw;
   }
-  const model::TrialStatus status = model::StatusFor(result.outcome.reason);
+  // A trial whose streams are not whole is not completed; the reason joins its outcome's detail.
+  const model::TrialStatus status = model::StatusFor(result.outcome.reason, result.outcome.not_whole.empty());
   result.status = status;
+  if (!result.outcome.not_whole.empty() && status == model::TrialStatus::kIncomplete &&
+      result.outcome.reason != model::StopReason::kFault) {  // a fault says what happened itself
+    result.outcome.detail +=
+        (result.outcome.detail.empty() ? "" : "; ") + std::string("not whole: ") + result.outcome.not_whole;
+  }
   {
     auto lock = LockDb();
-    db_->FinishTrial(result.trial_id, status, result.outcome.reason, duration);
+    db_->FinishTrial(result.trial_id, status, result.outcome.reason, duration,
+                     result.outcome.completeness.empty() ? nullptr : &result.outcome.completeness);
     std::string detail = "after " + FormatSeconds(duration.value_or(0.0));
     if (!result.outcome.detail.empty()) detail += ": " + result.outcome.detail;
     db_->AddEvent(session_id_, result.trial_id, NowUs(), result.outcome.reason, detail);

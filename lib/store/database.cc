@@ -236,7 +236,8 @@ int64_t Database::StartTrial(const TrialSpec& spec) {
 }
 
 void Database::FinishTrial(int64_t trial_id, model::TrialStatus status,
-                           std::optional<model::StopReason> stop_reason, std::optional<double> duration_s) {
+                           std::optional<model::StopReason> stop_reason, std::optional<double> duration_s,
+                           const std::vector<StreamCompleteness>* completeness) {
   RequireWritable("finish trial");
   const std::string where = path() + ": finish trial " + std::to_string(trial_id) + ": ";
   if (status == model::TrialStatus::kRunning) throw Error(where + "the new status must not be 'running'");
@@ -264,6 +265,7 @@ void Database::FinishTrial(int64_t trial_id, model::TrialStatus status,
   s.Run();
   if (connection_->Changes() != 1) throw Error(where + "no such running trial");
   WriteTrialDigests(connection_.get(), trial_id);
+  if (completeness != nullptr) WriteCompleteness(connection_.get(), trial_id, *completeness);
   if (tx) tx->Commit();
 }
 

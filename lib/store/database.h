@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "store/completeness.h"
 #include "store/records.h"
 #include "store/schema.h"
 #include "store/sqlite.h"
@@ -54,9 +55,11 @@ class Database {
   int64_t StartTrial(const TrialSpec& spec);
   /// Ends a running trial with `status` (not kRunning); duration_s >= 0 when given. In the same
   /// transaction, the digest of each of its streams as stored now (digests.h): call it after the
-  /// trial's last sample is committed (Recorder::Flush).
+  /// trial's last sample is committed (Recorder::Flush). With `completeness`, its streams' counts
+  /// at the source (completeness.h) in the same transaction.
   void FinishTrial(int64_t trial_id, model::TrialStatus status, std::optional<model::StopReason> stop_reason,
-                   std::optional<double> duration_s);
+                   std::optional<double> duration_s,
+                   const std::vector<StreamCompleteness>* completeness = nullptr);
   /// Records a trial the protocol skipped (status skipped, never ran).
   int64_t AddSkippedTrial(const TrialSpec& spec);
   /// A redo replaces trial `trial_id` (completed or skipped) by a new attempt `next_attempt` of

@@ -80,8 +80,10 @@ StoreRecovery RecoverStore(const std::string& from, const std::string& to) {
   out.from = from;
   out.to = to;
   std::vector<int64_t> candidates;
+  int bad_version = 0;
   {
     Database bad(from, Examine());
+    bad_version = bad.schema_version();
     if (bad.schema_version() < 3) {
       throw Error(from + ": schema version " + std::to_string(bad.schema_version()) +
                   " has no stream digests to recover by (open it read-write once to migrate it, or copy it)");
@@ -132,6 +134,10 @@ StoreRecovery RecoverStore(const std::string& from, const std::string& to) {
     }
     copy("INSERT INTO main.events SELECT * FROM bad.events WHERE trial_id = ?");
     copy("INSERT INTO main.stream_digests SELECT * FROM bad.stream_digests WHERE trial_id = ?");
+    if (bad_version >= 4) {  // the counts at the source (completeness.h), with the trial
+      copy("INSERT INTO main.stream_completeness SELECT * FROM bad.stream_completeness WHERE trial_id = ?");
+      copy("INSERT INTO main.stream_senders SELECT * FROM bad.stream_senders WHERE trial_id = ?");
+    }
     tx.Commit();
     std::vector<StreamProblem> again = VerifyTrial(&fresh, id);
     if (again.empty()) {

@@ -71,6 +71,15 @@ int MigrateV2ToV3(Connection* db) {
   return static_cast<int>(trials.size());
 }
 
+// v3 -> v4 inside the caller's transaction: the completeness tables, empty (the trials already
+// stored were not counted at the source).
+void MigrateV3ToV4(Connection* db) {
+  db->Exec(CompletenessTablesSql(), "create stream_completeness and stream_senders");
+  Statement note(db, "INSERT OR REPLACE INTO meta(key, value) VALUES ('migrated_3_to_4_utc', ?)");
+  note.Bind(1, UtcNow());
+  note.Run();
+}
+
 }  // namespace
 
 std::string BackupPathFor(const std::string& path, int version) {
@@ -98,6 +107,7 @@ MigrationReport MigrateToCurrent(Connection* db, int version) {
     for (int v = version; v < kSchemaVersion; ++v) {
       if (v == 1) report.relabelled = MigrateV1ToV2(db);
       if (v == 2) report.digested = MigrateV2ToV3(db);
+      if (v == 3) MigrateV3ToV4(db);
     }
     db->Exec("UPDATE meta SET value = '" + std::to_string(kSchemaVersion) + "' WHERE key = 'schema_version'",
              "update meta.schema_version");
@@ -114,7 +124,10 @@ MigrationReport MigrateToCurrent(Connection* db, int version) {
     changes += "trial status 'superseded' for redone attempts: " + std::to_string(report.relabelled) +
                " trial(s) relabelled from 'aborted'; ";
   }
-  changes += "stream digests of " + std::to_string(report.digested) + " trial(s) as they are now";
+  if (version < 3)
+    changes += "stream digests of " + std::to_string(report.digested) + " trial(s) as they are now; ";
+  changes += "per-stream completeness recorded for the trials stored from now on (none for the " +
+             std::to_string(Count(db, "SELECT count(*) FROM trials")) + " trial(s) already there)";
   std::fprintf(stderr, "slb store: %s: schema version %d -> %d (%s); the version-%d file was first copied to %s\n",
                db->path().c_str(), version, kSchemaVersion, changes.c_str(), version, report.backup_path.c_str());
   return report;

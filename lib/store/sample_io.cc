@@ -542,4 +542,14 @@ int64_t CountSamples(Database* db, Stream stream, int64_t trial_id) {
   return s.ColumnInt64(0);
 }
 
+int64_t CountStoredMessages(Database* db, Stream stream, int64_t trial_id) {
+  if (stream != Stream::kMocap) return CountSamples(db, stream, trial_id);
+  static constexpr const char* kFrames = "SELECT count(DISTINCT utime) FROM mocap_samples WHERE trial_id = ?";
+  Statement& s = DatabaseAccess::Prepared(db, kFrames);
+  ScopedReset reset(&s);
+  s.Bind(1, trial_id);
+  s.Step();
+  return s.ColumnInt64(0);
+}
+
 }  // namespace slb::store

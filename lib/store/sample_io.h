@@ -113,5 +113,8 @@ StreamDigest ComputeArmJointsDigest(Connection* db, int64_t trial_id);
 
 /// Rows of `stream` stored for `trial_id`.
 int64_t CountSamples(Database* db, Stream stream, int64_t trial_id);
+/// Messages of `stream` stored for `trial_id`: its rows, but motion capture's frames (distinct
+/// times; a frame is a row per marker). What completeness.h's `stored` counts.
+int64_t CountStoredMessages(Database* db, Stream stream, int64_t trial_id);
 
 }  // namespace slb::store

@@ -16,7 +16,7 @@ inline constexpr int32_t kApplicationId = 0x534C4241;
 /// The schema this software writes and reads. A database with a larger user_version is refused;
 /// one with a smaller version (down to kOldestSchemaVersion) is read as it is when opened
 /// read-only, and migrated (after a backup copy, migrate.h) when opened read-write.
-inline constexpr int kSchemaVersion = 3;
+inline constexpr int kSchemaVersion = 4;
 inline constexpr int kOldestSchemaVersion = 1;
 
 struct OpenOptions {

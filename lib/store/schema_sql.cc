@@ -196,6 +196,38 @@ CREATE TABLE stream_digests(
 ) WITHOUT ROWID;
 )sql";
 
+// Since version 4 (completeness.h): per trial and stream, what the recorder counted at the source,
+// and per stream the senders it heard.
+constexpr const char* kCompleteness = R"sql(
+CREATE TABLE stream_completeness(
+  trial_id            INTEGER NOT NULL REFERENCES trials(id),
+  stream              TEXT NOT NULL CHECK (stream IN ('mocap_samples', 'force_plate_samples', 'treadmill_samples',
+                                                      'button_samples', 'arm_status_samples', 'arm_command_samples',
+                                                      'controller_samples')),
+  expected            INTEGER NOT NULL CHECK (expected >= 0),
+  arrived             INTEGER NOT NULL CHECK (arrived >= 0),
+  stored              INTEGER NOT NULL CHECK (stored >= 0),
+  gaps                INTEGER NOT NULL CHECK (gaps >= 0),
+  longest_gap_ms      REAL NOT NULL CHECK (longest_gap_ms >= 0),
+  duplicates          INTEGER NOT NULL CHECK (duplicates >= 0),
+  refused_malformed   INTEGER NOT NULL CHECK (refused_malformed >= 0),
+  refused_implausible INTEGER NOT NULL CHECK (refused_implausible >= 0),
+  refused_foreign     INTEGER NOT NULL CHECK (refused_foreign >= 0),
+  senders             INTEGER NOT NULL CHECK (senders >= 0),
+  missing             TEXT NOT NULL DEFAULT '',
+  PRIMARY KEY (trial_id, stream)
+) WITHOUT ROWID;
+CREATE TABLE stream_senders(
+  trial_id INTEGER NOT NULL REFERENCES trials(id),
+  stream   TEXT NOT NULL,
+  sender   TEXT NOT NULL CHECK (sender = '' OR length(sender) = 16),
+  address  TEXT NOT NULL,
+  messages INTEGER NOT NULL CHECK (messages >= 0),
+  PRIMARY KEY (trial_id, stream, sender, address),
+  FOREIGN KEY (trial_id, stream) REFERENCES stream_completeness(trial_id, stream)
+) WITHOUT ROWID;
+)sql";
+
 constexpr const char* kTrialOverview = R"sql(
 CREATE VIEW trial_overview AS
   SELECT t.id AS trial_id, s.participant_id, t.session_id, s.protocol_name, s.lab_backend,
@@ -213,11 +245,11 @@ std::string TrialsTableSql(const std::string& name) {
 const char* TrialsIndexesSql() { return kTrialsIndexes; }
 const char* TrialOverviewViewSql() { return kTrialOverview; }
 const char* StreamDigestsTableSql() { return kStreamDigests; }
+const char* CompletenessTablesSql() { return kCompleteness; }
 
 const std::string& SchemaSql() {
-  static const std::string sql =
-      std::string(kBeforeTrials) + TrialsTableSql("trials") + kTrialsIndexes + kAfterTrials + kStreamDigests +
-      kTrialOverview;
+  static const std::string sql = std::string(kBeforeTrials) + TrialsTableSql("trials") + kTrialsIndexes +
+                                 kAfterTrials + kStreamDigests + kCompleteness + kTrialOverview;
   return sql;
 }
 

@@ -16,5 +16,7 @@ const char* TrialsIndexesSql();
 const char* TrialOverviewViewSql();
 /// The table stream_digests (since version 3).
 const char* StreamDigestsTableSql();
+/// The tables stream_completeness and stream_senders (since version 4).
+const char* CompletenessTablesSql();
 
 }  // namespace slb::store

@@ -218,7 +218,7 @@ TEST(StudyOfARealFileTest, MigrationChangesNothingTheAnalysisUses) {
   }
   ::testing::internal::CaptureStderr();
   { store::Database migrate(copy); }
-  EXPECT_NE(::testing::internal::GetCapturedStderr().find("schema version 1 -> 3"), std::string::npos);
+  EXPECT_NE(::testing::internal::GetCapturedStderr().find("schema version 1 -> 4"), std::string::npos);
   {
     store::Database db(copy, ro);
     EXPECT_EQ(db.GetTrial(1).status, model::TrialStatus::kSuperseded);

@@ -20,6 +20,7 @@ slb_add_test(NAME lab_kortex_lcm_session_test SOURCES kortex_lcm_session_test.cc
 # The pieces of lib/lab tested directly, in process: the stop rules, the wire-to-record
 # conversion, the LCM executor against a scripted lab on a memq:// bus, the in-process executor.
 slb_add_test(NAME lab_test SOURCES stop_rules_test.cc wire_record_test.cc live_com_sup_test.cc lcm_trial_test.cc
+          stream_tally_test.cc
           fault_report_test.cc
   DEPS slb_lab SQLite::SQLite3 LABELS lab)
 

@@ -3,14 +3,17 @@
 // real SQLite file. A short protocol (frontal bow, HOnly / NoComp / Comp, 2 s each) must complete
 // with each stream at its device's rate, the controller driving the arms in Comp only; with no lab
 // on the URL the trial is a fault that says so and nothing is recorded for it.
+#include <arpa/inet.h>
 #include <signal.h>
 #include <sqlite3.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -18,6 +21,12 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "comm/bus.h"
+#include "comm/channels.h"
+#include "comm/lab_key.h"
+#include "comm/safe_subscribe.h"
+#include "common/clock.h"
+#include "slb_lcm/mocap_frame_t.hpp"
 #include "store/database.h"
 #include "tests/support/lab_key_env.h"
 #include "tests/support/participant.h"
@@ -162,6 +171,40 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
       EXPECT_EQ(command_hz, 0);
       EXPECT_EQ(controller_hz, 0);
     }
+    // Issue 22: every stream counted at the source, whole, its stored count the table's own (raw SQL),
+    // its expected count the duration at the nominal rate (100 Hz; 2 plates; 1 kHz x 2 arms).
+    EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM stream_completeness WHERE trial_id = " + trial), 7);
+    EXPECT_EQ(Text(db,
+                   "SELECT group_concat(stream || ': ' || missing, '; ') FROM stream_completeness WHERE "
+                   "missing <> '' "
+                   "AND trial_id = " +
+                       trial),
+              "");
+    for (const std::string table : {"force_plate_samples", "treadmill_samples", "button_samples",
+                                    "arm_status_samples", "arm_command_samples", "controller_samples"}) {
+      EXPECT_EQ(Scalar(db, "SELECT stored FROM stream_completeness WHERE stream = '" + table +
+                               "' AND trial_id = " + trial),
+                Scalar(db, "SELECT COUNT(*) FROM " + table + " WHERE trial_id = " + trial))
+          << table;
+    }
+    EXPECT_EQ(
+        Scalar(db, "SELECT stored FROM stream_completeness WHERE stream = 'mocap_samples' AND trial_id = " +
+                       trial),
+        Scalar(db, "SELECT COUNT(DISTINCT utime) FROM mocap_samples WHERE trial_id = " + trial));
+    EXPECT_EQ(
+        Scalar(
+            db,
+            "SELECT expected FROM stream_completeness WHERE stream = 'force_plate_samples' AND trial_id = " +
+                trial),
+        std::floor(d * 100) * 2);
+    EXPECT_EQ(
+        Scalar(
+            db,
+            "SELECT expected FROM stream_completeness WHERE stream = 'arm_command_samples' AND trial_id = " +
+                trial),
+        cond == "Comp" ? std::floor(d * 1000) * 2 : 0.0);
+    // One sender per stream heard, the lab's or the controller's (the key's sender ids).
+    EXPECT_EQ(Scalar(db, "SELECT MAX(senders) FROM stream_completeness WHERE trial_id = " + trial), 1);
     // Samples are on the session clock from the trial's start_utime (the belt command) and the belt
     // moves backward.
     const double start = Scalar(db, "SELECT start_utime FROM trials WHERE id = " + trial);
@@ -308,6 +351,254 @@ TEST_F(LcmSession, ALabStoppedMidTrialStopsTheBeltSaysSoAndExitsNonZero) {
   const std::string out = testutil::ReadBytes(dir_.File("runner.out"));
   EXPECT_NE(out.find("Next: start or restart `slb-lab --session`, then Enter to retry"), std::string::npos)
       << out;
+}
+
+// Issue 22 finding 5: a runner frozen (SIGSTOP) during a trial and woken after its time limit stored
+// `completed`/timeout 5.32 s with 3.3 s of data. Now its streams are counted against the trial's
+// duration at their rates: it is never `completed` (not whole, or a fault), and what it lacks is
+// said on its line and stored with it. The oracle: the frames the table holds against the trial's
+// duration at 100 Hz.
+TEST_F(LcmSession, ARunnerFrozenPastTheTimeLimitIsNeverACompletedTrial) {
+  const std::string url = PrivateUrl();
+  const std::string protocol = dir_.File("lcm_frozen.toml");
+  WriteProtocol(protocol, "\"HOnly\"");
+  const std::string lab_err = dir_.File("lab.err");
+  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
+                                    dir_.File("lab.out"), lab_err);
+  usleep(300000);
+  testutil::WriteBytes(dir_.File("enter.txt"), "\n");
+  const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
+                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+                             dir_.File("runner.out"), dir_.File("enter.txt"));
+  ASSERT_TRUE(WaitForText(lab_err, "slb-lab: trial 1 (frontal_bow HOnly, participant P01): on the belt", 10))
+      << testutil::ReadBytes(lab_err);
+  usleep(500000);
+  kill(runner, SIGSTOP);
+  sleep(3);  // past the 2 s time limit
+  kill(runner, SIGCONT);
+  EXPECT_GE(ExitWithin(runner, 20), 0);
+  kill(lab, SIGTERM);
+  ExitWithin(lab, 6);
+  const std::string out = testutil::ReadBytes(dir_.File("runner.out"));
+  std::printf("%s\n", out.c_str());
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM trials"), 1);
+  EXPECT_EQ(Text(db, "SELECT status FROM trials"), "incomplete") << out;
+  const double d = Scalar(db, "SELECT duration_s FROM trials");
+  const double frames = Scalar(db, "SELECT COUNT(DISTINCT utime) FROM mocap_samples");
+  std::printf("duration %.3f s, %.0f frames stored\n", d, frames);
+  EXPECT_LT(frames, 0.95 * std::floor(d * 100))
+      << "the frozen trial's data are whole after all: no finding to test";
+  const std::string reason = Text(db, "SELECT stop_reason FROM trials");
+  if (reason == "timeout") {  // stopped by its time limit on waking: not whole, saying why
+    const std::string missing =
+        Text(db, "SELECT missing FROM stream_completeness WHERE stream = 'mocap_samples'");
+    EXPECT_NE(missing, "");
+    EXPECT_EQ(Scalar(db, "SELECT stored FROM stream_completeness WHERE stream = 'mocap_samples'"), frames);
+    EXPECT_EQ(Scalar(db, "SELECT expected FROM stream_completeness WHERE stream = 'mocap_samples'"),
+              std::floor(d * 100));
+    EXPECT_NE(out.find("-> incomplete: timeout"), std::string::npos) << out;
+    EXPECT_NE(out.find("not whole: mocap_samples: "), std::string::npos) << out;
+    EXPECT_EQ(
+        Scalar(db, "SELECT COUNT(*) FROM events WHERE kind = 'timeout' AND detail LIKE '%not whole: %'"), 1);
+  } else {
+    EXPECT_EQ(reason, "fault") << out;  // the lab's silence fault, heard first
+  }
+  sqlite3_close(db);
+  // `slb session status` says so.
+  const CommandResult status =
+      Slb("session status --db " + db_path_ + " --participant P01 --protocol " + protocol);
+  if (reason == "timeout") {
+    EXPECT_NE(status.out.find("not whole: trial 1: mocap_samples: "), std::string::npos) << status.out;
+  }
+}
+
+// Issue 22 finding 5: a flood of 64 kB datagrams (20k/s, 5 s) lost 11-33 % of a trial's rows and the
+// trial was stored `completed`. Here a raw socket floods the trial's group with 64 kB datagrams as
+// fast as it can for 1.5 s of a 2 s HOnly trial (short junk datagrams among them). The oracle is the
+// database's own rows: the frames
+// and plate rows stored against the trial's duration at 100 Hz (2 plates), and the longest interval
+// between stored frames. A trial that lost rows by that count is never `completed`; what it lost is
+// named with it. The test also requires the flood to have lost something (else it tests nothing):
+// the runner listens with a receive buffer of 128 kB (the URL's recv_buf_size; the lab keeps LCM's
+// 2 MB), which the flood fills between two reads, and each long datagram is followed by 16 short ones
+// (with 2 MB and long ones only this machine's runner kept up: 29 176 datagrams in 1.5 s, nothing
+// lost; with 128 kB it lost only junk, the short valid messages fitting where a long one did not).
+TEST_F(LcmSession, AFloodThatLosesRowsNeverLeavesACompletedTrial) {
+  const std::string url = PrivateUrl();
+  const std::string protocol = dir_.File("lcm_flood.toml");
+  WriteProtocol(protocol, "\"HOnly\"");
+  const std::string lab_err = dir_.File("lab.err");
+  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
+                                    dir_.File("lab.out"), lab_err);
+  usleep(300000);
+  testutil::WriteBytes(dir_.File("enter.txt"), "\n");
+  const pid_t runner =
+      Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01", "--protocol",
+             protocol, "--lab", "lcm", "--lcm-url", url + "&recv_buf_size=131072"},
+            dir_.File("runner.out"), dir_.File("enter.txt"));
+  ASSERT_TRUE(WaitForText(lab_err, "slb-lab: trial 1 (frontal_bow HOnly, participant P01): on the belt", 10))
+      << testutil::ReadBytes(lab_err);
+  const comm::UdpmAddress a = comm::ParseUdpmUrl(url);
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  unsigned char ttl = 0;
+  setsockopt(fd, IPPROTO_IP, IP_MULTICAST_TTL, &ttl, 1);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<std::uint16_t>(a.port));
+  inet_pton(AF_INET, a.group.c_str(), &to.sin_addr);
+  std::vector<std::uint8_t> junk(65000, 0x5A);  // no LCM magic: refused, after filling the buffers
+  long sent = 0, small = 0;
+  const std::int64_t start = BusClockUs();
+  usleep(200000);
+  while (BusClockUs() - start < 1700000) {
+    if (sendto(fd, junk.data(), junk.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) >= 0)
+      ++sent;
+    for (int k = 0; k < 16; ++k) {  // and short ones, which fill what room the long ones leave
+      if (sendto(fd, junk.data(), 300, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) >= 0) ++small;
+    }
+  }
+  close(fd);
+  EXPECT_GE(ExitWithin(runner, 20), 0);
+  kill(lab, SIGTERM);
+  ExitWithin(lab, 6);
+  const std::string out = testutil::ReadBytes(dir_.File("runner.out"));
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  const double d = Scalar(db, "SELECT duration_s FROM trials ORDER BY id LIMIT 1");
+  const double frames = Scalar(db, "SELECT COUNT(DISTINCT utime) FROM mocap_samples");
+  const double plates = Scalar(db, "SELECT COUNT(*) FROM force_plate_samples");
+  const double longest_ms =
+      Scalar(db,
+             "SELECT MAX(u - p) / 1000.0 FROM (SELECT utime AS u, LAG(utime) OVER (ORDER BY utime) AS p FROM "
+             "(SELECT DISTINCT utime FROM mocap_samples))");
+  std::printf(
+      "flood: %ld datagrams of 65000 bytes and %ld of 300 in 1.5 s; trial %.3f s: %.0f of %.0f frames, %.0f "
+      "of %.0f plate rows, longest interval %.0f ms\n%s\n",
+      sent, small, d, frames, std::floor(d * 100), plates, 2 * std::floor(d * 100), longest_ms, out.c_str());
+  const bool lost =
+      frames < 0.95 * std::floor(d * 100) || plates < 0.95 * 2 * std::floor(d * 100) || longest_ms > 250;
+  EXPECT_TRUE(lost) << "the flood lost nothing on this machine: no finding to test";
+  // What the runner counted as stored is what the tables hold, counted apart.
+  EXPECT_EQ(Scalar(db, "SELECT stored FROM stream_completeness WHERE stream = 'mocap_samples'"), frames);
+  EXPECT_EQ(Scalar(db, "SELECT stored FROM stream_completeness WHERE stream = 'force_plate_samples'"),
+            plates);
+  if (lost) {
+    EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM trials WHERE status = 'completed'"), 0) << out;
+    if (Text(db, "SELECT stop_reason FROM trials ORDER BY id LIMIT 1") != "fault") {
+      EXPECT_NE(Text(db, "SELECT group_concat(missing) FROM stream_completeness"), "") << out;
+      EXPECT_NE(out.find("not whole: "), std::string::npos) << out;
+    }
+  }
+  sqlite3_close(db);
+}
+
+// The fault event of the one trial of the database at `path`.
+std::string FaultDetail(sqlite3* db) {
+  return Text(db, "SELECT detail FROM events WHERE kind = 'fault' AND trial_id IS NOT NULL");
+}
+
+// Issue 22 finding 5: two `slb-lab --session` on one bus, both holding the key, stored every stream
+// twice as one `completed` trial. Now the second sender of any stream ends the trial as a fault
+// naming the stream and both senders (the key's sender ids, the datagrams' sources), and only the
+// first sender's messages are recorded.
+TEST_F(LcmSession, ASecondLabOnTheBusEndsTheTrialNamingBothSenders) {
+  const std::string url = PrivateUrl();
+  const std::string protocol = dir_.File("lcm_two_labs.toml");
+  WriteProtocol(protocol, "\"NoComp\"");
+  const std::string lab_err = dir_.File("lab.err");
+  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
+                                    dir_.File("lab.out"), lab_err);
+  const pid_t second = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
+                                       dir_.File("lab2.out"), dir_.File("lab2.err"));
+  usleep(300000);
+  testutil::WriteBytes(dir_.File("enter.txt"), "\n");
+  const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
+                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+                             dir_.File("runner.out"), dir_.File("enter.txt"));
+  EXPECT_GE(ExitWithin(runner, 30), 0);
+  kill(lab, SIGTERM);
+  kill(second, SIGTERM);
+  ExitWithin(lab, 6);
+  ExitWithin(second, 6);
+  const std::string out = testutil::ReadBytes(dir_.File("runner.out"));
+  std::printf("%s\n", out.c_str());
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM trials WHERE status = 'completed'"), 0) << out;
+  EXPECT_EQ(Text(db, "SELECT stop_reason FROM trials ORDER BY id LIMIT 1"), "fault") << out;
+  const std::string fault = FaultDetail(db);
+  const std::regex both(
+      "a second publisher of SLB_[A-Z_]+: sender ([0-9a-f]{16}) at [0-9.]+:[0-9]+ after "
+      "sender ([0-9a-f]{16}) at [0-9.]+:[0-9]+");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(fault, m, both)) << fault;
+  EXPECT_NE(m[1].str(), m[2].str());
+  // Only the first sender's messages are in the tables: a stream heard from two senders stored
+  // what its first sent, and every stream stored what it accepted.
+  EXPECT_GE(Scalar(db, "SELECT MAX(senders) FROM stream_completeness"), 2);
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM stream_completeness WHERE stored <> arrived"), 0);
+  EXPECT_EQ(Scalar(db,
+                   "SELECT COUNT(*) FROM stream_completeness c WHERE senders > 1 AND arrived >= "
+                   "(SELECT SUM(messages) FROM stream_senders s WHERE s.trial_id = c.trial_id AND s.stream = "
+                   "c.stream)"),
+            0);
+  sqlite3_close(db);
+}
+
+// Issue 22 finding 5 with the key: a process holding the lab key republishes the lab's own frames
+// (plausible, fresh time stamps, the same frame counters): the trial ends as a fault naming the
+// second publisher of SLB_MOCAP, and none of its frames is recorded.
+TEST_F(LcmSession, ASpoofedMocapStreamFromAProcessHoldingTheKeyEndsTheTrial) {
+  const std::string url = PrivateUrl();
+  const std::string protocol = dir_.File("lcm_spoof.toml");
+  WriteProtocol(protocol, "\"HOnly\"");
+  const std::string lab_err = dir_.File("lab.err");
+  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
+                                    dir_.File("lab.out"), lab_err);
+  comm::LabKeyChoice choice;
+  comm::Bus spoofer(url, comm::ResolveLabKey(choice));
+  ASSERT_NE(spoofer.auth(), nullptr) << "the spoofer holds the key";
+  comm::Subscriptions subs(&spoofer, "spoofer");
+  bool spoof = false;
+  long spoofed = 0;
+  subs.Add<slb_lcm::mocap_frame_t>(comm::kMocapChannel, [&](const slb_lcm::mocap_frame_t& frame) {
+    if (!spoof || spoofer.origin().sender_id == spoofer.auth()->sender_id()) return;  // not its own echo
+    slb_lcm::mocap_frame_t again = frame;
+    again.utime = BusClockUs();
+    spoofer.Publish(comm::kMocapChannel, again);
+    ++spoofed;
+  });
+  usleep(300000);
+  testutil::WriteBytes(dir_.File("enter.txt"), "\n");
+  const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
+                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
+                             dir_.File("runner.out"), dir_.File("enter.txt"));
+  ASSERT_TRUE(WaitForText(lab_err, "slb-lab: trial 1 (frontal_bow HOnly, participant P01): on the belt", 10))
+      << testutil::ReadBytes(lab_err);
+  const std::int64_t start = BusClockUs();
+  while (BusClockUs() - start < 300000) spoofer.Handle(5);  // the real stream alone
+  spoof = true;
+  while (BusClockUs() - start < 1500000) spoofer.Handle(5);
+  EXPECT_GE(ExitWithin(runner, 20), 0);
+  kill(lab, SIGTERM);
+  ExitWithin(lab, 6);
+  const std::string out = testutil::ReadBytes(dir_.File("runner.out"));
+  std::printf("spoofed %ld frames\n%s\n", spoofed, out.c_str());
+  EXPECT_GT(spoofed, 0);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(db_path_.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(*) FROM trials WHERE status = 'completed'"), 0) << out;
+  const std::string fault = FaultDetail(db);
+  EXPECT_NE(fault.find("a second publisher of SLB_MOCAP: sender "), std::string::npos) << fault;
+  EXPECT_EQ(Scalar(db, "SELECT senders FROM stream_completeness WHERE stream = 'mocap_samples'"), 2);
+  // Each frame counter once: the republished frames were not recorded.
+  EXPECT_EQ(Scalar(db, "SELECT COUNT(DISTINCT frame) FROM mocap_samples"),
+            Scalar(db, "SELECT COUNT(DISTINCT utime) FROM mocap_samples"));
+  EXPECT_EQ(Scalar(db, "SELECT stored FROM stream_completeness WHERE stream = 'mocap_samples'"),
+            Scalar(db, "SELECT COUNT(DISTINCT utime) FROM mocap_samples"));
+  sqlite3_close(db);
 }
 
 TEST_F(LcmSession, NoLabOnTheUrlIsRefusedBeforeTheFirstPrompt) {

@@ -71,7 +71,8 @@ class LcmTrialTest : public ::testing::Test {
     while (bus_.HandleReady() > 0) {  // the lab hears what the executor said last
     }
     recorder_->Flush();
-    db_.FinishTrial(id, model::StatusFor(out.reason), out.reason, out.duration_s);
+    db_.FinishTrial(id, model::StatusFor(out.reason, out.not_whole.empty()), out.reason, out.duration_s,
+                    &out.completeness);
     return out;
   }
 
@@ -165,6 +166,34 @@ TEST_F(LcmTrialTest, CompWaitsForAnActiveController) {
   lab_.script.controller = true;
   const TrialOutcome with = Run(Plan(1, model::Condition::kComp));
   EXPECT_EQ(with.reason, model::StopReason::kTimeout) << with.detail;
+}
+
+// Issue 22: a Comp trial in which the controller is active but sends no arm command runs to its
+// time limit, and its outcome says it is not whole (the runner then stores it incomplete); what it
+// counted as stored is what the database holds, counted apart.
+TEST_F(LcmTrialTest, ACompTrialWithoutArmCommandsIsNotWholeAndItsCountsAreTheDatabases) {
+  lab_.script.controller = true;  // controller status, active, and never an arm command
+  lab_.Mocap(&markers_, StandingFrame(markers_, backpack_, model::Vec3(0.0, 0.0, 0.9), 0.0));
+  const TrialOutcome out = Run(Plan(0, model::Condition::kComp, 0.3));
+  EXPECT_EQ(out.reason, model::StopReason::kTimeout) << out.detail;
+  EXPECT_EQ(model::StatusFor(out.reason, out.not_whole.empty()), model::TrialStatus::kIncomplete);
+  EXPECT_NE(out.not_whole.find("arm_command_samples: 0 of "), std::string::npos) << out.not_whole;
+  ASSERT_EQ(out.completeness.size(), store::kNumStreams);
+  for (const store::StreamCompleteness& c : out.completeness) {
+    SCOPED_TRACE(store::StreamTable(c.stream));
+    const std::int64_t rows = store::CountSamples(&db_, c.stream, last_trial_id_);
+    if (c.stream == store::Stream::kMocap) {
+      EXPECT_EQ(c.stored, static_cast<std::int64_t>(store::ReadMocapFrames(&db_, last_trial_id_).size()));
+    } else {
+      EXPECT_EQ(c.stored, rows);
+    }
+    EXPECT_EQ(c.stored, c.arrived);  // nothing lost between the receiver and the file
+  }
+  const auto& commands = out.completeness[static_cast<std::size_t>(store::Stream::kArmCommand)];
+  EXPECT_EQ(commands.arrived, 0);
+  EXPECT_GT(commands.expected, 0);
+  // The scripted lab sends its frames with each runner_alive (50 Hz), half of the nominal 100 Hz.
+  EXPECT_NE(out.not_whole.find("mocap_samples: "), std::string::npos) << out.not_whole;
 }
 
 TEST_F(LcmTrialTest, AnAbortWhileWaitingForTheLabStartsNoBelt) {

@@ -1,7 +1,7 @@
 slb_add_test(NAME store_test
   SOURCES sqlite_test.cc schema_test.cc database_test.cc sample_io_test.cc recorder_test.cc crash_test.cc
           migration_test.cc corruption_test.cc readonly_test.cc
-          digests_test.cc
+          digests_test.cc completeness_test.cc
   DEPS slb_store
   LABELS store
   DEFINES SLB_STORE_SCHEMA_MD="${PROJECT_SOURCE_DIR}/lib/store/SCHEMA.md"

@@ -101,7 +101,7 @@ TEST_F(MigrationTest, ReadWriteOpenCopiesThenMigrates) {
   { Database db(path_); }
   const std::string said = ::testing::internal::GetCapturedStderr();
   const std::string backup = path_ + ".v1.bak";
-  EXPECT_NE(said.find(path_ + ": schema version 1 -> 3"), std::string::npos) << said;
+  EXPECT_NE(said.find(path_ + ": schema version 1 -> 4"), std::string::npos) << said;
   EXPECT_NE(said.find("stream digests of 9 trial(s)"), std::string::npos) << said;
   EXPECT_NE(said.find("2 trial(s) relabelled"), std::string::npos) << said;
   EXPECT_NE(said.find("copied to " + backup), std::string::npos) << said;
@@ -116,8 +116,11 @@ TEST_F(MigrationTest, ReadWriteOpenCopiesThenMigrates) {
 
   // The migrated file: version 3, the same content, only the redone attempts relabelled, and a
   // digest of every stream of every trial (none was running).
-  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "3");
-  EXPECT_EQ(RawOne(path_, "SELECT value FROM meta WHERE key = 'schema_version'"), "3");
+  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "4");
+  EXPECT_EQ(RawOne(path_, "SELECT value FROM meta WHERE key = 'schema_version'"), "4");
+  // No trial of the old file was counted at the source: the completeness tables are empty.
+  EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_completeness"), "0");
+  EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_senders"), "0");
   EXPECT_EQ(RawRows(path_, "SELECT count(*) FROM meta WHERE key = 'migrated_1_to_2_utc'"), (std::vector<std::string>{"1"}));
   EXPECT_EQ(RawRows(path_, "SELECT count(*) FROM meta WHERE key = 'migrated_2_to_3_utc'"), (std::vector<std::string>{"1"}));
   EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_digests"), "72");  // 9 trials x (7 streams + arm joints)
@@ -144,6 +147,44 @@ TEST_F(MigrationTest, ReadWriteOpenCopiesThenMigrates) {
   EXPECT_EQ(db.GetTrial(1).status, model::TrialStatus::kSuperseded);
   EXPECT_EQ(db.GetTrial(5).status, model::TrialStatus::kAborted);
   EXPECT_GT(CountSamples(&db, Stream::kMocap, 1), 0);
+}
+
+// v3 -> v4: a version-3 file (a new file less what version 4 added, as version 3 wrote it) gets the
+// completeness tables after a copy; its trials and digests stay as they were.
+TEST_F(MigrationTest, AVersionThreeFileGetsTheCompletenessTablesAfterACopy) {
+  { Database db(path_); }  // v1 -> v4
+  {
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(path_.c_str(), &raw), SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_exec(raw,
+                     "DROP TABLE stream_senders; DROP TABLE stream_completeness; "
+                     "DELETE FROM meta WHERE key = 'migrated_3_to_4_utc'; "
+                     "UPDATE meta SET value = '3' WHERE key = 'schema_version'; PRAGMA user_version = 3;",
+                     nullptr, nullptr, nullptr),
+        SQLITE_OK);
+    sqlite3_close(raw);
+  }
+  const auto before = Content(path_);
+  const auto digests = RawRows(path_, "SELECT * FROM stream_digests ORDER BY trial_id, stream");
+  ::testing::internal::CaptureStderr();
+  { Database db(path_); }
+  const std::string said = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(said.find(path_ + ": schema version 3 -> 4"), std::string::npos) << said;
+  EXPECT_NE(said.find("none for the 9 trial(s) already there"), std::string::npos) << said;
+  EXPECT_EQ(RawOne(path_ + ".v3.bak", "PRAGMA user_version"), "3");
+  EXPECT_EQ(
+      RawOne(path_ + ".v3.bak", "SELECT count(*) FROM sqlite_schema WHERE name = 'stream_completeness'"),
+      "0");
+  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "4");
+  EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM meta WHERE key = 'migrated_3_to_4_utc'"), "1");
+  EXPECT_EQ(RawOne(path_, "SELECT count(*) FROM stream_completeness"), "0");
+  EXPECT_EQ(Content(path_), before);
+  EXPECT_EQ(RawRows(path_, "SELECT * FROM stream_digests ORDER BY trial_id, stream"), digests);
+  OpenOptions ro;
+  ro.read_only = true;
+  Database db(path_, ro);
+  EXPECT_TRUE(ReadCompleteness(&db, 2).empty());  // not counted at the source
 }
 
 TEST_F(MigrationTest, MigratedAndNewDatabasesHaveTheSameSchema) {
@@ -174,7 +215,7 @@ TEST_F(MigrationTest, SecondOpenDoesNotMigrateAgain) {
   { Database db(path_); }
   EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
   EXPECT_FALSE(std::filesystem::exists(path_ + ".v1.bak.2"));
-  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "3");
+  EXPECT_EQ(RawOne(path_, "PRAGMA user_version"), "4");
 }
 
 TEST_F(MigrationTest, ReadOnlyOpenReadsVersionOneAsItIs) {

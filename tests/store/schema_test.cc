@@ -59,7 +59,7 @@ TEST(SchemaTest, NewDatabaseHasOurIdentityAndPragmas) {
   EXPECT_EQ(QueryText(db.get(), "PRAGMA journal_mode"), "wal");
   EXPECT_EQ(QueryInt(db.get(), "PRAGMA synchronous"), 1);  // NORMAL
   EXPECT_EQ(QueryInt(db.get(), "PRAGMA foreign_keys"), 1);
-  EXPECT_EQ(QueryText(db.get(), "SELECT value FROM meta WHERE key = 'schema_version'"), "3");
+  EXPECT_EQ(QueryText(db.get(), "SELECT value FROM meta WHERE key = 'schema_version'"), "4");
   EXPECT_EQ(QueryText(db.get(), "PRAGMA integrity_check"), "ok");
   db.reset();
   // Reopening an existing database keeps it and sets the per-connection pragmas again.
@@ -151,8 +151,8 @@ TEST(SchemaTest, NewerSchemaVersionIsRefusedUnchanged) {
     raw.Exec("PRAGMA wal_checkpoint(TRUNCATE)", "checkpoint");
   }
   const std::string before = ReadBytes(path);
-  ExpectRefused([&] { OpenDatabase(path); }, path, "schema version 4 is newer");
-  ExpectRefused([&] { Database database(path); }, path, "schema version 4 is newer");
+  ExpectRefused([&] { OpenDatabase(path); }, path, "schema version 5 is newer");
+  ExpectRefused([&] { Database database(path); }, path, "schema version 5 is newer");
   EXPECT_EQ(ReadBytes(path), before);
 }
 
