@@ -97,15 +97,17 @@ StreamTally::Verdict StreamTally::Arrived(store::Stream stream, const comm::Mess
     c.first = who;
     c.have_first = true;
   }
-  ++c.senders[who];
   if (who != c.first) {
+    ++c.others[who];
     if (second_sender_.empty()) {
       second_sender_ = std::string(ChannelOf(stream)) + ": " + SenderText(origin.sender_id, origin.address) +
                        " after " + SenderText(std::get<0>(c.first), std::get<1>(c.first));
     }
     return Verdict::kSecondSender;
   }
-  Unit& u = c.units[index];
+  ++c.first_messages;
+  if (index < 0 || index >= kMaxUnits) index = 0;  // the receiver has refused such a plate or arm
+  Unit& u = c.units[static_cast<std::size_t>(index)];
   if (u.any && utime_us <= u.last_utime) {
     ++c.duplicates;
     return Verdict::kDuplicate;
@@ -147,23 +149,25 @@ std::vector<store::StreamCompleteness> StreamTally::Finish(
     s.refused_malformed = c.refused[static_cast<std::size_t>(Refusal::kMalformed)];
     s.refused_implausible = c.refused[static_cast<std::size_t>(Refusal::kImplausible)];
     s.refused_foreign = c.refused[static_cast<std::size_t>(Refusal::kForeign)];
-    for (const auto& [who, n] : c.senders) {
+    if (c.have_first) {
+      s.senders.push_back(store::SenderCount{std::get<0>(c.first), comm::AddressText(std::get<1>(c.first)),
+                                             c.first_messages});
+    }
+    for (const auto& [who, n] : c.others) {
       s.senders.push_back(store::SenderCount{std::get<0>(who), comm::AddressText(std::get<1>(who)), n});
     }
     // The intervals of each unit the stream should have, including a unit never heard (the whole
     // trial) and the time from its last message to the stop.
     std::int64_t longest_us = 0;
-    for (int u = 0; u < units; ++u) {
-      const auto it = c.units.find(u);
-      if (it == c.units.end() || !it->second.any) {
+    for (int u = 0; u < kMaxUnits; ++u) {
+      const Unit& unit = c.units[static_cast<std::size_t>(u)];
+      s.gaps += unit.gaps;  // a unit the condition does not need is counted, not judged
+      if (u >= units) continue;
+      if (!unit.any) {
         longest_us = std::max(longest_us, stop_us - t0_us_);
         continue;
       }
-      s.gaps += it->second.gaps;
-      longest_us = std::max({longest_us, it->second.longest_us, stop_us - it->second.last_utime});
-    }
-    for (const auto& [u, unit] : c.units) {
-      if (u >= units) s.gaps += unit.gaps;  // a unit the condition does not need: counted, not judged
+      longest_us = std::max({longest_us, unit.longest_us, stop_us - unit.last_utime});
     }
     s.longest_gap_ms = static_cast<double>(std::max<std::int64_t>(longest_us, 0)) * 1e-3;
 

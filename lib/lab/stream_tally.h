@@ -66,11 +66,14 @@ class StreamTally {
     std::int64_t gaps{0}, longest_us{0};
     bool any{false};
   };
+  // Plates and arms are indexed 0..kMaxUnits-1 (the receiver refuses any other index).
+  static constexpr int kMaxUnits = 4;
   struct Counts {
-    std::map<std::tuple<std::uint64_t, std::uint64_t>, std::int64_t> senders;  // (id, address) -> messages
     std::tuple<std::uint64_t, std::uint64_t> first{};  // the stream's sender: the first heard
     bool have_first{false};
-    std::map<int, Unit> units;  // of the first sender
+    std::int64_t first_messages{0};
+    std::map<std::tuple<std::uint64_t, std::uint64_t>, std::int64_t> others;  // (id, address) -> messages
+    std::array<Unit, kMaxUnits> units{};                                      // of the first sender
     std::int64_t arrived{0}, duplicates{0};
     std::array<std::int64_t, 3> refused{};
   };

@@ -34,3 +34,4 @@ slb_add_test(NAME lab_key_safety_test SOURCES lab_key_safety_test.cc
 # as root and removed after), the lab's clock 2.5 s ahead and drifting 50 ppm (SERIAL: timing).
 slb_add_test(NAME lab_netns_session_test SOURCES netns_session_test.cc
   DEPS slb_store slb_comm SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS lab SERIAL NEEDS slb slb-lab slb-controller)
+slb_add_benchmark(NAME stream_tally_benchmark SOURCES stream_tally_benchmark.cc DEPS slb_lab)
