@@ -271,8 +271,8 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
           const int run = ++runs[{trial.spec.task, trial.spec.condition}];
           const std::string prefix = sub + "_" + ses + "_task-" + task;
           const std::string suffix = "_acq-" + acq + "_run-" + std::to_string(run);
-          const fs::path motion_dir = ses_dir / "motion";
-          fs::create_directories(motion_dir);
+          const fs::path motion_dir =
+              MakeOutputSubfolder(out_dir, fs::path(sub) / ses / "motion");  // no link followed
           const std::optional<std::int64_t> started_us = ParseUtcUs(trial.started_utc);
           const std::int64_t start_utime =
               trial.spec.start_utime.value_or(tables[0].empty() ? 0 : tables[0].utime.front());

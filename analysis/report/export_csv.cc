@@ -112,8 +112,8 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
   const MetricsParams params = analysis_id ? AnalysisParams(&db, *analysis_id) : MetricsParams{};
   const StudyMetrics study = ComputeStudy(&db, params);
   MakeOutputFolder(out_dir);
-  std::filesystem::create_directories(out_dir / "trials");
-  std::filesystem::create_directories(out_dir / "participant_means");
+  MakeOutputSubfolder(out_dir, "trials");  // a link planted there is refused, never followed
+  MakeOutputSubfolder(out_dir, "participant_means");
 
   // metrics.csv and the per-trial series.
   DelimitedWriter metrics(Names(kMetricsColumns));

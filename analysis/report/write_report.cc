@@ -303,7 +303,7 @@ int WriteReport(const StudyMetrics& study, const nlohmann::json& stats, const Re
   MakeOutputFolder(out_dir);
   WriteJsonFile(out_dir / "stats.json", stats);
   const std::vector<FigureSpec> figures = StudyFigures(study);
-  const std::filesystem::path figures_dir = out_dir / "figures";
+  const std::filesystem::path figures_dir = MakeOutputSubfolder(out_dir, "figures");  // no link followed
   const std::vector<std::string> gnuplot = RenderFigures(figures, figures_dir, render);
   if (messages) {
     for (const std::string& g : gnuplot) messages->push_back("gnuplot: " + g);

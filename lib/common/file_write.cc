@@ -136,6 +136,32 @@ std::filesystem::path MakeOutputFolder(const std::filesystem::path& folder) {
   return folder;
 }
 
+std::filesystem::path MakeOutputSubfolder(const std::filesystem::path& folder,
+                                          const std::filesystem::path& sub) {
+  if (sub.is_absolute())
+    throw Error(sub.string() + ": an output subfolder must be relative to " + folder.string());
+  std::filesystem::path at = folder;
+  for (const std::filesystem::path& part : sub) {
+    if (part == "..")
+      throw Error((folder / sub).string() + ": an output subfolder must stay inside " + folder.string());
+    if (part.empty() || part == ".") continue;
+    at /= part;
+    struct stat st {};
+    if (::lstat(at.c_str(), &st) == 0) {
+      if (S_ISLNK(st.st_mode)) {
+        throw Error(at.string() + ": is a symbolic link inside the output folder " + folder.string() +
+                    "; outputs are never written through links (remove it)");
+      }
+      if (!S_ISDIR(st.st_mode)) throw Error(at.string() + ": exists and is not a folder");
+      continue;
+    }
+    if (::mkdir(at.c_str(), 0755) != 0 && errno != EEXIST) {
+      Fail(at, "cannot create the output folder", errno);
+    }
+  }
+  return at;
+}
+
 void WriteFile(const std::filesystem::path& path, std::string_view bytes) {
   FileWriter out(path);
   out.Write(bytes);

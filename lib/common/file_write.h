@@ -54,6 +54,11 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view byt
 /// the root folder and the system folders (/etc, /usr, /var, /proc, ... except /var/tmp), by the
 /// folder's absolute path with links resolved.
 std::filesystem::path MakeOutputFolder(const std::filesystem::path& folder);
+/// `folder` / `sub` (a relative path: "figures", "sub-01/ses-1/motion"), each of its folders created
+/// as needed and none of them a symbolic link: a link planted inside an output folder (figures ->
+/// /etc) is refused, naming it, never followed; returns the folder.
+std::filesystem::path MakeOutputSubfolder(const std::filesystem::path& folder,
+                                          const std::filesystem::path& sub);
 /// MakeOutputFolder's refusal alone, creating nothing (before the work that fills the folder).
 void CheckOutputFolder(const std::filesystem::path& folder);
 

@@ -3,6 +3,7 @@
 // reanalyze, the report's files.
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -173,6 +174,24 @@ TEST_F(ReportCliTest, ADamagedTrialIsRefusedByEveryReaderOrLeftOutAndListed) {
   r = RunSlb("report --db " + fresh + " --out " + Path("recovered_rep"));
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(RunSlb("store recover --db " + db + " --out " + fresh).code, 2);  // never over an existing file
+}
+
+// Issue 22: a subfolder of the output folder planted as a link (figures, trials -> elsewhere) is
+// refused with the link named, exit 2, and nothing is written where it points.
+TEST_F(ReportCliTest, ALinkedSubfolderInsideOutIsRefusedAndItsTargetUntouched) {
+  const std::filesystem::path elsewhere = Path("elsewhere");
+  std::filesystem::create_directories(elsewhere);
+  std::filesystem::create_directories(Path("linked_rep"));
+  std::filesystem::create_symlink(elsewhere, std::filesystem::path(Path("linked_rep")) / "figures");
+  Result r = RunSlb("report --db " + Db() + " --out " + Path("linked_rep"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("figures: is a symbolic link inside the output folder"), std::string::npos) << r.out;
+  std::filesystem::create_directories(Path("linked_csv"));
+  std::filesystem::create_symlink(elsewhere, std::filesystem::path(Path("linked_csv")) / "trials");
+  r = RunSlb("export csv --db " + Db() + " --out " + Path("linked_csv"));
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_NE(r.out.find("trials: is a symbolic link inside the output folder"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::is_empty(elsewhere));
 }
 
 }  // namespace

@@ -80,6 +80,31 @@ TEST(FileWriteTest, OutputFoldersRefuseTheRootAndSystemFolders) {
   CheckOutputFolder("/var/tmp/slb_report");  // a scratch folder under /var is fine
 }
 
+// Issue 22: a link planted as a subfolder of an output folder (report/figures -> elsewhere) is
+// refused, naming it, and nothing is written where it points; folders are created as needed.
+TEST(FileWriteTest, ALinkedSubfolderInsideAnOutputFolderIsRefusedNeverFollowed) {
+  testutil::TempDir dir;
+  const std::filesystem::path out = MakeOutputFolder(dir.File("report"));
+  const std::filesystem::path elsewhere = dir.File("elsewhere");
+  std::filesystem::create_directories(elsewhere);
+  std::filesystem::create_symlink(elsewhere, out / "figures");
+  const std::string e = ErrorOf([&] { MakeOutputSubfolder(out, "figures"); });
+  EXPECT_NE(e.find((out / "figures").string() + ": is a symbolic link inside the output folder"),
+            std::string::npos)
+      << e;
+  std::filesystem::create_directories(out / "sub-01");
+  std::filesystem::create_symlink(elsewhere, out / "sub-01" / "ses-1");
+  EXPECT_NE(ErrorOf([&] { MakeOutputSubfolder(out, "sub-01/ses-1/motion"); }).find("symbolic link"),
+            std::string::npos);
+  EXPECT_TRUE(std::filesystem::is_empty(elsewhere));  // nothing created through either link
+  EXPECT_NE(ErrorOf([&] { MakeOutputSubfolder(out, "../outside"); }).find("must stay inside"),
+            std::string::npos);
+  EXPECT_EQ(MakeOutputSubfolder(out, "sub-02/ses-1/motion"), out / "sub-02" / "ses-1" / "motion");
+  EXPECT_TRUE(std::filesystem::is_directory(out / "sub-02" / "ses-1" / "motion"));
+  EXPECT_EQ(MakeOutputSubfolder(out, "sub-02/ses-1/motion"),
+            out / "sub-02" / "ses-1" / "motion");  // again: kept
+}
+
 TEST(FileWriteTest, AFailedWriteLeavesNoFile) {
   testutil::TempDir dir;
   const std::string path = dir.File("figure.png");
