@@ -10,6 +10,7 @@
 #include <thread>
 
 #include <gnuplot-iostream.h>
+#include <sys/statvfs.h>
 
 #include "common/error.h"
 
@@ -223,17 +224,33 @@ std::vector<std::string> RenderFigures(const std::vector<FigureSpec>& figures, c
     in.close();
     std::filesystem::remove(log_path(part));
   }
+  // gnuplot writes the files itself and exits 0 when the disk is full, leaving figures cut short or
+  // of 0 bytes. A disk with less than one figure's room left (64 KiB) after rendering is full: every
+  // figure of this render is removed and the error says "disk full". Otherwise a figure missing or of
+  // 0 bytes is an error, and no 0-byte file is left.
+  struct statvfs v {};
+  const bool full = ::statvfs(dir.c_str(), &v) == 0 &&
+                    static_cast<double>(v.f_bavail) * static_cast<double>(v.f_frsize) < 64.0 * 1024.0;
+  std::string missing;
   for (const FigureSpec& f : figures) {
     for (const char* ext : {".png", ".svg"}) {
       const auto path = dir / (f.name + ext);
       std::error_code ec;
       const auto size = std::filesystem::file_size(path, ec);
-      if (ec || size == 0) {
-        throw Error("gnuplot did not write " + path.string() + " (is gnuplot with the " + options.png_terminal +
-                    " and svg terminals installed?)" +
-                    (messages.empty() ? std::string() : "; gnuplot said: " + messages.front()));
+      if (ec || size == 0 || full) {
+        if (missing.empty() && (ec || size == 0)) missing = path.string();
+        std::filesystem::remove(path, ec);
       }
     }
+  }
+  if (full) {
+    throw EnvironmentError("gnuplot could not write the figures into " + dir.string() +
+                           ": disk full (none of them is kept: they may be cut short)");
+  }
+  if (!missing.empty()) {
+    throw Error("gnuplot did not write " + missing + " (is gnuplot with the " + options.png_terminal +
+                " and svg terminals installed?)" +
+                (messages.empty() ? std::string() : "; gnuplot said: " + messages.front()));
   }
   return messages;
 }

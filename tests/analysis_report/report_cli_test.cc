@@ -1,10 +1,14 @@
 // The `slb report`, `slb reanalyze` and `slb export csv` commands on the built binary: exit codes
 // on bad input (missing database, not a database, bad parameters), a new analysis id per
 // reanalyze, the report's files.
+#include <unistd.h>
+
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -192,6 +196,39 @@ TEST_F(ReportCliTest, ALinkedSubfolderInsideOutIsRefusedAndItsTargetUntouched) {
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_NE(r.out.find("trials: is a symbolic link inside the output folder"), std::string::npos) << r.out;
   EXPECT_TRUE(std::filesystem::is_empty(elsewhere));
+}
+
+// Issue 22 finding 9: a disk that fills during `slb report` left 0-byte figures and said "is gnuplot
+// installed?". On a tmpfs with room for stats.json and little more (a mount namespace of its own,
+// `unshare -m`, so nothing is mounted outside this test): exit 3, "disk full", and no figure and no
+// 0-byte file left in the output folder.
+TEST_F(ReportCliTest, ADiskThatFillsDuringTheFiguresSaysDiskFullAndLeavesNoFigure) {
+  if (::geteuid() != 0 || std::system("unshare -m true 2>/dev/null") != 0)
+    GTEST_SKIP() << "needs root and unshare -m";
+  Result r = RunSlb("report --db " + Db() + " --out " + Path("full_sizes"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto stats = std::filesystem::file_size(std::filesystem::path(Path("full_sizes")) / "stats.json");
+  const auto room_kib = (stats + 4095) / 4096 * 4 + 16;  // stats.json's pages and 16 KiB: not the figures
+  const std::string mnt = Path("full_mnt"), seen = Path("full_seen");
+  std::filesystem::create_directories(mnt);
+  std::filesystem::create_directories(seen);
+  const std::string script = "mount -t tmpfs -o size=" + std::to_string(room_kib) + "k tmpfs " + mnt +
+                             " && " + std::string(SLB_CLI_PATH) + " report --db " + Db() + " --out " + mnt +
+                             "/rep > " + seen + "/out.txt 2>&1; echo \\$? > " + seen + "/rc; find " + mnt +
+                             "/rep -type f -size 0 > " + seen + "/empty; find " + mnt +
+                             "/rep/figures -name '*.png' -o -name '*.svg' > " + seen +
+                             "/figures 2>/dev/null; true";
+  ASSERT_EQ(std::system(("unshare -m sh -c \"" + script + "\"").c_str()), 0);
+  auto read = [&](const char* name) {
+    std::ifstream in(seen + "/" + name);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string out = read("out.txt");
+  EXPECT_EQ(read("rc"), "3\n") << out;
+  EXPECT_NE(out.find("disk full"), std::string::npos) << out;
+  EXPECT_EQ(out.find("is gnuplot"), std::string::npos) << out;
+  EXPECT_EQ(read("empty"), "") << "0-byte files left";
+  EXPECT_EQ(read("figures"), "") << "figures left that may be cut short";
 }
 
 }  // namespace
