@@ -265,6 +265,11 @@ C3dMap LoadC3dMap(const std::filesystem::path& path) {
   return map;
 }
 
+// The import's writes, inside ImportC3dFiles' one transaction.
+static void WriteImport(const std::vector<std::string>& files, std::vector<Prepared>& prepared,
+                        store::Database* db, const C3dImportOptions& options, const Eigen::Matrix3d& rot,
+                        C3dImportSummary* out_summary);
+
 C3dImportSummary ImportC3dFiles(const std::vector<std::string>& files, store::Database* db,
                                 const C3dImportOptions& options) {
   if (files.empty()) throw Error("no C3D file to import");
@@ -276,7 +281,23 @@ C3dImportSummary ImportC3dFiles(const std::vector<std::string>& files, store::Da
   std::vector<Prepared> prepared;
   for (const std::string& f : files) prepared.push_back(Prepare(f, options, rot));
 
+  // One transaction for the whole import (a full disk or any failure halfway keeps none of it: no
+  // empty session, no running trial; the files are untouched, so it can be run again).
   C3dImportSummary summary;
+  try {
+    db->InOneTransaction([&] { WriteImport(files, prepared, db, options, rot, &summary); });
+  } catch (const Error& e) {
+    const std::string what = std::string(e.what()) + " (nothing of the import was kept)";
+    if (e.exit_code() == kExitEnvironment) throw EnvironmentError(what);
+    throw Error(what);
+  }
+  return summary;
+}
+
+static void WriteImport(const std::vector<std::string>& files, std::vector<Prepared>& prepared,
+                        store::Database* db, const C3dImportOptions& options, const Eigen::Matrix3d& rot,
+                        C3dImportSummary* out_summary) {
+  C3dImportSummary& summary = *out_summary;
   store::SessionInfo info;
   info.participant_id = options.participant;
   info.protocol_name = options.protocol_name;
@@ -400,7 +421,6 @@ C3dImportSummary ImportC3dFiles(const std::vector<std::string>& files, store::Da
     t0 = (last / 1'000'000 + 2) * 1'000'000;  // the last sample + 1 s, rounded up to a whole second
   }
   db->EndSession(summary.session_id);
-  return summary;
 }
 
 }  // namespace slb::ingest

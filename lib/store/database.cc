@@ -338,6 +338,13 @@ std::vector<Trial> Database::ListTrials(int64_t session_id) {
   return AllRows(s, [this](const Statement& row) { return ReadTrialRow(row, path()); });
 }
 
+void Database::InOneTransaction(const std::function<void()>& body) {
+  RequireWritable("write in one transaction");
+  Transaction tx(connection_.get());
+  body();
+  tx.Commit();
+}
+
 int Database::RecoverInterruptedTrials() {
   RequireWritable("recover interrupted trials");
   Transaction tx(connection_.get());

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -73,6 +74,12 @@ class Database {
   /// 'incomplete' with ended_utc = now, and an 'recovered_incomplete' event is logged. Returns
   /// how many. Safe only because this Database holds the writer lock (no live writer exists).
   int RecoverInterruptedTrials();
+
+  /// Runs `body` in one transaction of this connection: all it writes is kept, or none of it when it
+  /// throws (an importer: a full disk leaves no empty session and no running trial). SampleWriters
+  /// and FinishTrial inside it write into it; calls that open a transaction of their own
+  /// (AddAnalysisResults, AddMarkers, RecoverInterruptedTrials, SupersedeTrial) must not be made in it.
+  void InOneTransaction(const std::function<void()>& body);
 
   /// The id of marker `name` in the markers table, inserted on first use.
   int64_t MarkerId(const std::string& name);

@@ -1,5 +1,7 @@
 #include "store/sample_io.h"
 
+#include <sqlite3.h>
+
 #include <array>
 #include <cmath>
 #include <limits>
@@ -425,24 +427,29 @@ bool SampleInserter::Insert(const AnySample& s) {
 SampleWriter::SampleWriter(Database* db) : db_(db) {
   if (db->read_only()) throw Error(db->path() + ": write samples: the database was opened read-only");
   inserter_ = &DatabaseAccess::Inserter(db);
-  tx_ = std::make_unique<Transaction>(DatabaseAccess::ConnectionOf(db));
+  Connection* c = DatabaseAccess::ConnectionOf(db);
+  in_callers_ = sqlite3_get_autocommit(c->handle()) == 0;  // Database::InOneTransaction's
+  if (!in_callers_) tx_ = std::make_unique<Transaction>(c);
 }
 
 SampleWriter::~SampleWriter() = default;  // the Transaction rolls back unless committed
 
 void SampleWriter::Commit() {
   Finish();
-  tx_ = std::make_unique<Transaction>(DatabaseAccess::ConnectionOf(db_));
+  finished_ = false;
+  if (!in_callers_) tx_ = std::make_unique<Transaction>(DatabaseAccess::ConnectionOf(db_));
 }
 
 void SampleWriter::Finish() {
   RequireOpen();
+  finished_ = true;
+  if (in_callers_) return;  // the caller's transaction commits the whole
   tx_->Commit();
   tx_.reset();
 }
 
 void SampleWriter::RequireOpen() const {
-  SLB_DEMAND(tx_ != nullptr, "SampleWriter used after Finish()");
+  SLB_DEMAND(!finished_ && (in_callers_ || tx_ != nullptr), "SampleWriter used after Finish()");
 }
 
 InsertCounts InsertSamples(Database* db, const std::vector<AnySample>& samples) {

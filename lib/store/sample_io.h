@@ -54,7 +54,9 @@ class SampleInserter {
 /// Commit() commits and begins the next one; the destructor rolls back what was not committed.
 /// Calls on `db` meanwhile (MarkerId, StartTrial, AddEvent, ...) are part of the open transaction;
 /// the Database calls that open their own (AddAnalysisResults, AddMarkers, RecoverInterruptedTrials,
-/// SupersedeTrial) must not be made while a SampleWriter is alive.
+/// SupersedeTrial) must not be made while a SampleWriter is alive. Made inside
+/// Database::InOneTransaction, it writes into that transaction: Commit() and Finish() commit nothing
+/// (the whole body is kept or none of it).
 class SampleWriter {
  public:
   explicit SampleWriter(Database* db);
@@ -77,6 +79,8 @@ class SampleWriter {
   Database* db_;
   SampleInserter* inserter_;
   std::unique_ptr<Transaction> tx_;
+  bool in_callers_{false};  // inside the caller's transaction (InOneTransaction)
+  bool finished_{false};
 };
 
 /// What InsertSamples did.

@@ -12,12 +12,16 @@
 //    Butterworth filtfilt over its valid runs, CoP by the plate formula, SUP = mean of the hips);
 //  - `slb export c3d` of the trial read back: the points equal the file's (rotated), the forces the
 //    file's (rotated, negated), the CoP the file's, the corners the file's, the events' times.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 
 #include "tests/support/subprocess.h"
@@ -491,6 +495,38 @@ TEST_F(C3dImportCliTest, AbsurdEmptyOrCutFilesAreRefused) {
   ro.read_only = true;
   store::Database db(db_, ro);
   EXPECT_TRUE(db.ListSessions("P01").empty());
+}
+
+// Issue 22 finding 9: a disk that filled during `slb import c3d` left an empty session and a running
+// trial. On a tmpfs too small for the file's rows (a mount namespace of its own, `unshare -m`):
+// exit 3, "disk full", and the database as it was: no session, no trial, integrity ok.
+TEST_F(C3dImportCliTest, ADiskThatFillsLeavesNoSessionAndNoRunningTrial) {
+  if (::geteuid() != 0 || std::system("unshare -m true 2>/dev/null") != 0)
+    GTEST_SKIP() << "needs root and unshare -m";
+  const std::string mnt = (dir_ / "mnt").string(), seen = (dir_ / "seen").string();
+  fs::create_directories(mnt);
+  fs::create_directories(seen);
+  const std::string db = mnt + "/study.db";
+  const std::string script =
+      "mount -t tmpfs -o size=600k tmpfs " + mnt + " && " + kSlb + " participant add --db " + db +
+      " --id P01 --height 1.75 --mass 70 > /dev/null && " + kSlb + " import c3d " + kFile + " --db " + db +
+      " --participant P01 --task frontal_bow --condition HOnly --map " + kMap + " > " + seen +
+      "/out.txt 2>&1; echo \\$? > " + seen + "/rc; cp " + db + "* " + seen + "/; true";
+  ASSERT_EQ(std::system(("unshare -m sh -c \"" + script + "\"").c_str()), 0);
+  auto read = [&](const char* name) {
+    std::ifstream in(seen + "/" + name);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string out = read("out.txt");
+  EXPECT_EQ(read("rc"), "3\n") << out;
+  EXPECT_NE(out.find("disk full"), std::string::npos) << out;
+  EXPECT_NE(out.find("nothing of the import was kept"), std::string::npos) << out;
+  store::OpenOptions ro;
+  ro.read_only = true;
+  store::Database copy(seen + "/study.db", ro);
+  EXPECT_TRUE(copy.ListSessions("P01").empty()) << "an empty session was left";
+  EXPECT_EQ(copy.IntegrityCheck(), "ok");
+  ASSERT_TRUE(copy.GetParticipant("P01").has_value());  // what was there before is kept
 }
 
 TEST_F(C3dImportCliTest, BadInputChangesNothing) {
