@@ -117,8 +117,8 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
     if (!std::filesystem::exists(dir)) made.push_back(dir);
   }
   MakeOutputFolder(out_dir);
-  std::filesystem::create_directories(out_dir / "trials");
-  std::filesystem::create_directories(out_dir / "participant_means");
+  MakeOutputSubfolder(out_dir, "trials");  // a link planted there is refused, never followed
+  MakeOutputSubfolder(out_dir, "participant_means");
 
   // The per-trial series, written as each trial is read (ComputeStudy frees its frames after),
   // and metrics.csv's rows.

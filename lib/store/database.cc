@@ -236,7 +236,8 @@ int64_t Database::StartTrial(const TrialSpec& spec) {
 }
 
 void Database::FinishTrial(int64_t trial_id, model::TrialStatus status,
-                           std::optional<model::StopReason> stop_reason, std::optional<double> duration_s) {
+                           std::optional<model::StopReason> stop_reason, std::optional<double> duration_s,
+                           const std::vector<StreamCompleteness>* completeness) {
   RequireWritable("finish trial");
   const std::string where = path() + ": finish trial " + std::to_string(trial_id) + ": ";
   if (status == model::TrialStatus::kRunning) throw Error(where + "the new status must not be 'running'");
@@ -264,6 +265,7 @@ void Database::FinishTrial(int64_t trial_id, model::TrialStatus status,
   s.Run();
   if (connection_->Changes() != 1) throw Error(where + "no such running trial");
   WriteTrialDigests(connection_.get(), trial_id);
+  if (completeness != nullptr) WriteCompleteness(connection_.get(), trial_id, *completeness);
   if (tx) tx->Commit();
 }
 
@@ -334,6 +336,13 @@ std::vector<Trial> Database::ListTrials(int64_t session_id) {
   Statement& s = Prepared(kListTrials);
   s.Bind(1, session_id);
   return AllRows(s, [this](const Statement& row) { return ReadTrialRow(row, path()); });
+}
+
+void Database::InOneTransaction(const std::function<void()>& body) {
+  RequireWritable("write in one transaction");
+  Transaction tx(connection_.get());
+  body();
+  tx.Commit();
 }
 
 int Database::RecoverInterruptedTrials() {

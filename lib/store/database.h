@@ -9,12 +9,14 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "store/completeness.h"
 #include "store/records.h"
 #include "store/schema.h"
 #include "store/sqlite.h"
@@ -54,9 +56,11 @@ class Database {
   int64_t StartTrial(const TrialSpec& spec);
   /// Ends a running trial with `status` (not kRunning); duration_s >= 0 when given. In the same
   /// transaction, the digest of each of its streams as stored now (digests.h): call it after the
-  /// trial's last sample is committed (Recorder::Flush).
+  /// trial's last sample is committed (Recorder::Flush). With `completeness`, its streams' counts
+  /// at the source (completeness.h) in the same transaction.
   void FinishTrial(int64_t trial_id, model::TrialStatus status, std::optional<model::StopReason> stop_reason,
-                   std::optional<double> duration_s);
+                   std::optional<double> duration_s,
+                   const std::vector<StreamCompleteness>* completeness = nullptr);
   /// Records a trial the protocol skipped (status skipped, never ran).
   int64_t AddSkippedTrial(const TrialSpec& spec);
   /// A redo replaces trial `trial_id` (completed or skipped) by a new attempt `next_attempt` of
@@ -70,6 +74,12 @@ class Database {
   /// 'incomplete' with ended_utc = now, and an 'recovered_incomplete' event is logged. Returns
   /// how many. Safe only because this Database holds the writer lock (no live writer exists).
   int RecoverInterruptedTrials();
+
+  /// Runs `body` in one transaction of this connection: all it writes is kept, or none of it when it
+  /// throws (an importer: a full disk leaves no empty session and no running trial). SampleWriters
+  /// and FinishTrial inside it write into it; calls that open a transaction of their own
+  /// (AddAnalysisResults, AddMarkers, RecoverInterruptedTrials, SupersedeTrial) must not be made in it.
+  void InOneTransaction(const std::function<void()>& body);
 
   /// The id of marker `name` in the markers table, inserted on first use.
   int64_t MarkerId(const std::string& name);

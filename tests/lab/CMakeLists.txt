@@ -20,6 +20,7 @@ slb_add_test(NAME lab_kortex_lcm_session_test SOURCES kortex_lcm_session_test.cc
 # The pieces of lib/lab tested directly, in process: the stop rules, the wire-to-record
 # conversion, the LCM executor against a scripted lab on a memq:// bus, the in-process executor.
 slb_add_test(NAME lab_test SOURCES stop_rules_test.cc wire_record_test.cc live_com_sup_test.cc lcm_trial_test.cc
+          stream_tally_test.cc
           fault_report_test.cc
   DEPS slb_lab SQLite::SQLite3 LABELS lab)
 
@@ -33,3 +34,4 @@ slb_add_test(NAME lab_key_safety_test SOURCES lab_key_safety_test.cc
 # as root and removed after), the lab's clock 2.5 s ahead and drifting 50 ppm (SERIAL: timing).
 slb_add_test(NAME lab_netns_session_test SOURCES netns_session_test.cc
   DEPS slb_store slb_comm SQLite::SQLite3 nlohmann_json::nlohmann_json LABELS lab SERIAL NEEDS slb slb-lab slb-controller)
+slb_add_benchmark(NAME stream_tally_benchmark SOURCES stream_tally_benchmark.cc DEPS slb_lab)
