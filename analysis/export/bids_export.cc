@@ -15,6 +15,7 @@
 #include "common/file_write.h"
 #include "common/text.h"
 #include "model/study.h"
+#include "store/digests.h"
 #include "store/sample_io.h"
 
 namespace slb::analysis::bids {
@@ -170,7 +171,8 @@ std::string BidsLabel(const std::string& id, const std::string& what) {
   return label;
 }
 
-ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std::string& software_version) {
+ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std::string& software_version,
+                         bool leave_out_damaged) {
   EnsureEmptyFolder(out_dir);
   ExportSummary summary;
   const std::vector<store::Participant> participants = db->ListParticipants();
@@ -250,11 +252,17 @@ ExportSummary ExportBids(store::Database* db, const fs::path& out_dir, const std
           const std::int64_t id = trial.id;
           int incomplete_plates = 0, incomplete_arms = 0;
           std::vector<MotionTable> tables;
-          tables.push_back(MocapTable(store::ReadMocapFrames(db, id)));
-          tables.push_back(ForcePlateTable(store::ReadForcePlate(db, id), &incomplete_plates));
-          tables.push_back(ArmTable(store::ReadArmStatus(db, id), &incomplete_arms));
-          tables.push_back(TreadmillTable(store::ReadTreadmill(db, id)));
-          tables.push_back(ButtonTable(store::ReadButton(db, id)));
+          try {
+            tables.push_back(MocapTable(store::ReadMocapFrames(db, id)));
+            tables.push_back(ForcePlateTable(store::ReadForcePlate(db, id), &incomplete_plates));
+            tables.push_back(ArmTable(store::ReadArmStatus(db, id), &incomplete_arms));
+            tables.push_back(TreadmillTable(store::ReadTreadmill(db, id)));
+            tables.push_back(ButtonTable(store::ReadButton(db, id)));
+          } catch (const store::DigestMismatch& e) {
+            if (!leave_out_damaged) throw;
+            summary.notes.push_back("trial " + std::to_string(id) + ": left out, its data do not verify: " + e.what());
+            continue;
+          }
           const bool any =
               std::any_of(tables.begin(), tables.end(), [](const MotionTable& t) { return !t.empty(); });
           if (!any) {

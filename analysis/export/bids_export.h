@@ -36,8 +36,10 @@ struct ExportSummary {
 /// Writes the dataset into `out_dir`, which must not exist or be empty (nothing is overwritten).
 /// Throws slb::Error for a non-empty folder, participant ids that map to the same or an empty
 /// label, or a file that cannot be written.
+/// With `leave_out_damaged` a trial whose streams do not verify (store/digests.h) is left out and
+/// named in the notes; without, its DigestMismatch is thrown.
 ExportSummary ExportBids(store::Database* db, const std::filesystem::path& out_dir,
-                         const std::string& software_version);
+                         const std::string& software_version, bool leave_out_damaged = false);
 
 /// Letters and digits of `id` (the BIDS label alphabet); throws slb::Error naming `what` when none.
 std::string BidsLabel(const std::string& id, const std::string& what);

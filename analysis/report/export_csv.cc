@@ -104,7 +104,7 @@ const char* kMetricNames[2][2] = {{kComSup, "com_sup_mean_m"}, {kCopSup, "cop_su
 }  // namespace
 
 int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
-              std::optional<std::int64_t> analysis_id) {
+              std::optional<std::int64_t> analysis_id, DamagedTrials damaged, std::vector<std::string>* left_out) {
   CheckOutputFolder(out_dir);  // `/` and system folders refused before any work
   store::OpenOptions ro;
   ro.read_only = true;
@@ -155,13 +155,14 @@ int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
   };
   StudyMetrics study;
   try {
-    study = ComputeStudy(&db, params, DamagedTrials::kRefuse, write_trial);
+    study = ComputeStudy(&db, params, damaged, write_trial);
   } catch (...) {
     std::error_code ignored;
     for (const std::string& name : written) std::filesystem::remove(out_dir / name, ignored);
     for (auto dir = made.rbegin(); dir != made.rend(); ++dir) std::filesystem::remove(*dir, ignored);  // if empty
     throw;
   }
+  if (left_out != nullptr) *left_out = study.damaged;
   metrics.WriteTo(out_dir / "metrics.csv");
 
   // participants.csv: every participant of the database.

@@ -68,8 +68,11 @@ std::int64_t Reanalyze(const std::string& db_path, const MetricsParams& params);
 /// condition, for `slb stats` and R) and data_dictionary.csv (file, column, unit, description);
 /// numbers rounded to 1 µm, 1 mN, 1 ms (export_csv.cc). Uses the parameters of `analysis_id` when
 /// given, else the defaults. Returns the number of trials written.
+/// With DamagedTrials::kLeaveOut a trial whose data do not verify is left out, its reason added to
+/// `left_out` (when given); with kRefuse the export stops there, removes what it wrote, and throws.
 int ExportCsv(const std::string& db_path, const std::filesystem::path& out_dir,
-              std::optional<std::int64_t> analysis_id);
+              std::optional<std::int64_t> analysis_id, DamagedTrials damaged = DamagedTrials::kRefuse,
+              std::vector<std::string>* left_out = nullptr);
 
 /// RFC 4648 base64 of `bytes`.
 std::string Base64(const std::string& bytes);

@@ -14,15 +14,16 @@ namespace slb::cli {
 namespace {
 
 constexpr const char* kUsage =
-    "usage: slb export csv  --db FILE --out DIR [--analysis ID]\n"
-    "       slb export bids --db FILE --out DIR\n"
+    "usage: slb export csv  --db FILE --out DIR [--analysis ID] [--leave-out-damaged]\n"
+    "       slb export bids --db FILE --out DIR [--leave-out-damaged]\n"
     "       slb export c3d  --db FILE --trial ID --out F.c3d\n"
     "  (slb export csv --help, slb export bids --help, slb export c3d --help)\n";
 
 int Csv(const std::vector<std::string>& args) {
   std::string db, out;
   std::optional<long> analysis_id;
-  Options o("slb export csv", "--db FILE --out DIR [--analysis ID]",
+  bool leave_out = false;
+  Options o("slb export csv", "--db FILE --out DIR [--analysis ID] [--leave-out-damaged]",
             "DIR/metrics.csv: one row per completed trial (participant, task, condition, repetition, duration_s,\n"
             "stop_reason, com_sup_mean_m, cop_sup_mean_m, valid fractions, exclusion reasons, ...).\n"
             "DIR/trials/<participant>_<task>_<condition>_rep<N>.csv: t_s, SUP, CoM, CoP (m), com_sup_m, cop_sup_m,\n"
@@ -32,28 +33,37 @@ int Csv(const std::vector<std::string>& args) {
             "Rounded to 1 um (m), 1 mN (N), 1 ms (s).");
   o.Value("db", &db, "FILE", "study database").Required()
       .Value("out", &out, "DIR", "output folder").Required()
-      .Value("analysis", &analysis_id, "ID", "use the parameters of stored analysis ID").Range(1, 1e15);
+      .Value("analysis", &analysis_id, "ID", "use the parameters of stored analysis ID").Range(1, 1e15)
+      .Flag(kLeaveOutDamagedFlag, &leave_out, kLeaveOutDamagedHelp);
   if (!o.Parse(args)) return 0;
   std::optional<std::int64_t> id;
   if (analysis_id) id = *analysis_id;
-  const int n = analysis::ExportCsv(db, out, id);
-  std::printf("exported %d trials to %s\n", n, out.c_str());
+  std::vector<std::string> left_out;
+  const int n = analysis::ExportCsv(db, out, id,
+                                    leave_out ? analysis::DamagedTrials::kLeaveOut : analysis::DamagedTrials::kRefuse,
+                                    &left_out);
+  for (const std::string& why : left_out) std::printf("left out: %s\n", why.c_str());
+  std::printf("exported %d trials to %s%s\n", n, out.c_str(),
+              left_out.empty() ? "" : (" (" + std::to_string(left_out.size()) + " damaged trial(s) left out)").c_str());
   return 0;
 }
 
 int Bids(const std::vector<std::string>& args) {
   std::string db_path, out;
-  Options o("slb export bids", "--db FILE --out DIR",
+  bool leave_out = false;
+  Options o("slb export bids", "--db FILE --out DIR [--leave-out-damaged]",
             "A Motion-BIDS dataset (BIDS 1.9.0) of every trial with samples: per trial the tracking systems\n"
             "mocap (markers, m), forceplates (F on the plate, N; M about its origin, N.m), arms (joints, deg),\n"
             "treadmill (belt speed, m/s) and button; events.tsv per trial; scans.tsv per session with trial ids,\n"
             "conditions and acquisition times. DIR must be new or empty. Layout: analysis/export/README.md");
-  o.Value("db", &db_path, "FILE", "study database").Required().Value("out", &out, "DIR", "dataset folder").Required();
+  o.Value("db", &db_path, "FILE", "study database").Required().Value("out", &out, "DIR", "dataset folder").Required()
+      .Flag(kLeaveOutDamagedFlag, &leave_out, kLeaveOutDamagedHelp);
   if (!o.Parse(args)) return 0;
   store::OpenOptions read_only;
   read_only.read_only = true;
   store::Database db(db_path, read_only);
-  const analysis::bids::ExportSummary s = analysis::bids::ExportBids(&db, out, analysis::SoftwareVersion());
+  const analysis::bids::ExportSummary s =
+      analysis::bids::ExportBids(&db, out, analysis::SoftwareVersion(), leave_out);
   for (const std::string& note : s.notes) std::printf("note: %s\n", note.c_str());
   std::printf("exported %d participants, %d sessions, %d trials (%d files) to %s\n", s.participants, s.sessions,
               s.runs, s.files, out.c_str());

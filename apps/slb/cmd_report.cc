@@ -22,8 +22,7 @@ int Run(const std::vector<std::string>& args) {
       .Value("analysis", &analysis_id, "ID", "use the parameters of stored analysis ID (see slb reanalyze)").Range(1, 1e15)
       .Value("png-terminal", &request.render.png_terminal, "NAME", "gnuplot PNG terminal")
       .Value("gnuplot", &request.render.gnuplot, "CMD", "command that starts gnuplot")
-      .Flag("leave-out-damaged", &request.leave_out_damaged,
-            "a trial whose data do not verify is left out and listed (default: refused, exit 2)");
+      .Flag(kLeaveOutDamagedFlag, &request.leave_out_damaged, kLeaveOutDamagedHelp);
   if (!o.Parse(args)) return 0;
   request.db_path = db;
   request.out_dir = out;

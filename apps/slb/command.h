@@ -23,6 +23,11 @@ struct Registrar {
 
 const std::vector<Command>& Commands();
 
+/// --leave-out-damaged, the one flag of every reader of many trials (report, export csv, export bids).
+inline constexpr const char* kLeaveOutDamagedFlag = "leave-out-damaged";
+inline constexpr const char* kLeaveOutDamagedHelp =
+    "a trial whose data do not verify (slb store verify) is left out and listed (default: refused, exit 2)";
+
 /// Splits `args` into a sub-command word and the rest (for two-level commands like
 /// `slb stats friedman FILE`); prints `usage` and returns false when args is empty or asks for help.
 bool SplitSubcommand(const std::vector<std::string>& args, std::string* sub, std::vector<std::string>* rest);

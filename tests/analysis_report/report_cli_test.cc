@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include "analysis/io/csv.h"
 #include "tests/analysis_report/report_fixture.h"
 
 namespace {
@@ -169,6 +170,17 @@ TEST_F(ReportCliTest, ADamagedTrialIsRefusedByEveryReaderOrLeftOutAndListed) {
   EXPECT_NE(r.out.find("left out: "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(where), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("not stored"), std::string::npos) << r.out;  // no analysis into a failing file
+  // The study-wide exports the same way: every other trial exported, the damaged one named.
+  r = RunSlb("export csv --db " + db + " --out " + Path("damaged_csv2") + " --leave-out-damaged");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("left out: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(where), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("exported 17 trials"), std::string::npos) << r.out;  // 18 completed, one damaged
+  EXPECT_EQ(slb::analysis::CsvTable::Read(Path("damaged_csv2") + "/metrics.csv").num_rows(), 17);
+  r = RunSlb("export bids --db " + db + " --out " + Path("damaged_bids2") + " --leave-out-damaged");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("trial " + std::to_string(kTrial) + ": left out"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(where), std::string::npos) << r.out;
 
   const std::string fresh = Path("recovered.db");
   r = RunSlb("store recover --db " + db + " --out " + fresh);

@@ -2,6 +2,7 @@
 // runner, `--help`, and bad input (unknown participant, malformed protocol, a file that is not a
 // database, bad options) exits non-zero and leaves the database file byte-for-byte unchanged.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -241,6 +242,48 @@ TEST_F(SessionCliTest, AClosedStdoutDoesNotKillTheSession) {
   int completed = 0;
   for (const store::Trial& t : db.ListTrials(sessions[0].id)) completed += t.status == model::TrialStatus::kCompleted;
   EXPECT_EQ(completed, 3);
+}
+
+// Issue 22 finding 8: SIGBUS when a memory-mapped file of the database went away mid-session
+// (exit 135, no message). SQLite maps the WAL index (`-shm`); cut to 0 bytes under the running
+// session, its next transaction touches pages past the file's end. Now: a message naming the
+// cause, exit 3 (an environment failure), and the database still opens whole.
+TEST_F(SessionCliTest, ADatabaseFileCutUnderTheSessionIsAClearExitNotACrash) {
+  const std::string db = dir_.File("bus.db"), out = dir_.File("bus.out");
+  {
+    store::Database d(db);
+    d.AddParticipant(testing::TestParticipant("P03"));
+  }
+  const pid_t pid = slb::testing::Spawn(
+      {"/bin/sh", "-c",
+       "exec " + kSlb + " session run --db " + db + " --participant P03 --yes --protocol " + kProtocolsDir +
+           "/short_demo.toml 2>&1"},
+      out);
+  // Until the first trial records (its rows in the WAL), then the -shm is cut.
+  bool recording = false;
+  for (int i = 0; i < 300 && !recording; ++i) {
+    usleep(50000);
+    sqlite3* raw = nullptr;
+    if (sqlite3_open_v2(db.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+      sqlite3_stmt* st = nullptr;
+      if (sqlite3_prepare_v2(raw, "SELECT COUNT(*) FROM mocap_samples", -1, &st, nullptr) == SQLITE_OK &&
+          sqlite3_step(st) == SQLITE_ROW)
+        recording = sqlite3_column_int64(st, 0) > 0;
+      sqlite3_finalize(st);
+    }
+    sqlite3_close(raw);
+  }
+  ASSERT_TRUE(recording) << slb::testutil::ReadBytes(out);
+  ASSERT_EQ(::truncate((db + "-shm").c_str(), 0), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  const std::string said = slb::testutil::ReadBytes(out);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << "\n" << said;
+  EXPECT_EQ(WEXITSTATUS(status), 3) << said;
+  EXPECT_NE(said.find("SIGBUS"), std::string::npos) << said;
+  // Reopened, SQLite rebuilds the index from the WAL: the database is whole.
+  const Result check = Slb("store verify --db " + db + " --full");
+  EXPECT_EQ(check.exit_code, 0) << check.out;
 }
 
 // Issue 22: `slb session status` vouches for no damaged trial: rows deleted behind its back make it
