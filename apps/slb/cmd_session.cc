@@ -12,6 +12,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: slb session run    --db FILE --participant ID [--protocol FILE] [--lab sim|lcm] [--lcm-url URL]\n"
     "                          [--lab-key FILE | --insecure-no-lab-key] [--fast] [--yes] [--seed S]\n"
+    "                          [--line-mode]\n"
     "       slb session status --db FILE --participant ID [--protocol FILE] [--json]\n"
     "  (slb session run --help, slb session status --help)\n";
 
@@ -42,6 +43,9 @@ int RunCommand(const std::vector<std::string>& args) {
       .Flag("allow-lcm-ttl", &r.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
       .Value("lab-key", &lab_key, "FILE", "the lab key file (slb lab keygen; mode 0600; empty: $SLB_LAB_KEY): --lab lcm: signs and verifies every LCM message")
       .Flag("insecure-no-lab-key", &r.lab_key.insecure, "run without a lab key: messages unauthenticated, anyone on the bus can command the lab (also SLB_INSECURE_NO_LAB_KEY=1)")
+      .Flag("line-mode", &r.line_mode,
+            "one line per event even on a terminal of 80 columns or more (the fixed screen is shown on a "
+            "terminal of at least 80 x 24; line mode below that and off a terminal)")
       .Flag("fast", &r.fast, "do not pace the virtual lab, the countdown and the rest at real time")
       .Flag(
           "yes", &r.yes,

@@ -9,7 +9,7 @@
 // | SLB_ARM_STATUS         | arm_status_t          | arm drivers     | 1 kHz/arm   |
 // | SLB_ARM_COMMAND        | arm_command_t         | controller      | 1 kHz/arm   |
 // | SLB_CONTROLLER_STATUS  | controller_status_t   | controller      | 1 kHz       |
-// | SLB_TRIAL_EVENT        | trial_event_t         | runner, lab, controller | on event; runner_alive 50 Hz in a trial, lab_idle 1 Hz |
+// | SLB_TRIAL_EVENT        | trial_event_t         | runner, lab, controller | on event; runner_alive 50 Hz in a trial, lab_idle and controller_idle 1 Hz between trials |
 // | SLB_CLOCK              | clock_sync_t          | lab, controller (ask); runner (answers) | 10 Hz per process |
 // Force-plate messages carry the force the body exerts on the plate and its moment about the
 // plate origin (world frame, z up; F_z < 0 when standing), as the database stores them.
@@ -29,5 +29,15 @@ inline constexpr const char* kArmCommandChannel = "SLB_ARM_COMMAND";
 inline constexpr const char* kControllerStatusChannel = "SLB_CONTROLLER_STATUS";
 inline constexpr const char* kTrialEventChannel = "SLB_TRIAL_EVENT";
 inline constexpr const char* kClockChannel = "SLB_CLOCK";
+
+// The rates of the table above, the one definition every health display compares against (the
+// experimenter's screen colours a stream red below its nominal rate), in messages per second.
+inline constexpr double kMocapHz = 100.0;
+inline constexpr double kForcePlateHzPerPlate = 100.0;
+inline constexpr double kTreadmillStatusHz = 100.0;
+inline constexpr double kButtonHz = 100.0;
+inline constexpr double kArmStatusHzPerArm = 1000.0;
+inline constexpr double kArmCommandHzPerArm = 1000.0;
+inline constexpr double kControllerStatusHz = 1000.0;
 
 }  // namespace slb::comm

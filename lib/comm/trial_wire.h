@@ -5,7 +5,9 @@
 //    "seed":1,"max_duration_s":7.5}
 // Kinds: from the runner "trial_start", "treadmill_on", "runner_alive" (every 20 ms from
 // trial_start to trial_end), "trial_end" (detail: the stop reason); from the lab "lab_idle" (1 Hz
-// between trials), "lab_ready" (the trial's participant stands on the belt), "button_release",
+// between trials; detail: its clock, comm/clock_exchange.h ClockWords), from the controller
+// (slb-controller --session) "controller_idle" (the same, so the runner's preflight finds a
+// missing controller before a Comp trial's countdown), "lab_ready" (the trial's participant stands on the belt), "button_release",
 // "foot_lift", "fault" (also from the controller; detail: why).
 // Every event carries its sender, the runner's session nonce, the trial's nonce and the sender's
 // sequence number (bus_trust.h); the trial's identity is its nonce, never its index.
@@ -29,6 +31,7 @@ inline constexpr const char* kEventTrialEnd = "trial_end";
 inline constexpr const char* kEventRunnerAlive = "runner_alive";
 inline constexpr const char* kEventFault = "fault";
 inline constexpr const char* kEventLabIdle = "lab_idle";
+inline constexpr const char* kEventControllerIdle = "controller_idle";
 inline constexpr const char* kEventLabReady = "lab_ready";
 inline constexpr const char* kEventButtonRelease = "button_release";
 inline constexpr const char* kEventFootLift = "foot_lift";

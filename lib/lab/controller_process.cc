@@ -358,6 +358,7 @@ class ControllerProcess {
   void Loop();
   // One cycle of the loop.
   void ReadSession();
+  void SayIdle();
   void CheckHolds(std::int64_t now_us);
   void ReportArmFault(std::int64_t now_us);
   void Update(std::int64_t now_us);
@@ -397,6 +398,7 @@ class ControllerProcess {
   std::vector<double> silent_hold_ms_;  // from the runner's last valid message to the hold
   slb_lcm::trial_event_t fault_event_;  // said again every 100 ms of the hold (a lost packet is not lost news)
   std::int64_t fault_sent_us_{0};
+  std::int64_t idle_said_us_{0};  // the last controller_idle beacon (this machine's clock)
   int arm_fault_trial_{-1};             // the trial the arms' fault was reported to
   bool arm_fault_said_{false};
   control::ControllerInputs inputs_;
@@ -468,6 +470,7 @@ void ControllerProcess::Loop() {
     bus_.HandleReady();  // read: the bus (motion capture, the runner's events; the lab's arms over LCM)
     if (clock_.Due(LocalBusClockUs(), &clock_request_)) bus_.Publish(comm::kClockChannel, clock_request_);
     ReadSession();
+    SayIdle();
     const std::int64_t now = BusClockUs();
     CheckHolds(now);
     const bool ready = arms_->Read(now, phase_);  // read: the arms
@@ -486,6 +489,20 @@ void ControllerProcess::Loop() {
   }
   overruns_ = loop.overruns();
   loop_ = nullptr;
+}
+
+// Between the runner's trials, once a second: controller_idle (comm/trial_wire.h) with what this
+// process knows of its clock, so the runner's preflight finds a missing controller before a Comp
+// trial's countdown. Signed by the bus like every message; intervals on this machine's clock (the
+// bus clock steps when its offset is first known).
+void ControllerProcess::SayIdle() {
+  if (!o_.session || phase_.condition) return;
+  const std::int64_t local = LocalBusClockUs();
+  if (idle_said_us_ != 0 && local - idle_said_us_ < 1000000) return;
+  idle_said_us_ = local;
+  const slb_lcm::trial_event_t e = comm::MakeEvent(BusClockUs(), -1, comm::kEventControllerIdle,
+                                                   comm::ClockWords(clock_, local), comm::Sender::kController, &stamp_);
+  bus_.Publish(comm::kTrialEventChannel, e);
 }
 
 // The runner's trial_start re-arms the process, whatever its index; its trial_end (or a trial the

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -72,6 +73,7 @@ struct LcmTrialExecutor::Receiver {
     std::int64_t last_lab_us{0}, last_controller_us{0};
     HealthMeter health;  // what this trial recorded, for the live line
     std::array<double, model::kMaxPlates> plate_fz{};
+    std::array<bool, model::kMaxPlates> plates_seen{};  // the plates heard in this trial (their nominal rate)
     int controller_mode{-1};
     bool button_pressed{true}, button_seen{false}, foot_lift{false};
     double belt_mps{0};
@@ -105,6 +107,7 @@ struct LcmTrialExecutor::Receiver {
   int num_arms;
   comm::PlausibleBounds bounds;
   std::int64_t heard_idle_us{0};  // the last lab_idle event (between trials) of a lab that knows its clock
+  std::int64_t heard_controller_idle_us{0};  // the last controller_idle of a controller that knows its clock
   TrialState trial;
 
   /// Opens `target`'s trial (nonce 0: none, what is heard is dropped).
@@ -136,6 +139,12 @@ struct LcmTrialExecutor::Receiver {
     if (msg.kind == comm::kEventLabIdle) {  // the idle lab's beacon: the preflight's answer
       // Heard once the lab knows its clock to this one's (or says nothing of it).
       if (sender == comm::Sender::kLab && comm::ClockWordsKnown(msg.detail)) heard_idle_us = BusClockUs();
+      return;
+    }
+    if (msg.kind == comm::kEventControllerIdle) {  // the idle controller's beacon: before a Comp trial
+      if (sender == comm::Sender::kController && comm::ClockWordsKnown(msg.detail)) {
+        heard_controller_idle_us = BusClockUs();
+      }
       return;
     }
     if (!Ours(msg.session, msg.nonce) || !comm::PlausibleTime(msg.utime, BusClockUs())) return;
@@ -179,7 +188,7 @@ struct LcmTrialExecutor::Receiver {
     };
     if (ToSamples(msg, t.target.trial_id, t.TrialTime(msg.utime), id, &t.mocap_rows)) {
       for (const auto& row : t.mocap_rows) Record(row);
-      t.health.Frame(t.frame);
+      t.health.Frame(t.frame);  // the rate of frames recorded
     }
   }
   void OnPlate(const slb_lcm::force_plate_t& msg) {
@@ -193,6 +202,8 @@ struct LcmTrialExecutor::Receiver {
     store::ForcePlateSample row;
     if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
       Record(row);
+      trial.health.Count(LiveStream::kPlates);
+      trial.plates_seen[static_cast<std::size_t>(msg.plate)] = true;
       trial.plate_fz[static_cast<std::size_t>(msg.plate)] = r.force_n.z();
       double fz = 0;
       for (const double f : trial.plate_fz) fz += f;
@@ -208,7 +219,10 @@ struct LcmTrialExecutor::Receiver {
     t.belt_mps = msg.belt_speed;
     if (t.stop_us != 0 && msg.utime > t.stop_us && std::abs(msg.belt_speed) < 0.005) t.belt_stopped = true;
     store::TreadmillSample row;
-    if (t.recording && ToSample(msg, -t.commanded_mps, t.target.trial_id, t.TrialTime(msg.utime), &row)) Record(row);
+    if (t.recording && ToSample(msg, -t.commanded_mps, t.target.trial_id, t.TrialTime(msg.utime), &row)) {
+      Record(row);
+      t.health.Count(LiveStream::kBelt);
+    }
   }
   void OnButton(const slb_lcm::button_t& msg) {
     if (!Ours(msg.session, msg.nonce) || !Plausible(msg.utime, "button", true, "")) return;
@@ -219,7 +233,10 @@ struct LcmTrialExecutor::Receiver {
     t.button_pressed = msg.pressed;
     t.foot_lift = t.foot_lift || msg.foot_lift;
     store::ButtonSample row;
-    if (ToSample(msg, t.target.trial_id, t.TrialTime(msg.utime), &row)) Record(row);
+    if (ToSample(msg, t.target.trial_id, t.TrialTime(msg.utime), &row)) {
+      Record(row);
+      t.health.Count(LiveStream::kButton);
+    }
   }
   void OnArmStatus(const slb_lcm::arm_status_t& msg) {
     drivers::ArmState st;
@@ -233,8 +250,12 @@ struct LcmTrialExecutor::Receiver {
     trial.arm_q[static_cast<std::size_t>(msg.arm)] = st.q;
     trial.arm_state[static_cast<std::size_t>(msg.arm)] = msg.state;
     trial.last_arm_status_us = BusClockUs();
+    trial.health.Arm(msg.arm, msg.state);
     store::ArmStatusSample row;
-    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) Record(row);
+    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
+      Record(row);
+      trial.health.Count(LiveStream::kArmStatus);
+    }
   }
   void OnArmCommand(const slb_lcm::arm_command_t& msg) {
     drivers::ArmCommand c;
@@ -248,7 +269,10 @@ struct LcmTrialExecutor::Receiver {
     const model::ArmModel& arm = backpack.arms[static_cast<std::size_t>(msg.arm)];
     if (!Plausible(msg.utime, "arm command", hold || comm::PlausibleCommand(c, arm, bounds, &why), why)) return;
     store::ArmCommandSample row;
-    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) Record(row);
+    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
+      Record(row);
+      trial.health.Count(LiveStream::kArmCommands);
+    }
   }
   void OnController(const slb_lcm::controller_status_t& msg) {
     const bool ok = msg.mode >= 0 && msg.mode <= 3 && std::isfinite(msg.com_sup_distance) &&
@@ -257,7 +281,10 @@ struct LcmTrialExecutor::Receiver {
     trial.last_controller_us = BusClockUs();
     trial.controller_mode = msg.mode;
     store::ControllerSample row;
-    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) Record(row);
+    if (trial.recording && ToSample(msg, trial.target.trial_id, trial.TrialTime(msg.utime), &row)) {
+      Record(row);
+      trial.health.Count(LiveStream::kController);
+    }
   }
 };
 
@@ -360,6 +387,10 @@ class LcmTrialExecutor::Trial {
     const auto silence_us = static_cast<std::int64_t>(ex_.options_.silence_s * 1e6);
     t.last_lab_us = t.last_controller_us = t.t0_us;
     LiveLine line(ex_, participant_, plan_.condition);
+    const std::function<void(const LiveStatus&)> shown = [this](const LiveStatus& s) {
+      last_live_ = s;
+      live_(s);
+    };
     for (;;) {
       Pump(2);
       const std::int64_t now = BusClockUs();
@@ -382,7 +413,7 @@ class LcmTrialExecutor::Trial {
         return Fault("slb-controller stopped publishing its status", since * 1e-6, FaultSource::kController,
                      nothing);
       }
-      if (live_) line.Update(since, &t, live_);
+      if (live_) line.Update(since, &t, shown);
     }
   }
 
@@ -398,6 +429,11 @@ class LcmTrialExecutor::Trial {
     const std::string reason(model::StopReasonName(end.reason));
     Publish(comm::kEventTrialEnd, reason);
     std::string stop_note;
+    if (t.t0_us != 0 && live_ && last_live_) {  // once: the screen says STOPPING while the stop is confirmed
+      LiveStatus stopping = *last_live_;
+      stopping.stopping = true;
+      live_(stopping);
+    }
     if (t.t0_us != 0) {
       std::int64_t last_sent = BusClockUs();
       while (!t.belt_stopped && BusClockUs() - t.stop_us < 2000000) {
@@ -476,6 +512,7 @@ class LcmTrialExecutor::Trial {
    public:
     LiveLine(const LcmTrialExecutor& ex, const store::Participant& p, model::Condition condition)
         : condition_(condition),
+          num_arms_(ex.receiver_->num_arms),
           com_sup_(ex.anthropometrics_, p.height_m, p.mass_kg,
                    model::WearsBackpack(condition) ? std::optional<model::BackpackModel>(ex.backpack_) : std::nullopt,
                    ex.markers_, ex.backpack_.in_trunk) {}
@@ -489,12 +526,16 @@ class LcmTrialExecutor::Trial {
       const bool active = t->controller_mode == static_cast<int>(control::ControllerMode::kActive);
       LiveStatus status{t_us * 1e-6, t->belt_mps, t->button_pressed, com_sup_.Value(),
                         LiveControllerState(condition_, active)};
+      const int plates = static_cast<int>(std::count(t->plates_seen.begin(), t->plates_seen.end(), true));
+      status.nominal_hz = NominalRates(condition_, std::max(1, plates), num_arms_);
+      status.num_arms = model::WearsBackpack(condition_) ? num_arms_ : 0;
       t->health.Fill(t_us, &status);
       live(status);
     }
 
    private:
     model::Condition condition_;
+    int num_arms_;
     LiveComSup com_sup_;
     std::int64_t next_us_{0};
   };
@@ -523,6 +564,7 @@ class LcmTrialExecutor::Trial {
   }
 
   bool controller_silent_{false};  // the controller fell silent during the belt
+  std::optional<LiveStatus> last_live_;  // the last live update of the belt's run
   LcmTrialExecutor& ex_;
   Receiver& r_;
   const TrialPlan& plan_;
@@ -565,6 +607,27 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bu
   subs_->Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [r](const auto& m) { r->OnArmCommand(m); });
   subs_->Add<slb_lcm::controller_status_t>(comm::kControllerStatusChannel, [r](const auto& m) { r->OnController(m); });
   subs_->Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { AnswerClock(m); });
+  idle_ = std::thread([this] { IdleLoop(); });
+}
+
+void LcmTrialExecutor::IdleLoop() {
+  while (!stop_idle_.load()) {
+    if (bus_wanted_.load() == 0) {
+      std::unique_lock<std::mutex> lock(bus_mutex_, std::try_to_lock);
+      if (lock.owns_lock()) {
+        bus_->Handle(20);
+        continue;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+std::unique_lock<std::mutex> LcmTrialExecutor::BusTurn() {
+  ++bus_wanted_;
+  std::unique_lock<std::mutex> lock(bus_mutex_);
+  --bus_wanted_;
+  return lock;
 }
 
 void LcmTrialExecutor::AnswerClock(const slb_lcm::clock_sync_t& request) {
@@ -573,25 +636,41 @@ void LcmTrialExecutor::AnswerClock(const slb_lcm::clock_sync_t& request) {
   if (comm::ClockAnswerTo(request, received_us, BusClockUs(), &answer)) bus_->Publish(comm::kClockChannel, answer);
 }
 
-LcmTrialExecutor::~LcmTrialExecutor() = default;
+LcmTrialExecutor::~LcmTrialExecutor() {
+  stop_idle_.store(true);
+  if (idle_.joinable()) idle_.join();
+}
 
 std::uint64_t LcmTrialExecutor::Unauthentic() const { return bus_->auth() != nullptr ? bus_->auth()->refused() : 0; }
 
-std::string LcmTrialExecutor::Preflight() {
+std::string LcmTrialExecutor::Preflight(const TrialPlan* next) {
+  const std::unique_lock<std::mutex> turn = BusTurn();
+  const bool comp = next != nullptr && model::ControllerOn(next->condition);
   const std::int64_t asked = BusClockUs();
-  while (BusClockUs() - asked < options_.preflight_s * 1e6) {
-    if (receiver_->heard_idle_us >= asked) return "";
-    bus_->Handle(50);
+  const std::int64_t recent = asked - 1500000;  // the beacons come once a second
+  auto lab = [&] { return receiver_->heard_idle_us > 0 && receiver_->heard_idle_us >= recent; };
+  auto controller = [&] {
+    return !comp || (receiver_->heard_controller_idle_us > 0 && receiver_->heard_controller_idle_us >= recent);
+  };
+  while (!(lab() && controller()) && BusClockUs() - asked < options_.preflight_s * 1e6) bus_->Handle(50);
+  std::string missing;
+  if (!lab()) {
+    missing = "no lab answered within " + FormatNumber(options_.preflight_s) + " s on " + bus_->url() +
+              " (no lab_idle on " + comm::kTrialEventChannel + "): start `slb-lab --session` on that URL" +
+              (comp ? " (and `slb-controller --session` for this Comp trial)" : ", for Comp also `slb-controller --session`") +
+              ", or the real lab's bridges";
+  } else if (!controller()) {
+    missing = "no controller answered within " + FormatNumber(options_.preflight_s) + " s on " + bus_->url() +
+              " (no controller_idle on " + comm::kTrialEventChannel +
+              "): this is a Comp trial, the arms need it: start `slb-controller --session` on that URL";
   }
-  return "no lab answered within " + FormatNumber(options_.preflight_s) + " s on " + bus_->url() + " (no lab_idle on " +
-         comm::kTrialEventChannel +
-         "): start `slb-lab --session` (and, for Comp, `slb-controller --session`) on that URL, or the real lab's "
-         "bridges";
+  return missing;
 }
 
 TrialOutcome LcmTrialExecutor::Run(const TrialPlan& plan, const store::Participant& participant, std::int64_t trial_id,
                                    store::Database* database, store::Recorder* recorder,
                                    const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort) {
+  const std::unique_lock<std::mutex> turn = BusTurn();  // the trial has the bus to itself
   // What queued up since the last trial (its belt's wind-down, heard during the rest) is not this
   // trial's: handled with no trial open, and forgotten.
   receiver_->Open(Receiver::Target{});

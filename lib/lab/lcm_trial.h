@@ -20,11 +20,14 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "model/backpack.h"
 #include "model/marker_set.h"
@@ -52,7 +55,7 @@ struct LcmTrialOptions {
   double lab_timeout_s{3.0};
   double controller_timeout_s{3.0};
   double silence_s{0.5};
-  double preflight_s{3.0};  // the lab says lab_idle once a second
+  double preflight_s{3.0};  // the lab and the controller say lab_idle / controller_idle once a second
 };
 
 class LcmTrialExecutor final : public TrialExecutor {
@@ -67,8 +70,9 @@ class LcmTrialExecutor final : public TrialExecutor {
                    store::Database* database, store::Recorder* recorder,
                    const std::function<void(const LiveStatus&)>& live, const std::atomic<bool>* abort) override;
   std::string backend() const override { return "lcm"; }
-  /// Listens up to preflight_s for the idle lab (its lab_idle event, 1 Hz, comm/trial_wire.h).
-  std::string Preflight() override;
+  /// The idle lab (its lab_idle event, 1 Hz, comm/trial_wire.h) and, before a Comp trial, the
+  /// idle controller (controller_idle): heard within the last 1.5 s, or within preflight_s from now.
+  std::string Preflight(const TrialPlan* next) override;
   /// Messages the lab key refused so far (0 without a key; comm/message_auth.h).
   std::uint64_t Unauthentic() const;
 
@@ -78,6 +82,12 @@ class LcmTrialExecutor final : public TrialExecutor {
  private:
   // A lab process's clock request answered with this process's times (comm/clock_exchange.h).
   void AnswerClock(const slb_lcm::clock_sync_t& request);
+  // Between trials (while the runner waits at its prompt or rests) a thread keeps handling the bus:
+  // the processes' clock requests are answered at once (their offset to this clock stays known
+  // within its bound), and their idle beacons are heard. One thread handles the bus at a time:
+  // Run and Preflight take it (BusTurn), the idle thread only while nobody else wants it.
+  void IdleLoop();
+  std::unique_lock<std::mutex> BusTurn();
 
   LcmTrialOptions options_;
   std::unique_ptr<comm::Bus> own_bus_;  // the bus opened on options.lcm_url (none when given one)
@@ -88,7 +98,11 @@ class LcmTrialExecutor final : public TrialExecutor {
   model::AnthropometricTable anthropometrics_;
   std::unique_ptr<Receiver> receiver_;
   std::uint64_t dropped_before_{0}, refused_before_{0}, unauthentic_before_{0};  // the counts before this trial (its share is the rest)
-  std::unique_ptr<comm::Subscriptions> subs_;  // declared last: unsubscribed before the receiver goes
+  std::unique_ptr<comm::Subscriptions> subs_;  // unsubscribed before the receiver goes
+  std::mutex bus_mutex_;
+  std::atomic<int> bus_wanted_{0};
+  std::atomic<bool> stop_idle_{false};
+  std::thread idle_;  // started last in the constructor, joined first in the destructor
 };
 
 }  // namespace slb::lab

@@ -156,6 +156,9 @@ class SimTrialRun {
       }
       if (recorder_ != nullptr) {
         recorder_->Push(ArmStatusSample(trial_id_, origin_ + tick.now_us, a, tick.arms[a]));
+        health_.Count(LiveStream::kArmStatus);
+        health_.Arm(a, 2);  // the simulated driver is active during the trial (arm_status_t.state 2)
+        health_.Count(LiveStream::kArmCommands);
         const bool qp_failed = out != nullptr && (out->status.flags & control::kStatusQpFailed);
         recorder_->Push(ArmCommandSample(trial_id_, origin_ + tick.now_us, a, cmd,
                                          CommandFlagsOf(step_.limiter_flags(a), qp_failed)));
@@ -166,7 +169,10 @@ class SimTrialRun {
   // The devices' samples of this tick, as the real lab records them.
   void Record(const LabTick& tick, const control::ControllerOutput* out) {
     const std::int64_t now = origin_ + tick.now_us;
-    if (out != nullptr) recorder_->Push(ControllerSample(trial_id_, now, out->status, static_cast<int>(pace_->overruns())));
+    if (out != nullptr) {
+      recorder_->Push(ControllerSample(trial_id_, now, out->status, static_cast<int>(pace_->overruns())));
+      health_.Count(LiveStream::kController);
+    }
     if (tick.new_frame) {
       RecordMocap(trial_id_, origin_ + tick.frame.utime_us, tick.frame.utime_us / 10000, tick.frame, marker_ids_, recorder_);
       health_.Frame(tick.frame);
@@ -180,6 +186,9 @@ class SimTrialRun {
       }
       recorder_->Push(store::TreadmillSample{trial_id_, now, tick.belt_commanded_mps, tick.belt_measured_mps});
       recorder_->Push(store::ButtonSample{trial_id_, now, tick.button_pressed});
+      health_.Count(LiveStream::kPlates, sim::kNumPlates);
+      health_.Count(LiveStream::kBelt);
+      health_.Count(LiveStream::kButton);
     }
   }
 
@@ -194,6 +203,8 @@ class SimTrialRun {
     for (int a = 0; a < step_.num_arms(); ++a) com_sup_.Arm(a, tick.arms[a].q);
     LiveStatus status{tick.now_us * 1e-6, tick.belt_measured_mps, step_.lab().button_pressed(), com_sup_.Value(),
                       LiveControllerState(plan_.condition, active_)};
+    status.nominal_hz = NominalRates(plan_.condition, sim::kNumPlates, step_.num_arms());
+    status.num_arms = step_.num_arms();
     health_.Fill(tick.now_us, &status);
     live(status);
   }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "lab/trial_executor.h"
+#include "protocol/progress.h"
 
 namespace slb::protocol {
 
@@ -36,6 +37,8 @@ struct OperatorPrompt {
   int faults_in_a_row{0};          // consecutive faulted attempts of `plan` in this run
   std::string last_fault;          // the detail of the last fault of `plan`
   bool after_abort{false};         // the previous trial was aborted by the operator
+  /// Every trial index of the protocol and where it stands (the screen's trial list); may be null.
+  const std::vector<IndexProgress>* trials{nullptr};
 };
 
 /// How a trial ended, as stored.

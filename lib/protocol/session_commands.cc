@@ -55,7 +55,7 @@ RunSummary RunSession(const SessionRunRequest& r, const std::function<void(const
   const std::unique_ptr<lab::TrialExecutor> executor =
       lab::MakeExecutor(lab::ExecutorRequest{r.lab, r.fast, r.seed, r.lcm_url, r.allow_lcm_ttl, r.lab_key});
   // The lab must answer before the first prompt (and before the database is opened for writing).
-  if (const std::string missing = executor->Preflight(); !missing.empty()) {
+  if (const std::string missing = executor->Preflight(nullptr); !missing.empty()) {
     throw Error("--lab " + std::string(lab::LabKindName(r.lab)) + ": " + missing);
   }
 
@@ -64,17 +64,19 @@ RunSummary RunSession(const SessionRunRequest& r, const std::function<void(const
   InstallStopHandlers();
   store::Database db(r.db_path);
   store::Recorder recorder(&db);
-  TerminalConsole console(protocol, !r.yes, StopFlag());
+  // Said before the console takes the terminal (the fixed screen), so it stays on the normal screen.
+  if (on_start) {
+    on_start(r.db_path + ": protocol " + protocol.name + " (" + protocol_path.string() + "), participant " +
+             r.participant + ", lab " + executor->backend());
+  }
+  TerminalConsole console(protocol, !r.yes, StopFlag(), 0, stdout, r.line_mode);
+  console.SetTitle("participant " + r.participant + ", lab " + executor->backend());
   RunnerOptions options;
   options.real_time = !r.fast;
   options.seed = static_cast<std::int64_t>(r.seed);
   options.abort = StopFlag();
   options.terminate = TerminateFlag();
   SessionRunner runner(&db, &recorder, executor.get(), &console, options);
-  if (on_start) {
-    on_start(r.db_path + ": protocol " + protocol.name + " (" + protocol_path.string() + "), participant " +
-             r.participant + ", lab " + executor->backend());
-  }
   const RunSummary s = runner.Run(protocol, r.participant);
   recorder.Close();
   return s;

@@ -190,6 +190,7 @@ struct SessionRunner::Loop {
     prompt.total = total;
     prompt.done = total - progress.remaining;
     prompt.after_abort = after_abort;
+    prompt.trials = &progress.trials;
     if (shown >= 0) {
       prompt.plan = &At(shown).plan;
       prompt.attempt = At(shown).max_attempt + 1;
@@ -388,7 +389,7 @@ SessionRunner::LoopState SessionRunner::CountdownAndRun(Loop* loop) {
   const lab::TrialPlan plan = loop->At(index).plan;
   // Before the countdown, not after it: does the lab answer? What is missing and what to start,
   // and nothing is started or stored (back to the prompt, which offers the same trial).
-  if (const std::string missing = executor_->Preflight(); !missing.empty()) {
+  if (const std::string missing = executor_->Preflight(&plan); !missing.empty()) {
     console_->OnMessage("trial " + std::to_string(index + 1) + " not started: " + missing);
     RefreshProgress(loop);
     if (!loop->At(index).done) loop->cursor = index;

@@ -199,7 +199,7 @@ TEST_F(LcmTrialTest, FramesHeardBeforeATrialAreDroppedAndATrialsFramesRecorded) 
   lab_.Mocap(&markers_, StandingFrame(markers_, backpack_, model::Vec3(0.0, 0.0, 0.9), 0.2));
   lab_.PublishFrame();
   // The preflight listens for the idle lab (this one says no lab_idle) and hears the frame first.
-  EXPECT_NE(executor_->Preflight().find("no lab answered within 0.2 s on memq://"), std::string::npos);
+  EXPECT_NE(executor_->Preflight(nullptr).find("no lab answered within 0.2 s on memq://"), std::string::npos);
   lab_.PublishFrame();
   const TrialOutcome out = Run(Plan(0, model::Condition::kHOnly, 0.2));
   EXPECT_EQ(out.reason, model::StopReason::kTimeout) << out.detail;
@@ -225,7 +225,9 @@ TEST_F(LcmTrialTest, TheLiveLineShowsThePaperModelsComSupOnTheLastFrame) {
     SCOPED_TRACE(std::string(model::ConditionName(c)));
     lab_.script.controller = model::ControllerOn(c);
     std::vector<LiveStatus> seen;
-    const TrialOutcome out = Run(Plan(index++, c, 0.35), nullptr, [&](const LiveStatus& s) { seen.push_back(s); });
+    const TrialOutcome out = Run(Plan(index++, c, 0.35), nullptr, [&](const LiveStatus& s) {
+      if (!s.stopping) seen.push_back(s);  // the 10 Hz updates of the run (not the stop's one)
+    });
     ASSERT_EQ(out.reason, model::StopReason::kTimeout) << out.detail;
     ASSERT_GE(seen.size(), 3u);  // t = 0, 0.1, 0.2 (, 0.3) s of the trial clock
     double expected = ClosedFormComSup(participant_.height_m, tilt);
@@ -256,7 +258,11 @@ TEST_F(LcmTrialTest, TheLiveLinesComSupIsNotAValueWhileAHipIsNotSeen) {
   frame.occluded[static_cast<std::size_t>(markers_.hip_left)] = 1;
   lab_.Mocap(&markers_, frame);
   std::vector<LiveStatus> seen;
-  ASSERT_EQ(Run(Plan(0, model::Condition::kHOnly, 0.25), nullptr, [&](const LiveStatus& s) { seen.push_back(s); }).reason,
+  ASSERT_EQ(Run(Plan(0, model::Condition::kHOnly, 0.25), nullptr,
+                [&](const LiveStatus& s) {
+                  if (!s.stopping) seen.push_back(s);
+                })
+                .reason,
             model::StopReason::kTimeout);
   ASSERT_GE(seen.size(), 2u);
   for (const LiveStatus& s : seen) EXPECT_TRUE(std::isnan(s.com_sup_m)) << s.com_sup_m;

@@ -74,7 +74,7 @@ class FakeExecutor : public TrialExecutor {
   }
   std::string backend() const override { return "fake"; }
   /// What the next Preflight calls say, one each ("": the lab answers); then "".
-  std::string Preflight() override {
+  std::string Preflight(const lab::TrialPlan* /*next*/) override {
     if (preflights.empty()) return "";
     const std::string next = preflights.front();
     preflights.erase(preflights.begin());

@@ -128,7 +128,8 @@ class SessionPtyTest : public ::testing::Test {
     db.AddParticipant(testing::TestParticipant("P01"));
   }
   std::vector<std::string> Command() const {
-    return {kSlb, "session", "run", "--db", db_path_, "--participant", "P01", "--protocol", protocol_path_};
+    // Line mode: these tests read the console's lines (the fixed screen: session_screen_test.cc).
+    return {kSlb, "session", "run", "--db", db_path_, "--participant", "P01", "--protocol", protocol_path_, "--line-mode"};
   }
   // The participant's only session, its events and trials.
   struct Stored {
