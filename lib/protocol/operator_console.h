@@ -68,6 +68,11 @@ class OperatorConsole {
   virtual void OnLive(const lab::LiveStatus& /*status*/) {}
   virtual void OnTrialFinished(const lab::TrialPlan& /*plan*/, const TrialResult& /*result*/) {}
   virtual void OnSkipped(const lab::TrialPlan& /*plan*/) {}
+  /// The preflight before `plan`'s countdown found the lab (or, in Comp, the controller) missing:
+  /// nothing was started; `missing` says what and what to start. The prompt follows.
+  virtual void OnNotStarted(const lab::TrialPlan& plan, const std::string& missing) {
+    OnMessage("trial " + std::to_string(plan.index + 1) + " not started: " + missing);
+  }
   virtual void OnMessage(const std::string& /*text*/) {}
 };
 

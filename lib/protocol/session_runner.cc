@@ -390,7 +390,7 @@ SessionRunner::LoopState SessionRunner::CountdownAndRun(Loop* loop) {
   // Before the countdown, not after it: does the lab answer? What is missing and what to start,
   // and nothing is started or stored (back to the prompt, which offers the same trial).
   if (const std::string missing = executor_->Preflight(&plan); !missing.empty()) {
-    console_->OnMessage("trial " + std::to_string(index + 1) + " not started: " + missing);
+    console_->OnNotStarted(plan, missing);
     RefreshProgress(loop);
     if (!loop->At(index).done) loop->cursor = index;
     return LoopState::kPrompt;

@@ -195,9 +195,10 @@ void TerminalConsole::Status(const std::string& text) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   std::string detail = text;
   while (!detail.empty() && detail.front() == ' ') detail.erase(0, 1);
+  const bool changed = detail != model_.detail;
   model_.detail = detail;
   if (screen()) {
-    Refresh();
+    Refresh(changed);  // a countdown or rest tick (once a second) is drawn at once
     return;
   }
   if (!tty_out_) return;
@@ -349,8 +350,10 @@ OperatorAction TerminalConsole::Decide(const OperatorPrompt& p) {
   {
     std::lock_guard<std::recursive_mutex> lock(mutex_);
     UpdateTrials(p);
-    model_.state = p.faults_in_a_row > 0 ? ScreenState::kFault : ScreenState::kReady;
-    if (p.faults_in_a_row == 0) model_.fault.clear();
+    // FAULT while the trial shown faulted last time or could not be started (model_.fault says why).
+    model_.state = p.faults_in_a_row > 0 || not_started_ ? ScreenState::kFault : ScreenState::kReady;
+    if (p.faults_in_a_row == 0 && !not_started_) model_.fault.clear();
+    not_started_ = false;
     model_.detail = p.plan != nullptr ? "waiting for the experimenter (Enter starts the countdown)" : "every trial done";
   }
   if (p.plan == nullptr) return DecideAfterLast(p);
@@ -583,6 +586,16 @@ void TerminalConsole::OnTrialFinished(const lab::TrialPlan& plan, const TrialRes
 void TerminalConsole::OnSkipped(const lab::TrialPlan& plan) {
   EndStatus();
   Print(Format("  skipped %s\n", Describe(plan).c_str()));
+}
+
+void TerminalConsole::OnNotStarted(const lab::TrialPlan& plan, const std::string& missing) {
+  const std::string text = "trial " + std::to_string(plan.index + 1) + " not started: " + missing;
+  {
+    std::lock_guard<std::recursive_mutex> lock(mutex_);
+    model_.fault = text;
+    not_started_ = true;
+  }
+  OnMessage(text);
 }
 
 void TerminalConsole::OnMessage(const std::string& text) {

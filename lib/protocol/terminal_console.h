@@ -57,6 +57,7 @@ class TerminalConsole : public OperatorConsole {
   void OnLive(const lab::LiveStatus& s) override;
   void OnTrialFinished(const lab::TrialPlan& plan, const TrialResult& r) override;
   void OnSkipped(const lab::TrialPlan& plan) override;
+  void OnNotStarted(const lab::TrialPlan& plan, const std::string& missing) override;
   void OnMessage(const std::string& text) override;
 
   /// "frontal_bow / NoComp / repetition 2 of 5" in the protocol's names.
@@ -115,7 +116,8 @@ class TerminalConsole : public OperatorConsole {
   std::string title_;
   int cols_{0}, rows_{0};
   std::int64_t drawn_us_{0};
-  std::size_t logged_{0};  // model_.messages printed on the normal screen so far
+  std::size_t logged_{0};
+  bool not_started_{false};  // the last preflight found something missing: FAULT at the next prompt  // model_.messages printed on the normal screen so far
 };
 
 }  // namespace slb::protocol

@@ -27,6 +27,7 @@
 
 #include "store/database.h"
 #include "tests/protocol/fakes.h"
+#include "tests/support/pty_terminal.h"
 
 namespace slb::protocol {
 namespace {
@@ -42,80 +43,11 @@ const char* const kProtocol =
     "[stop_rules]\nbutton_release = false\nfoot_lift = false\n"
     "[[tasks]]\nname = \"frontal_bow\"\n";
 
-class Terminal {
+// The terminal at 200 x 50 (tests/support/pty_terminal.h); screen(): everything written.
+class Terminal : public slb::testing::PtyTerminal {
  public:
-  explicit Terminal(const std::vector<std::string>& argv) {
-    winsize size{};
-    size.ws_col = 200;
-    size.ws_row = 50;
-    pid_ = ::forkpty(&master_, nullptr, nullptr, &size);
-    if (pid_ == 0) {
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      ::_exit(127);
-    }
-  }
-  ~Terminal() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    if (master_ >= 0) ::close(master_);
-  }
-  bool started() const { return pid_ > 0; }
-  pid_t pid() const { return pid_; }
-
-  // Reads the screen until `text` appears after `from` (a position in screen()), or `timeout_s`.
-  bool WaitFor(const std::string& text, double timeout_s = 10.0, std::size_t from = 0) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (screen_.find(text, from) == std::string::npos) {
-      if (std::chrono::steady_clock::now() > end) return false;
-      if (!Pump(50)) {
-        return screen_.find(text, from) != std::string::npos;
-      }
-    }
-    return true;
-  }
-  // Reads for `seconds`, whatever comes.
-  void Drain(double seconds) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < end && Pump(50)) {
-    }
-  }
-  void Type(const std::string& keys) { ASSERT_EQ(::write(master_, keys.data(), keys.size()), static_cast<ssize_t>(keys.size())); }
-  // Waits for the process to exit; its exit code (128 + signal when killed), -1 on timeout.
-  int Exit(double timeout_s = 10.0) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (std::chrono::steady_clock::now() < end) {
-      Pump(20);
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        Drain(0.1);
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-    }
-    return -1;
-  }
-  const std::string& screen() const { return screen_; }
-
- private:
-  // False at end of output (the child closed the terminal).
-  bool Pump(int timeout_ms) {
-    pollfd p{master_, POLLIN, 0};
-    if (::poll(&p, 1, timeout_ms) <= 0) return true;
-    char buffer[4096];
-    const ssize_t n = ::read(master_, buffer, sizeof(buffer));
-    if (n <= 0) return false;
-    screen_.append(buffer, static_cast<std::size_t>(n));
-    return true;
-  }
-  int master_{-1};
-  pid_t pid_{-1};
-  bool exited_{false};
-  std::string screen_;
+  explicit Terminal(const std::vector<std::string>& argv) : PtyTerminal(argv, 200, 50) {}
+  const std::string& screen() const { return output(); }
 };
 
 class SessionPtyTest : public ::testing::Test {
