@@ -76,6 +76,7 @@ RunSummary RunSession(const SessionRunRequest& r, const std::function<void(const
   options.seed = static_cast<std::int64_t>(r.seed);
   options.abort = StopFlag();
   options.terminate = TerminateFlag();
+  options.release_lock_between_trials = true;  // slb participant add works while the session waits
   SessionRunner runner(&db, &recorder, executor.get(), &console, options);
   const RunSummary s = runner.Run(protocol, r.participant);
   recorder.Close();

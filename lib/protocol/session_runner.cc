@@ -129,9 +129,17 @@ RunSummary SessionRunner::Run(const Protocol& protocol, const std::string& parti
   }
   try {
     summary = RunLoop(protocol, summary, participant, std::move(progress));
+    std::string why;
+    if (!RetakeLock(5.0, &why)) {
+      console_->OnMessage("the session cannot be closed while another writer holds the database: " + why +
+                          "; waiting for it (the session stays open if this process is stopped now)");
+      if (!RetakeLock(1e9, &why)) throw Error(why);
+    }
   } catch (const std::exception& e) {
     // Never leave the session open: close it with what went wrong, then report the error.
     try {
+      std::string why;
+      RetakeLock(5.0, &why);
       auto lock = LockDb();
       db_->AddEvent(session_id_, std::nullopt, NowUs(), model::EventKind::kSessionEnd, std::string("error: ") + e.what());
       db_->EndSession(session_id_);
@@ -300,8 +308,13 @@ SessionRunner::LoopState SessionRunner::Prompt(Loop* loop) {
   if (loop->cursor < 0) return LoopState::kLastChance;
   loop->handled_any = true;
   const OperatorPrompt prompt = loop->MakePrompt(loop->cursor);
+  ReleaseLock();  // the file is free while the experimenter decides
   const OperatorAction action = console_->Decide(prompt);
   if (Terminating()) return EndIfTerminating(loop, LoopState::kEnd);
+  if (std::string why; action != OperatorAction::kQuit && !RetakeLock(5.0, &why)) {
+    console_->OnMessage("nothing done: " + why + "; answer again once it is free");
+    return LoopState::kPrompt;
+  }
   switch (action) {
     case OperatorAction::kQuit:
       loop->summary.quit = true;
@@ -331,7 +344,13 @@ SessionRunner::LoopState SessionRunner::Prompt(Loop* loop) {
 SessionRunner::LoopState SessionRunner::LastChance(Loop* loop) {
   if (!loop->handled_any) return LoopState::kEnd;
   const OperatorPrompt last = loop->MakePrompt(-1);
-  if (!last.redo_index || console_->Decide(last) != OperatorAction::kRedo) return LoopState::kEnd;
+  if (!last.redo_index) return LoopState::kEnd;
+  ReleaseLock();
+  if (console_->Decide(last) != OperatorAction::kRedo) return LoopState::kEnd;
+  if (std::string why; !RetakeLock(5.0, &why)) {
+    console_->OnMessage("nothing done: " + why + "; answer again once it is free");
+    return LoopState::kLastChance;
+  }
   loop->index = *last.redo_index;
   return EndIfTerminating(loop, LoopState::kRedo);
 }
@@ -428,12 +447,35 @@ SessionRunner::LoopState SessionRunner::Rest(Loop* loop) {
     return LoopState::kPrompt;
   }
   const lab::TrialPlan* next = &loop->At(loop->cursor).plan;
+  ReleaseLock();  // the trial is stored: the file is free during the rest (the prompt takes it back)
   const bool rested = Pause(
       loop->protocol.rest_s, [&](int left) { console_->OnRest(next, left); },
       [&] { return console_->RestEndRequested(); });
   console_->OnRest(next, 0);
   if (!rested && !Terminating()) console_->OnMessage("rest ended early");
   return LoopState::kPrompt;
+}
+
+void SessionRunner::ReleaseLock() {
+  if (!options_.release_lock_between_trials) return;
+  auto lock = LockDb();
+  db_->ReleaseWriterLock();
+}
+
+bool SessionRunner::RetakeLock(double wait_s, std::string* why) {
+  if (!options_.release_lock_between_trials) return true;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  for (;;) {
+    try {
+      auto lock = LockDb();
+      db_->RetakeWriterLock();
+      return true;
+    } catch (const Error& e) {
+      *why = e.what();
+    }
+    if (std::chrono::steady_clock::now() >= end || Terminating()) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
 }
 
 void SessionRunner::Supersede(const IndexProgress& index, int next_attempt) {

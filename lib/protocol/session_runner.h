@@ -72,6 +72,11 @@ struct RunnerOptions {
   /// Mark trials left 'running' as incomplete at the start. Only safe when no other runner of
   /// this process records into the database; simulate-study recovers once before its workers.
   bool recover_interrupted{true};
+  /// Let the database's writer lock go at every prompt and rest (`slb session run`): another
+  /// writer (`slb participant add`, another session's setup) can use the file meanwhile. It is
+  /// taken back before anything is written: when another writer keeps it for more than 5 s, the
+  /// answer is not acted on and the holder is named (pid, command); a quit waits for it.
+  bool release_lock_between_trials{false};
 };
 
 struct RunSummary {
@@ -136,6 +141,10 @@ class SessionRunner {
   /// kEnd with the summary marked terminated when a terminating signal is set, else `otherwise`.
   LoopState EndIfTerminating(Loop* loop, LoopState otherwise) const;
   void RefreshProgress(Loop* loop);
+  /// The writer lock let go (RunnerOptions::release_lock_between_trials) / taken back, trying for
+  /// `wait_s` (then false, with what holds it in `*why`); a terminating signal ends the wait.
+  void ReleaseLock();
+  bool RetakeLock(double wait_s, std::string* why);
   void ClearInterrupt();
   /// Stores the note the console took with the last skip or redo (event `note`), if any.
   void StoreNote(std::optional<std::int64_t> trial_id, const std::string& what);

@@ -111,6 +111,10 @@ Database::Database(const std::string& path, const OpenOptions& options) : option
 
 Database::~Database() = default;
 
+void Database::ReleaseWriterLock() { connection_->ReleaseLock(); }
+
+void Database::RetakeWriterLock() { connection_->RetakeLock(); }
+
 SampleInserter& DatabaseAccess::Inserter(Database* db) {
   if (!db->inserter_) db->inserter_ = std::make_unique<SampleInserter>(db->connection_.get());
   return *db->inserter_;

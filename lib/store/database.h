@@ -71,6 +71,15 @@ class Database {
   /// how many. Safe only because this Database holds the writer lock (no live writer exists).
   int RecoverInterruptedTrials();
 
+  /// Between a session's trials (lib/protocol, `slb session run`): the writer lock let go while
+  /// nothing is written and no trial runs, so another writer (`slb participant add`, another
+  /// session's setup) can use the file meanwhile; SQLite's own locking (WAL, busy timeout) keeps
+  /// each write whole. Retake it before this Database (or its Recorder) writes again: it throws
+  /// slb::Error naming the holder (file_lock.h LockHolder) when another writer has it. Both are
+  /// no-ops when this Database holds no lock (":memory:", read-only).
+  void ReleaseWriterLock();
+  void RetakeWriterLock();
+
   /// The id of marker `name` in the markers table, inserted on first use.
   int64_t MarkerId(const std::string& name);
   /// Every marker, by id.

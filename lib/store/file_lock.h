@@ -45,4 +45,9 @@ class FileLock {
 /// "<database_path>.lock".
 std::string LockPathFor(const std::string& database_path);
 
+/// Who holds the flock of `lock_path`, from the kernel's own table (Linux /proc/locks: the FLOCK
+/// WRITE lock on the file's device and inode, then /proc/<pid>/cmdline): "pid 1234 (slb session
+/// run --db study.db --participant P01)"; empty when it cannot be told.
+std::string LockHolder(const std::string& lock_path);
+
 }  // namespace slb::store

@@ -47,6 +47,18 @@ Connection::~Connection() {
 
 void Connection::SetBusyTimeout(int ms) { sqlite3_busy_timeout(db_.get(), ms); }
 
+void Connection::ReleaseLock() {
+  if (!lock_.held()) return;
+  lock_ = FileLock();  // closing the descriptor releases the flock
+  lock_released_ = true;
+}
+
+void Connection::RetakeLock() {
+  if (!lock_released_) return;
+  lock_ = FileLock::Acquire(path_, LockPathFor(path_));
+  lock_released_ = false;
+}
+
 void Connection::Exec(std::string_view sql, std::string_view what) {
   const std::string text(sql);
   const int rc = sqlite3_exec(db_.get(), text.c_str(), nullptr, nullptr, nullptr);

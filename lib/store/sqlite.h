@@ -79,6 +79,11 @@ class Connection {
   /// connection is closed).
   void AdoptLock(FileLock lock) { lock_ = std::move(lock); }
   bool holds_lock() const { return lock_.held(); }
+  /// Lets the writer lock go while this connection stays open (a session between its trials), and
+  /// takes it back (throws slb::Error naming the holder when another writer has it meanwhile).
+  /// Both do nothing for a connection that held no lock.
+  void ReleaseLock();
+  void RetakeLock();
   /// When this connection has closed (the last one of the process, so SQLite has checkpointed),
   /// write the file's fingerprint into its lock file as verified (verify.h): a writer that opened
   /// a verified file leaves it verified. Only for a connection that holds the writer lock.
@@ -93,6 +98,7 @@ class Connection {
   FileLock lock_;  // declared before db_: destroyed after the connection closes
   std::unique_ptr<sqlite3, Closer> db_;
   bool verified_on_close_{false};
+  bool lock_released_{false};
 };
 
 /// A prepared statement. Parameter indices are 1-based, column indices 0-based (as in SQLite).

@@ -8,7 +8,11 @@
 //   - Ctrl-C at the prompt quits with the session closed (session_end event, ended_utc set, exit 0);
 //   - Ctrl-C during the countdown starts nothing; during a trial it aborts the trial;
 //   - SIGTERM during the rest and SIGHUP during a trial end the run with the session closed
-//     (exit 128 + signal); a Ctrl-C or signal never leaves a trial 'running'.
+//     (exit 128 + signal); a Ctrl-C or signal never leaves a trial 'running';
+//   - the database is free while the session waits at its prompt or rests: another process adds
+//     a participant and sets up (and quits) another participant's session; while another writer
+//     holds it, Enter starts nothing and says who holds it (pid, command), and the refused writer
+//     is told the same and how to add a participant.
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
@@ -26,8 +30,10 @@
 #include <gtest/gtest.h>
 
 #include "store/database.h"
+#include "store/file_lock.h"
 #include "tests/protocol/fakes.h"
 #include "tests/support/pty_terminal.h"
+#include "tests/support/subprocess.h"
 
 namespace slb::protocol {
 namespace {
@@ -220,6 +226,64 @@ TEST_F(SessionPtyTest, SigtermInTheRestAndSighupInATrialCloseTheSession) {
   ASSERT_FALSE(events.empty());
   EXPECT_EQ(events.back().kind, "session_end");
   EXPECT_NE(events.back().detail.find("ended by SIGHUP"), std::string::npos) << events.back().detail;
+}
+
+TEST_F(SessionPtyTest, TheDatabaseIsFreeAtThePromptAndDuringTheRest) {
+  Terminal t(Command());
+  ASSERT_TRUE(t.WaitFor("Enter = start trial 1")) << t.screen();
+  // At the prompt: a participant added, another participant's session set up and quit.
+  const std::string slb = kSlb + " ";
+  auto add = [&](const std::string& id) {
+    return slb::testing::RunCommand(slb + "participant add --db " + db_path_ + " --id " + id + " --height 1.7 --mass 70");
+  };
+  const slb::testing::CommandResult p02 = add("P02");
+  EXPECT_EQ(p02.exit_code, 0) << p02.out;
+  const slb::testing::CommandResult other = slb::testing::RunCommand(
+      "printf 'q\\n' | " + slb + "session run --db " + db_path_ + " --participant P02 --protocol " + protocol_path_ +
+      " --fast");
+  EXPECT_EQ(other.exit_code, 0) << other.out;
+  // During the rest.
+  t.Type("\r");
+  ASSERT_TRUE(t.WaitFor("rest 2 s")) << t.screen();
+  const slb::testing::CommandResult p03 = add("P03");
+  EXPECT_EQ(p03.exit_code, 0) << p03.out;
+  ASSERT_TRUE(t.WaitFor("Enter = start trial 2", 5)) << t.screen();
+  t.Drain(0.2);
+  // Another writer holds it (this test process): the refused writer is told who and what to do;
+  // Enter at the session's prompt starts nothing and says the same.
+  {
+    const store::FileLock held = store::FileLock::Acquire(db_path_, store::LockPathFor(db_path_));
+    const slb::testing::CommandResult refused = add("P04");
+    EXPECT_EQ(refused.exit_code, 2) << refused.out;
+    EXPECT_NE(refused.out.find("locked by another writer"), std::string::npos) << refused.out;
+    EXPECT_NE(refused.out.find("pid " + std::to_string(::getpid()) + " ("), std::string::npos) << refused.out;
+    EXPECT_NE(refused.out.find("session_pty_test"), std::string::npos) << "the holder's command" << refused.out;
+    EXPECT_NE(refused.out.find("`slb participant add`"), std::string::npos) << refused.out;
+    const std::size_t at = t.screen().size();
+    t.Type("\r");
+    ASSERT_TRUE(t.WaitFor("nothing done: ", 10, at)) << t.screen();
+    EXPECT_TRUE(t.WaitFor("pid " + std::to_string(::getpid()), 2, at)) << t.screen();
+    EXPECT_EQ(t.screen().find("running trial 2", at), std::string::npos) << t.screen();
+  }
+  // Free again: Enter runs trial 2.
+  ASSERT_TRUE(t.WaitFor("Enter = start trial 2", 5, t.screen().rfind("nothing done: "))) << t.screen();
+  t.Drain(0.2);
+  t.Type("\r");
+  ASSERT_TRUE(t.WaitFor("running trial 2, attempt 1")) << t.screen();
+  ASSERT_TRUE(t.WaitFor("Enter = finish >")) << t.screen();
+  t.Drain(0.2);
+  t.Type("\r");
+  EXPECT_EQ(t.Exit(), 0) << t.screen();
+  store::OpenOptions ro;
+  ro.read_only = true;
+  store::Database db(db_path_, ro);
+  EXPECT_EQ(db.ListParticipants().size(), 3u);  // P01, P02, P03
+  const auto sessions = db.ListSessions("P01");
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_TRUE(sessions[0].ended_utc.has_value());
+  EXPECT_EQ(db.ListTrials(sessions[0].id).size(), 2u);
+  ASSERT_EQ(db.ListSessions("P02").size(), 1u);
+  EXPECT_TRUE(db.ListSessions("P02")[0].ended_utc.has_value());
 }
 
 }  // namespace
