@@ -607,7 +607,9 @@ LcmTrialExecutor::LcmTrialExecutor(const LcmTrialOptions& options, comm::Bus* bu
   subs_->Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [r](const auto& m) { r->OnArmCommand(m); });
   subs_->Add<slb_lcm::controller_status_t>(comm::kControllerStatusChannel, [r](const auto& m) { r->OnController(m); });
   subs_->Add<slb_lcm::clock_sync_t>(comm::kClockChannel, [this](const auto& m) { AnswerClock(m); });
-  idle_ = std::thread([this] { IdleLoop(); });
+  // On a bus it is given (a test's memq://, whose scripted lab reacts inside Handle calls) the
+  // test drives every Handle: no thread of its own there.
+  if (own_bus_) idle_ = std::thread([this] { IdleLoop(); });
 }
 
 void LcmTrialExecutor::IdleLoop() {
