@@ -180,164 +180,189 @@ std::vector<std::string> WrapText(const std::string& text, int width) {
   return lines;
 }
 
-std::string RenderScreen(const ScreenModel& m, int cols, int rows) {
-  Frame f(cols, rows);
-  const int width = cols - 1;  // never the last column: a full row would leave the cursor pending a wrap
-  const bool wide = cols >= 120;
-  const int list_width = wide ? 46 : 0;
-  const int left = wide ? width - list_width - 2 : width;
-  const bool live = m.have_live && (m.state == ScreenState::kRunning || m.state == ScreenState::kStopping);
+namespace {
 
-  // 1-4: the banner and the trial.
-  {
-    Row r(width);
-    r.Add(std::string(" ") + ScreenStateName(m.state) + " ", BannerColour(m.state))
-        .Add("  ")
-        .Add(m.heading, kBold);
-    f.Put(1, 1, r);
-  }
-  f.Put(2, 1, Row(width).Add("  " + m.trial));
-  f.Put(3, 1, Row(width).Add("  " + m.equipment));
-  f.Put(4, 1, Row(width).Add("  " + m.detail));
-  f.Put(5, 1, Row(width).Add(std::string(static_cast<std::size_t>(width), '-'), kDim));
+// Where things go on a terminal of cols x rows.
+struct Layout {
+  Layout(const ScreenModel& m, int c, int r)
+      : cols(c),
+        rows(r),
+        width(c - 1),  // never the last column: a full row would leave the cursor pending a wrap
+        wide(c >= 120),
+        list_width(wide ? 46 : 0),
+        left(wide ? width - list_width - 2 : width),
+        half(std::max(38, left / 2)),
+        live(m.have_live && (m.state == ScreenState::kRunning || m.state == ScreenState::kStopping)) {}
+  int cols, rows, width;
+  bool wide;
+  int list_width;  // the trial list's column (wide screens)
+  int left;        // the width left of it
+  int half;        // the streams' table | the equipment's state
+  bool live;       // a trial runs: the live values, coloured
+};
 
-  // 6-12: the streams | the equipment's state.
-  const int half = std::max(38, left / 2);
-  {
-    Row head(left);
-    head.Add(live ? "  stream        rate      nominal"
-                  : "  stream        rate      nominal   (last trial; idle between trials)",
-             kDim);
-    f.Put(6, 1, head);
-  }
+const char* MarkColour(char mark) {
+  return mark == '>' ? kBold : mark == '!' ? kRed : mark == '+' ? kGreen : nullptr;
+}
+
+// Rows 1-5: the banner, the trial, its equipment, the detail, a rule.
+void DrawHeading(const ScreenModel& m, const Layout& l, Frame* f) {
+  Row banner(l.width);
+  banner.Add(std::string(" ") + ScreenStateName(m.state) + " ", BannerColour(m.state))
+      .Add("  ")
+      .Add(m.heading, kBold);
+  f->Put(1, 1, banner);
+  f->Put(2, 1, Row(l.width).Add("  " + m.trial));
+  f->Put(3, 1, Row(l.width).Add("  " + m.equipment));
+  f->Put(4, 1, Row(l.width).Add("  " + m.detail));
+  f->Put(5, 1, Row(l.width).Add(std::string(static_cast<std::size_t>(l.width), '-'), kDim));
+}
+
+// Rows 6-13, left: each stream's rate against its nominal rate, green / red while a trial runs.
+void DrawStreams(const ScreenModel& m, const Layout& l, Frame* f) {
+  f->Put(6, 1,
+         Row(l.left).Add(l.live ? "  stream        rate      nominal"
+                                : "  stream        rate      nominal   (last trial; idle between trials)",
+                         kDim));
   for (int k = 0; k < lab::kNumLiveStreams; ++k) {
     const auto s = static_cast<lab::LiveStream>(k);
     const double rate = m.have_live ? m.live.rate(s) : std::nan("");
     const double nominal = m.have_live ? m.live.nominal(s) : 0.0;
     const char* colour = kDim;
-    if (live && nominal > 0 && std::isfinite(rate)) colour = rate >= 0.8 * nominal ? kGreen : kRed;
+    if (l.live && nominal > 0 && std::isfinite(rate)) colour = rate >= 0.8 * nominal ? kGreen : kRed;
     char line[96];
     std::snprintf(line, sizeof(line), "  %-13s %8s  %s", std::string(lab::LiveStreamName(s)).c_str(),
                   Hz(rate).c_str(), nominal > 0 ? Hz(nominal).c_str() : "not expected");
-    f.Put(7 + k, 1, Row(half).Add(line, colour));
+    f->Put(7 + k, 1, Row(l.half).Add(line, colour));
   }
-  {
-    const lab::LiveStatus& s = m.live;
-    char text[128];
-    auto put = [&](int row, const std::string& label, const std::string& value,
-                   const char* colour = nullptr) {
-      Row r(left - half);
-      r.Add(label, kDim).PadTo(12).Add(value, colour);
-      f.Put(row, half + 1, r);
-    };
-    if (live) {
-      std::snprintf(text, sizeof(text), "%+.3f m/s%s", s.belt_speed_mps,
-                    std::abs(s.belt_speed_mps) < 0.005 ? " (at rest)" : " (moving)");
-      put(7, "belt", text, std::abs(s.belt_speed_mps) < 0.005 ? nullptr : kBold);
-      put(8, "button", s.button_pressed ? "pressed" : "released");
-      put(9, "arms", ArmsText(s));
-      put(10, "controller", std::string(lab::ControllerStateName(s.controller_state)));
-      if (std::isfinite(s.com_sup_m)) {
-        std::snprintf(text, sizeof(text), "%.1f mm", 1000.0 * s.com_sup_m);
-        put(11, "CoM-SUP", text);
-      } else {
-        put(11, "CoM-SUP", "- (hips or backpack not seen)");
-      }
-      std::snprintf(text, sizeof(text), "%s, %s",
-                    std::isfinite(s.plate_load_n)
-                        ? (std::to_string(static_cast<int>(std::lround(s.plate_load_n))) + " N").c_str()
-                        : "-",
-                    s.occluded_markers >= 0
-                        ? (std::to_string(s.occluded_markers) + " markers occluded").c_str()
-                        : "no frame");
-      put(12, "plates", text);
-    } else if (!m.have_live) {
-      put(7, "belt", "no trial yet (it starts only after Enter and the countdown)");
-      put(9, "arms", "no trial yet");
-    } else {  // between trials: what the last trial's own status said at its end
-      put(7, "belt", "commanded off at the end of the last trial", kDim);
-      put(9, "arms", ArmsText(s) + " at the end of the last trial", kDim);
-      put(10, "controller", "no trial running", kDim);
-    }
-  }
+}
 
-  // The trial list: a strip (narrow) or a column on the right (wide), around the trial shown.
-  int current = 0;
+// Rows 7-12, right of the streams: the belt, the button, the arms, the controller, CoM-SUP, plates.
+void DrawEquipment(const ScreenModel& m, const Layout& l, Frame* f) {
+  const lab::LiveStatus& s = m.live;
+  auto put = [&](int row, const std::string& label, const std::string& value, const char* colour = nullptr) {
+    Row r(l.left - l.half);
+    r.Add(label, kDim).PadTo(12).Add(value, colour);
+    f->Put(row, l.half + 1, r);
+  };
+  if (!m.have_live) {
+    put(7, "belt", "no trial yet (it starts only after Enter and the countdown)");
+    put(9, "arms", "no trial yet");
+    return;
+  }
+  if (!l.live) {  // between trials: what the last trial's own status said at its end
+    put(7, "belt", "commanded off at the end of the last trial", kDim);
+    put(9, "arms", ArmsText(s) + " at the end of the last trial", kDim);
+    put(10, "controller", "no trial running", kDim);
+    return;
+  }
+  char text[128];
+  const bool at_rest = std::abs(s.belt_speed_mps) < 0.005;
+  std::snprintf(text, sizeof(text), "%+.3f m/s%s", s.belt_speed_mps, at_rest ? " (at rest)" : " (moving)");
+  put(7, "belt", text, at_rest ? nullptr : kBold);
+  put(8, "button", s.button_pressed ? "pressed" : "released");
+  put(9, "arms", ArmsText(s));
+  put(10, "controller", std::string(lab::ControllerStateName(s.controller_state)));
+  if (std::isfinite(s.com_sup_m)) {
+    std::snprintf(text, sizeof(text), "%.1f mm", 1000.0 * s.com_sup_m);
+    put(11, "CoM-SUP", text);
+  } else {
+    put(11, "CoM-SUP", "- (hips or backpack not seen)");
+  }
+  const std::string load = std::isfinite(s.plate_load_n)
+                               ? std::to_string(static_cast<int>(std::lround(s.plate_load_n))) + " N"
+                               : "-";
+  const std::string occluded =
+      s.occluded_markers >= 0 ? std::to_string(s.occluded_markers) + " markers occluded" : "no frame";
+  put(12, "plates", load + ", " + occluded);
+}
+
+// The trial list around the trial shown: a strip on row 14 (narrow) or a column on the right
+// (wide). Returns the first row of the messages below it.
+int DrawTrials(const ScreenModel& m, const Layout& l, Frame* f) {
+  int current = 0, done = 0;
   for (std::size_t i = 0; i < m.trials.size(); ++i) {
     if (m.trials[i].mark == '>') current = static_cast<int>(i);
+    done += (m.trials[i].mark == '+' || m.trials[i].mark == 's') ? 1 : 0;
   }
   const int n = static_cast<int>(m.trials.size());
-  int done = 0;
-  for (const auto& t : m.trials) done += (t.mark == '+' || t.mark == 's') ? 1 : 0;
-  int pane_top = 15;
-  if (!wide) {
-    Row r(width);
-    char head[64];
+  char head[64];
+  if (!l.wide) {
+    Row r(l.width);
     std::snprintf(head, sizeof(head), "  trials %d of %d done  ", done, n);
     r.Add(head, kDim);
-    const int room = width - Width(head) - 2;
+    const int room = l.width - Width(head) - 2;
     const int first = n <= room ? 0 : std::clamp(current - room / 2, 0, n - room);
     for (int i = first; i < std::min(n, first + room); ++i) {
       const char mark = m.trials[static_cast<std::size_t>(i)].mark;
-      r.Add(std::string(1, mark), mark == '>' ? kBold : mark == '!' ? kRed : mark == '+' ? kGreen : nullptr);
+      r.Add(std::string(1, mark), MarkColour(mark));
     }
-    f.Put(14, 1, r);
-  } else {
-    pane_top = 14;
-    const int col = width - list_width + 1;
-    char head[64];
-    std::snprintf(head, sizeof(head), "trials  (%d of %d done)", done, n);
-    f.Put(6, col, Row(list_width).Add(head, kDim));
-    const int room = rows - 3 - 7 + 1;  // rows 7 .. rows-3
-    const int first = n <= room ? 0 : std::clamp(current - room / 3, 0, n - room);
-    for (int i = first; i < std::min(n, first + room); ++i) {
-      const ScreenTrial& t = m.trials[static_cast<std::size_t>(i)];
-      char line[96];
-      std::snprintf(line, sizeof(line), "%c trial %2d  %s", t.mark, i + 1, t.label.c_str());
-      f.Put(7 + i - first, col,
-            Row(list_width)
-                .Add(line, t.mark == '>'   ? kBold
-                           : t.mark == '!' ? kRed
-                           : t.mark == '+' ? kGreen
-                                           : nullptr));
-    }
+    f->Put(14, 1, r);
+    return 15;
   }
+  const int col = l.width - l.list_width + 1;
+  std::snprintf(head, sizeof(head), "trials  (%d of %d done)", done, n);
+  f->Put(6, col, Row(l.list_width).Add(head, kDim));
+  const int room = l.rows - 3 - 7 + 1;  // rows 7 .. rows-3
+  const int first = n <= room ? 0 : std::clamp(current - room / 3, 0, n - room);
+  for (int i = first; i < std::min(n, first + room); ++i) {
+    const ScreenTrial& t = m.trials[static_cast<std::size_t>(i)];
+    char line[96];
+    std::snprintf(line, sizeof(line), "%c trial %2d  %s", t.mark, i + 1, t.label.c_str());
+    f->Put(7 + i - first, col, Row(l.list_width).Add(line, MarkColour(t.mark)));
+  }
+  return 14;
+}
 
-  // The messages, the fault first while the state is FAULT; the latest last.
-  const int pane_bottom = rows - 3;
-  const int pane_rows = pane_bottom - pane_top + 1;
+// From row `top` to rows-3: the fault first while the state is FAULT, then the latest messages.
+void DrawMessages(const ScreenModel& m, const Layout& l, int top, Frame* f) {
+  const int pane_rows = l.rows - 3 - top + 1;
   std::vector<std::pair<std::string, const char*>> pane;
   if (m.state == ScreenState::kFault && !m.fault.empty()) {
-    for (const auto& l : WrapText(m.fault, left - 2)) pane.emplace_back(l, kRed);
+    for (const auto& line : WrapText(m.fault, l.left - 2)) pane.emplace_back(line, kRed);
   }
-  std::vector<std::string> recent;
+  std::vector<std::string> recent;  // the latest lines, newest first
   for (auto it = m.messages.rbegin(); it != m.messages.rend() && static_cast<int>(recent.size()) < pane_rows;
        ++it) {
-    const std::vector<std::string> lines = WrapText(*it, left - 2);
-    for (auto l = lines.rbegin(); l != lines.rend(); ++l) recent.push_back(*l);
+    const std::vector<std::string> lines = WrapText(*it, l.left - 2);
+    for (auto line = lines.rbegin(); line != lines.rend(); ++line) recent.push_back(*line);
   }
   const int room = std::max(0, pane_rows - static_cast<int>(pane.size()));
   for (int i = std::min(room, static_cast<int>(recent.size())) - 1; i >= 0; --i) {
     pane.emplace_back(recent[static_cast<std::size_t>(i)], nullptr);
   }
   for (int i = 0; i < pane_rows && i < static_cast<int>(pane.size()); ++i) {
-    f.Put(pane_top + i, 1,
-          Row(left).Add("  " + pane[static_cast<std::size_t>(i)].first,
-                        pane[static_cast<std::size_t>(i)].second));
+    const auto& [text, colour] = pane[static_cast<std::size_t>(i)];
+    f->Put(top + i, 1, Row(l.left).Add("  " + text, colour));
   }
+}
 
-  // The question (two rows) and the input.
-  const std::vector<std::string> q = WrapText(m.question, width - 2);
-  for (int i = 0; i < 2 && i < static_cast<int>(q.size()); ++i)
-    f.Put(rows - 2 + i, 1, Row(width).Add("  " + q[static_cast<std::size_t>(i)], kBold));
-  const bool prompting = !m.question.empty();
-  const std::string input = prompting ? "> " + m.input : "";
+// The question on rows-2 and rows-1, the input on the last row; returns the cursor's column.
+int DrawPrompt(const ScreenModel& m, const Layout& l, Frame* f) {
+  const std::vector<std::string> q = WrapText(m.question, l.width - 2);
+  for (int i = 0; i < 2 && i < static_cast<int>(q.size()); ++i) {
+    f->Put(l.rows - 2 + i, 1, Row(l.width).Add("  " + q[static_cast<std::size_t>(i)], kBold));
+  }
+  const std::string input = m.question.empty() ? "" : "> " + m.input;
   // The input's last characters when it is longer than the row.
   const int iw = Width(input);
   const std::string shown =
-      iw > width - 1 ? input.substr(input.size() - static_cast<std::size_t>(width - 1)) : input;
-  f.Put(rows, 1, Row(width).Add(shown));
-  return f.Draw(rows, Width(shown) + 1, prompting);
+      iw > l.width - 1 ? input.substr(input.size() - static_cast<std::size_t>(l.width - 1)) : input;
+  f->Put(l.rows, 1, Row(l.width).Add(shown));
+  return Width(shown) + 1;
+}
+
+}  // namespace
+
+std::string RenderScreen(const ScreenModel& m, int cols, int rows) {
+  Frame f(cols, rows);
+  const Layout l(m, cols, rows);
+  DrawHeading(m, l, &f);
+  DrawStreams(m, l, &f);
+  DrawEquipment(m, l, &f);
+  DrawMessages(m, l, DrawTrials(m, l, &f), &f);
+  const int cursor = DrawPrompt(m, l, &f);
+  return f.Draw(rows, cursor, !m.question.empty());
 }
 
 }  // namespace slb::protocol

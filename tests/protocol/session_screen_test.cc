@@ -188,7 +188,8 @@ void SessionScreenTest::Screen(int cols, int rows, int port) {
   EXPECT_EQ(StreamColour(e, "plates"), kGreen) << e.Text();
   ASSERT_TRUE(t.Type("zqx"));
   ASSERT_TRUE(t.WaitUntil([&] { return state_is("REST"); }, 10)) << e.Text();
-  EXPECT_TRUE(says("-> completed: timeout after 3.000 s")) << e.Text();
+  // The limit is checked at every bus poll (2 ms): 3.000 s, or a few ms more on a loaded machine.
+  EXPECT_TRUE(says("-> completed: timeout after 3.0")) << e.Text();
   ASSERT_TRUE(t.Type("\r"));  // Enter ends the rest (the keys typed in the trial were discarded)
 
   // Trial 2 (NoComp): slb-lab stopped (SIGSTOP) while the belt runs: mocap turns red, then the
