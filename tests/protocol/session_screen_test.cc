@@ -14,7 +14,8 @@
 //   - the terminal restored at the end (normal screen, echo and line editing back on).
 // Also: --yes --lab lcm refused on a terminal; line mode at 70 columns (no alternate screen, no
 // line longer than the terminal) and when piped (no \r, no escape); a resize from 160 to 70
-// columns leaves the screen for line mode and a resize back returns to it.
+// columns leaves the screen for line mode and a resize back returns to it; the terminal restored
+// after Ctrl-C at the prompt and SIGTERM during a trial.
 #include <signal.h>
 #include <sys/wait.h>
 #include <termios.h>
@@ -368,6 +369,36 @@ TEST_F(SessionScreenTest, AResizeSwitchesBetweenTheScreenAndLineMode) {
   ASSERT_TRUE(t.Type("q\r"));
   EXPECT_EQ(t.Exit(), 0) << t.output();
   EXPECT_FALSE(e.alternate());
+}
+
+// The terminal restored however the run ends: Ctrl-C at the prompt (quit), SIGTERM during a trial
+// (the trial aborted, exit 128 + 15).
+TEST_F(SessionScreenTest, TheTerminalIsRestoredAfterCtrlCAndSigterm) {
+  for (const bool sigterm : {false, true}) {
+    SCOPED_TRACE(sigterm ? "SIGTERM in a trial" : "Ctrl-C at the prompt");
+    PtyTerminal t(Command({"--lab", "sim"}), 100, 30);
+    ScreenEmulator e(100, 30);
+    t.OnOutput([&](const std::string& chunk) { e.Feed(chunk); });
+    ASSERT_TRUE(t.WaitUntil([&] { return e.alternate() && e.Find("Enter = start trial") > 0; }))
+        << t.output();
+    t.Drain(0.2);
+    if (sigterm) {
+      ASSERT_TRUE(t.Type("\r"));
+      ASSERT_TRUE(t.WaitUntil([&] { return e.Row(1).rfind(" RUNNING ", 0) == 0; })) << e.Text();
+      ::kill(t.pid(), SIGTERM);
+      EXPECT_EQ(t.Exit(), 128 + SIGTERM) << t.output();
+    } else {
+      ASSERT_TRUE(t.Type("\x03"));
+      EXPECT_EQ(t.Exit(), 0) << t.output();
+    }
+    EXPECT_FALSE(e.alternate());
+    EXPECT_EQ(e.times_left(), 1);
+    const termios modes = t.Modes();
+    EXPECT_TRUE(modes.c_lflag & ECHO);
+    EXPECT_TRUE(modes.c_lflag & ICANON);
+    EXPECT_NE(t.output().find("\033[?25h", t.output().rfind("\033[?1049l") - 16), std::string::npos)
+        << "the cursor shown again";
+  }
 }
 
 }  // namespace
