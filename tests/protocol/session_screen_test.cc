@@ -124,7 +124,8 @@ class SessionScreenTest : public ::testing::Test {
   std::string db_path_, protocol_path_;
 };
 
-// One whole session on the screen of cols x rows over LCM with the real processes.
+// One whole session on the screen of cols x rows over LCM with the real processes. The screen is
+// read as the terminal receives it, a frame possibly half drawn: every check of it waits.
 void SessionScreenTest::Screen(int cols, int rows, int port) {
   const std::string url = PrivateUrl(port);
   pid_t lab = slb::testing::Spawn(
@@ -174,8 +175,8 @@ void SessionScreenTest::Screen(int cols, int rows, int port) {
   // READY at trial 1, the prompt on its row; what is typed there is shown there.
   ASSERT_TRUE(t.WaitUntil([&] { return state_is("READY") && says("Enter = start trial 1"); }, 15))
       << e.Text() << t.output();
-  EXPECT_NE(e.Row(1).find("trial 1 of 3"), std::string::npos) << e.Text();
-  EXPECT_TRUE(says("HOnly: no backpack")) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return e.Row(1).find("trial 1 of 3") != std::string::npos; }, 3)) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("HOnly: no backpack"); }, 3)) << e.Text();
   t.Drain(0.3);
   ASSERT_TRUE(t.Type("s"));
   EXPECT_TRUE(t.WaitUntil([&] { return e.Row(rows).rfind("> s", 0) == 0; }, 3)) << e.Text();
@@ -186,30 +187,30 @@ void SessionScreenTest::Screen(int cols, int rows, int port) {
   ASSERT_TRUE(t.Type("\r"));
   ASSERT_TRUE(t.WaitUntil([&] { return state_is("RUNNING") && StreamColour(e, "mocap") == kGreen; }, 10))
       << e.Text();
-  EXPECT_EQ(StreamColour(e, "plates"), kGreen) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return StreamColour(e, "plates") == kGreen; }, 3)) << e.Text();
   ASSERT_TRUE(t.Type("zqx"));
   ASSERT_TRUE(t.WaitUntil([&] { return state_is("REST"); }, 10)) << e.Text();
   // The limit is checked at every bus poll (2 ms): 3.000 s, or a few ms more on a loaded machine.
-  EXPECT_TRUE(says("-> completed: timeout after 3.0")) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("-> completed: timeout after 3.0"); }, 3)) << e.Text();
   ASSERT_TRUE(t.Type("\r"));  // Enter ends the rest (the keys typed in the trial were discarded)
 
   // Trial 2 (NoComp): slb-lab stopped (SIGSTOP) while the belt runs: mocap turns red, then the
   // fault says so, the belt's state and what to do next.
   ASSERT_TRUE(t.WaitUntil([&] { return state_is("READY") && says("Enter = start trial 2"); }, 10))
       << e.Text();
-  EXPECT_TRUE(says("NoComp: backpack on, arms held still")) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("NoComp: backpack on, arms held still"); }, 3)) << e.Text();
   t.Drain(0.3);
   ASSERT_TRUE(t.Type("\r"));
   ASSERT_TRUE(t.WaitUntil([&] { return state_is("RUNNING") && StreamColour(e, "mocap") == kGreen; }, 10))
       << e.Text();
-  EXPECT_EQ(StreamColour(e, "arm status"), kGreen) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return StreamColour(e, "arm status") == kGreen; }, 3)) << e.Text();
   ::kill(lab, SIGSTOP);
   EXPECT_TRUE(t.WaitUntil([&] { return StreamColour(e, "mocap") == kRed; }, 5)) << e.Text();
   ASSERT_TRUE(t.WaitUntil([&] { return state_is("FAULT") && says("Enter = start trial 2"); }, 10))
       << e.Text();
-  EXPECT_TRUE(says("slb-lab stopped publishing")) << e.Text();
-  EXPECT_TRUE(says("Belt:")) << e.Text();
-  EXPECT_TRUE(says("Next: start or restart `slb-lab --session`")) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("slb-lab stopped publishing"); }, 3)) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("Belt:"); }, 3)) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("Next: start or restart `slb-lab --session`"); }, 3)) << e.Text();
   ::kill(lab, SIGCONT);
   t.Drain(2.0);               // the lab winds its trial down and is idle again
   ASSERT_TRUE(t.Type("\r"));  // retry
@@ -231,16 +232,20 @@ void SessionScreenTest::Screen(int cols, int rows, int port) {
   EXPECT_TRUE(t.WaitUntil([&] { return StreamColour(e, "controller") == kRed; }, 5)) << e.Text();
   ASSERT_TRUE(t.WaitUntil([&] { return state_is("FAULT") && says("Enter = start trial 3"); }, 10))
       << e.Text();
-  EXPECT_TRUE(says("slb-controller stopped publishing its status")) << e.Text();
-  EXPECT_TRUE(says("Arms: no commands from slb-controller, so their drivers brake and hold")) << e.Text();
-  EXPECT_TRUE(says("Belt: stopped, confirmed by its status")) << e.Text();
-  EXPECT_TRUE(says("Next: start or restart `slb-controller --session`")) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("slb-controller stopped publishing its status"); }, 3))
+      << e.Text();
+  EXPECT_TRUE(t.WaitUntil(
+      [&] { return says("Arms: no commands from slb-controller, so their drivers brake and hold"); }, 3))
+      << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("Belt: stopped, confirmed by its status"); }, 3)) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("Next: start or restart `slb-controller --session`"); }, 3))
+      << e.Text();
   const int countdowns_before = countdowns;
   t.Drain(0.3);
   ASSERT_TRUE(t.Type("\r"));
   EXPECT_TRUE(t.WaitUntil([&] { return says("trial 3 not started: no controller answered"); }, 10))
       << e.Text();
-  EXPECT_TRUE(says("start `slb-controller --session`")) << e.Text();
+  EXPECT_TRUE(t.WaitUntil([&] { return says("start `slb-controller --session`"); }, 3)) << e.Text();
   EXPECT_EQ(countdowns, countdowns_before) << "a countdown started without the controller";
   ASSERT_TRUE(t.WaitUntil([&] { return says("Enter = start trial 3"); }, 5)) << e.Text();
   t.Drain(0.3);
