@@ -14,12 +14,35 @@
 #include "protocol/terminal_console.h"
 #include "store/database.h"
 #include "store/digests.h"
+#include "store/file_lock.h"
 #include "store/recorder.h"
 
 namespace slb::protocol {
 namespace {
 
 std::filesystem::path DefaultProtocol() { return ProtocolsDir() / "balance_study.toml"; }
+
+// One session per participant at a time: the database is free between trials (another writer may
+// add participants or run another participant's session meanwhile), so this lock, held for the
+// whole run, keeps a second session of the same participant from offering the same trials.
+// "<db>.lock.<participant id in hex>" (any id makes a file name), left in place like the writer lock.
+store::FileLock LockParticipant(const std::string& db_path, const std::string& participant) {
+  std::string hex;
+  for (const unsigned char c : participant) {
+    static const char kDigits[] = "0123456789abcdef";
+    hex += kDigits[c >> 4];
+    hex += kDigits[c & 15];
+  }
+  const std::string path = store::LockPathFor(db_path) + "." + hex;
+  store::FileLock lock = store::FileLock::TryAcquire(path);
+  if (!lock.held()) {
+    const std::string holder = store::LockHolder(path);
+    throw Error(db_path + ": participant '" + participant + "' already has a session running on this database (" +
+                (holder.empty() ? "its lock " + path + " is held" : holder) +
+                "): one session per participant at a time; quit that one (q at its prompt) to go on here");
+  }
+  return lock;
+}
 
 void RequireDatabaseFile(const std::string& path) {
   if (!std::filesystem::exists(path)) {
@@ -62,6 +85,7 @@ RunSummary RunSession(const SessionRunRequest& r, const std::function<void(const
   // Ctrl-C, SIGTERM and SIGHUP are handled for the whole run (session_runner.h says how); from
   // here on no signal can end the process with the session open.
   InstallStopHandlers();
+  const store::FileLock participant_lock = LockParticipant(r.db_path, r.participant);
   store::Database db(r.db_path);
   store::Recorder recorder(&db);
   // Said before the console takes the terminal (the fixed screen), so it stays on the normal screen.

@@ -10,7 +10,8 @@
 //   - SIGTERM during the rest and SIGHUP during a trial end the run with the session closed
 //     (exit 128 + signal); a Ctrl-C or signal never leaves a trial 'running';
 //   - the database is free while the session waits at its prompt or rests: another process adds
-//     a participant and sets up (and quits) another participant's session; while another writer
+//     a participant and sets up (and quits) another participant's session (a second session of
+//     the same participant is refused, naming the first's pid); while another writer
 //     holds it, Enter starts nothing and says who holds it (pid, command), and the refused writer
 //     is told the same and how to add a participant.
 #include <fcntl.h>
@@ -238,6 +239,15 @@ TEST_F(SessionPtyTest, TheDatabaseIsFreeAtThePromptAndDuringTheRest) {
   };
   const slb::testing::CommandResult p02 = add("P02");
   EXPECT_EQ(p02.exit_code, 0) << p02.out;
+  // ... but not a second session of the same participant (it would offer the same trials).
+  const slb::testing::CommandResult same = slb::testing::RunCommand(
+      "printf 'q\\n' | " + slb + "session run --db " + db_path_ + " --participant P01 --protocol " + protocol_path_ +
+      " --fast");
+  EXPECT_EQ(same.exit_code, 2) << same.out;
+  EXPECT_NE(same.out.find("participant 'P01' already has a session running on this database (pid " +
+                          std::to_string(t.pid()) + " ("),
+            std::string::npos)
+      << same.out;
   const slb::testing::CommandResult other = slb::testing::RunCommand(
       "printf 'q\\n' | " + slb + "session run --db " + db_path_ + " --participant P02 --protocol " + protocol_path_ +
       " --fast");
