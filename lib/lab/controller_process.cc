@@ -398,7 +398,7 @@ class ControllerProcess {
   std::vector<double> silent_hold_ms_;  // from the runner's last valid message to the hold
   slb_lcm::trial_event_t fault_event_;  // said again every 100 ms of the hold (a lost packet is not lost news)
   std::int64_t fault_sent_us_{0};
-  std::int64_t idle_said_us_{0};  // the last controller_idle beacon (this machine's clock)
+  std::int64_t idle_said_us_{0};        // the last controller_idle beacon (this machine's clock)
   int arm_fault_trial_{-1};             // the trial the arms' fault was reported to
   bool arm_fault_said_{false};
   control::ControllerInputs inputs_;
@@ -500,8 +500,9 @@ void ControllerProcess::SayIdle() {
   const std::int64_t local = LocalBusClockUs();
   if (idle_said_us_ != 0 && local - idle_said_us_ < 1000000) return;
   idle_said_us_ = local;
-  const slb_lcm::trial_event_t e = comm::MakeEvent(BusClockUs(), -1, comm::kEventControllerIdle,
-                                                   comm::ClockWords(clock_, local), comm::Sender::kController, &stamp_);
+  const slb_lcm::trial_event_t e =
+      comm::MakeEvent(BusClockUs(), -1, comm::kEventControllerIdle, comm::ClockWords(clock_, local),
+                      comm::Sender::kController, &stamp_);
   bus_.Publish(comm::kTrialEventChannel, e);
 }
 

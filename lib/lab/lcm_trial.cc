@@ -514,7 +514,8 @@ class LcmTrialExecutor::Trial {
         : condition_(condition),
           num_arms_(ex.receiver_->num_arms),
           com_sup_(ex.anthropometrics_, p.height_m, p.mass_kg,
-                   model::WearsBackpack(condition) ? std::optional<model::BackpackModel>(ex.backpack_) : std::nullopt,
+                   model::WearsBackpack(condition) ? std::optional<model::BackpackModel>(ex.backpack_)
+                                                   : std::nullopt,
                    ex.markers_, ex.backpack_.in_trunk) {}
     void Update(std::int64_t t_us, Receiver::TrialState* t, const std::function<void(const LiveStatus&)>& live) {
       if (t->new_frame) com_sup_.Frame(t->frame);
@@ -652,14 +653,16 @@ std::string LcmTrialExecutor::Preflight(const TrialPlan* next) {
   const std::int64_t recent = asked - 1500000;  // the beacons come once a second
   auto lab = [&] { return receiver_->heard_idle_us > 0 && receiver_->heard_idle_us >= recent; };
   auto controller = [&] {
-    return !comp || (receiver_->heard_controller_idle_us > 0 && receiver_->heard_controller_idle_us >= recent);
+    return !comp ||
+           (receiver_->heard_controller_idle_us > 0 && receiver_->heard_controller_idle_us >= recent);
   };
   while (!(lab() && controller()) && BusClockUs() - asked < options_.preflight_s * 1e6) bus_->Handle(50);
   std::string missing;
   if (!lab()) {
     missing = "no lab answered within " + FormatNumber(options_.preflight_s) + " s on " + bus_->url() +
               " (no lab_idle on " + comm::kTrialEventChannel + "): start `slb-lab --session` on that URL" +
-              (comp ? " (and `slb-controller --session` for this Comp trial)" : ", for Comp also `slb-controller --session`") +
+              (comp ? " (and `slb-controller --session` for this Comp trial)"
+                    : ", for Comp also `slb-controller --session`") +
               ", or the real lab's bridges";
   } else if (!controller()) {
     missing = "no controller answered within " + FormatNumber(options_.preflight_s) + " s on " + bus_->url() +

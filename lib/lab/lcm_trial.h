@@ -84,8 +84,9 @@ class LcmTrialExecutor final : public TrialExecutor {
   void AnswerClock(const slb_lcm::clock_sync_t& request);
   // Between trials (while the runner waits at its prompt or rests) a thread keeps handling the bus
   // it opened (not a bus it is given): the processes' clock requests are answered at once (their
-  // offset to this clock stays known within its bound), and their idle beacons are heard. One thread handles the bus at a time:
-  // Run and Preflight take it (BusTurn), the idle thread only while nobody else wants it.
+  // offset to this clock stays known within its bound), and their idle beacons are heard. One
+  // thread handles the bus at a time: Run and Preflight take it (BusTurn), the idle thread only
+  // while nobody else wants it.
   void IdleLoop();
   std::unique_lock<std::mutex> BusTurn();
 

@@ -69,13 +69,20 @@ inline constexpr int kNumLiveStreams = 7;
 /// "mocap", "plates", "belt", "button", "arm status", "arm commands", "controller".
 constexpr std::string_view LiveStreamName(LiveStream s) {
   switch (s) {
-    case LiveStream::kMocap: return "mocap";
-    case LiveStream::kPlates: return "plates";
-    case LiveStream::kBelt: return "belt";
-    case LiveStream::kButton: return "button";
-    case LiveStream::kArmStatus: return "arm status";
-    case LiveStream::kArmCommands: return "arm commands";
-    case LiveStream::kController: return "controller";
+    case LiveStream::kMocap:
+      return "mocap";
+    case LiveStream::kPlates:
+      return "plates";
+    case LiveStream::kBelt:
+      return "belt";
+    case LiveStream::kButton:
+      return "button";
+    case LiveStream::kArmStatus:
+      return "arm status";
+    case LiveStream::kArmCommands:
+      return "arm commands";
+    case LiveStream::kController:
+      return "controller";
   }
   return "?";
 }
@@ -135,7 +142,8 @@ class HealthMeter {
   void Fill(std::int64_t now_us, LiveStatus* s) {
     if (last_us_ >= 0 && now_us > last_us_) {
       for (std::size_t k = 0; k < counts_.size(); ++k) {
-        s->rate_hz[k] = static_cast<double>(counts_[k] - last_counts_[k]) * 1e6 / static_cast<double>(now_us - last_us_);
+        s->rate_hz[k] =
+            static_cast<double>(counts_[k] - last_counts_[k]) * 1e6 / static_cast<double>(now_us - last_us_);
       }
     }
     last_us_ = now_us;

@@ -37,7 +37,8 @@ store::FileLock LockParticipant(const std::string& db_path, const std::string& p
   store::FileLock lock = store::FileLock::TryAcquire(path);
   if (!lock.held()) {
     const std::string holder = store::LockHolder(path);
-    throw Error(db_path + ": participant '" + participant + "' already has a session running on this database (" +
+    throw Error(db_path + ": participant '" + participant +
+                "' already has a session running on this database (" +
                 (holder.empty() ? "its lock " + path + " is held" : holder) +
                 "): one session per participant at a time; quit that one (q at its prompt) to go on here");
   }

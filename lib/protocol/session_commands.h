@@ -21,7 +21,7 @@ struct SessionRunRequest {
   lab::LabKind lab{lab::LabKind::kSim};
   std::string lcm_url;
   bool fast{false}, yes{false};
-  bool line_mode{false};  // one line per event even on a terminal of 80 columns or more (no fixed screen)
+  bool line_mode{false};      // one line per event even on a terminal of 80 columns or more (no fixed screen)
   bool allow_lcm_ttl{false};  // lcm: take a udpm URL with ttl > 0 (README, Security and safety)
   comm::LabKeyChoice lab_key;  // lcm: --lab-key / --insecure-no-lab-key (comm/lab_key.h)
   std::uint64_t seed{1};

@@ -5,8 +5,8 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdarg>
 #include <cmath>
+#include <cstdarg>
 #include <string>
 
 #include "common/clock.h"
@@ -14,8 +14,8 @@
 
 namespace slb::protocol {
 
-TerminalConsole::TerminalConsole(const Protocol& protocol, bool ask, const std::atomic<bool>* interrupt, int in_fd,
-                                 std::FILE* out, bool line_mode)
+TerminalConsole::TerminalConsole(const Protocol& protocol, bool ask, const std::atomic<bool>* interrupt,
+                                 int in_fd, std::FILE* out, bool line_mode)
     : protocol_(protocol),
       ask_(ask),
       interrupt_(interrupt),
@@ -80,7 +80,8 @@ void TerminalConsole::Print(const std::string& text) {
   for (std::string& line : MessageLines(text)) model_.messages.push_back(std::move(line));
   if (model_.messages.size() > 2000) {  // the screen shows the latest; the log of the run is the database's
     const std::size_t drop = model_.messages.size() - 1000;
-    model_.messages.erase(model_.messages.begin(), model_.messages.begin() + static_cast<std::ptrdiff_t>(drop));
+    model_.messages.erase(model_.messages.begin(),
+                          model_.messages.begin() + static_cast<std::ptrdiff_t>(drop));
     logged_ = logged_ > drop ? logged_ - drop : 0;
   }
   if (screen()) {
@@ -126,7 +127,8 @@ void TerminalConsole::Refresh(bool force) {
   }
   if (!want && screen()) {
     LeaveScreen();
-    if (!model_.question.empty()) std::fprintf(out_, "  %s\n  > %s", model_.question.c_str(), model_.input.c_str());
+    if (!model_.question.empty())
+      std::fprintf(out_, "  %s\n  > %s", model_.question.c_str(), model_.input.c_str());
     std::fflush(out_);
     return;
   }
@@ -157,7 +159,8 @@ void TerminalConsole::LeaveScreen() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (!screen()) return;
   screen_mode_.Leave();
-  for (std::size_t i = logged_; i < model_.messages.size(); ++i) std::fprintf(out_, "  %s\n", model_.messages[i].c_str());
+  for (std::size_t i = logged_; i < model_.messages.size(); ++i)
+    std::fprintf(out_, "  %s\n", model_.messages[i].c_str());
   logged_ = model_.messages.size();
   std::fflush(out_);
 }
@@ -206,7 +209,8 @@ void TerminalConsole::Status(const std::string& text) {
   if (screen()) return;
   // Clipped to the width: a line that wrapped would scroll at every redraw.
   std::string shown = text;
-  if (cols_ > 1 && static_cast<int>(shown.size()) > cols_ - 1) shown.resize(static_cast<std::size_t>(cols_ - 1));
+  if (cols_ > 1 && static_cast<int>(shown.size()) > cols_ - 1)
+    shown.resize(static_cast<std::size_t>(cols_ - 1));
   std::fprintf(out_, "\r\033[K%s", shown.c_str());  // carriage return, erase to the end of the line
   std::fflush(out_);
   status_shown_ = true;
@@ -354,7 +358,8 @@ OperatorAction TerminalConsole::Decide(const OperatorPrompt& p) {
     model_.state = p.faults_in_a_row > 0 || not_started_ ? ScreenState::kFault : ScreenState::kReady;
     if (p.faults_in_a_row == 0 && !not_started_) model_.fault.clear();
     not_started_ = false;
-    model_.detail = p.plan != nullptr ? "waiting for the experimenter (Enter starts the countdown)" : "every trial done";
+    model_.detail =
+        p.plan != nullptr ? "waiting for the experimenter (Enter starts the countdown)" : "every trial done";
   }
   if (p.plan == nullptr) return DecideAfterLast(p);
   ShowTrial(p);
@@ -412,8 +417,8 @@ void TerminalConsole::ShowTrial(const OperatorPrompt& p) {
   // `session status` and the lab's processes say); the repetition is the task x condition's.
   {
     std::lock_guard<std::recursive_mutex> lock(mutex_);
-    model_.heading = Format("trial %d of %d, attempt %d   (%d of %d done)", plan.index + 1, p.total, p.attempt, p.done,
-                            p.total);
+    model_.heading = Format("trial %d of %d, attempt %d   (%d of %d done)", plan.index + 1, p.total,
+                            p.attempt, p.done, p.total);
     model_.trial = Describe(plan);
     model_.equipment = Banner(plan.condition);
     if (p.faults_in_a_row > 0 && model_.fault.empty()) model_.fault = p.last_fault;
@@ -423,7 +428,8 @@ void TerminalConsole::ShowTrial(const OperatorPrompt& p) {
   if (p.faults_in_a_row > 0) {
     // On the screen the fault's text stands above the messages while the state is FAULT.
     Print(screen() ? Format("  the last attempt faulted (%d in a row)\n", p.faults_in_a_row)
-                   : Format("  the last attempt faulted (%d in a row): %s\n", p.faults_in_a_row, p.last_fault.c_str()));
+                   : Format("  the last attempt faulted (%d in a row): %s\n", p.faults_in_a_row,
+                            p.last_fault.c_str()));
   }
   if (p.after_abort) Print("  the last attempt was aborted; Enter runs this trial again\n");
 }
@@ -532,8 +538,8 @@ void TerminalConsole::OnTrialStarted(const lab::TrialPlan& plan, std::int64_t tr
     model_.fault.clear();
     model_.detail = "starting the belt (Ctrl-C aborts)";
   }
-  Print(Format("  running trial %d, attempt %d (Ctrl-C aborts; stored as database id %lld)\n", plan.index + 1, attempt,
-               static_cast<long long>(trial_id)));
+  Print(Format("  running trial %d, attempt %d (Ctrl-C aborts; stored as database id %lld)\n", plan.index + 1,
+               attempt, static_cast<long long>(trial_id)));
   std::fflush(out_);
 }
 
@@ -543,9 +549,10 @@ void TerminalConsole::OnLive(const lab::LiveStatus& s) {
   model_.have_live = true;
   model_.state = s.stopping ? ScreenState::kStopping : ScreenState::kRunning;
   if (screen()) {
-    model_.detail = s.stopping ? Format("t %.1f / %.1f s: the belt is stopping (waiting for the treadmill to confirm)",
-                                        s.t_s, limit_s_)
-                               : Format("t %.1f / %.1f s   (Ctrl-C aborts the trial)", s.t_s, limit_s_);
+    model_.detail =
+        s.stopping ? Format("t %.1f / %.1f s: the belt is stopping (waiting for the treadmill to confirm)",
+                            s.t_s, limit_s_)
+                   : Format("t %.1f / %.1f s   (Ctrl-C aborts the trial)", s.t_s, limit_s_);
     Refresh(true);
     return;
   }
@@ -575,7 +582,8 @@ void TerminalConsole::OnTrialFinished(const lab::TrialPlan& plan, const TrialRes
     model_.detail = Format("trial %d ended after %.1f s: %s", plan.index + 1, r.outcome.duration_s,
                            std::string(model::TrialStatusName(r.status)).c_str());
     const auto i = static_cast<std::size_t>(plan.index);
-    if (i < model_.trials.size()) model_.trials[i].mark = r.status == model::TrialStatus::kCompleted ? '+' : '!';
+    if (i < model_.trials.size())
+      model_.trials[i].mark = r.status == model::TrialStatus::kCompleted ? '+' : '!';
   }
   Print(Format("  -> %s: %s after %.3f s%s%s\n", std::string(model::TrialStatusName(r.status)).c_str(),
                std::string(model::StopReasonName(r.outcome.reason)).c_str(), r.outcome.duration_s,

@@ -41,8 +41,8 @@ class TerminalConsole : public OperatorConsole {
   /// `ask`: false for --yes (every trial starts, a fault is retried once). `interrupt`: the flag
   /// Ctrl-C sets (null: none). `in_fd`/`out`: the terminal (stdin, stdout).
   /// `line_mode`: never the fixed screen (slb session run --line-mode).
-  TerminalConsole(const Protocol& protocol, bool ask, const std::atomic<bool>* interrupt = nullptr, int in_fd = 0,
-                  std::FILE* out = stdout, bool line_mode = false);
+  TerminalConsole(const Protocol& protocol, bool ask, const std::atomic<bool>* interrupt = nullptr,
+                  int in_fd = 0, std::FILE* out = stdout, bool line_mode = false);
   ~TerminalConsole() override;
   /// "participant P01, lab lcm": the screen's heading names what runs (line mode: not shown).
   void SetTitle(const std::string& title);
@@ -117,7 +117,8 @@ class TerminalConsole : public OperatorConsole {
   int cols_{0}, rows_{0};
   std::int64_t drawn_us_{0};
   std::size_t logged_{0};
-  bool not_started_{false};  // the last preflight found something missing: FAULT at the next prompt  // model_.messages printed on the normal screen so far
+  bool not_started_{false};  // the last preflight found something missing: FAULT at the next prompt  //
+                             // model_.messages printed on the normal screen so far
 };
 
 }  // namespace slb::protocol

@@ -68,7 +68,8 @@ class SessionPtyTest : public ::testing::Test {
   }
   std::vector<std::string> Command() const {
     // Line mode: these tests read the console's lines (the fixed screen: session_screen_test.cc).
-    return {kSlb, "session", "run", "--db", db_path_, "--participant", "P01", "--protocol", protocol_path_, "--line-mode"};
+    return {kSlb,  "session",    "run",          "--db",       db_path_, "--participant",
+            "P01", "--protocol", protocol_path_, "--line-mode"};
   }
   // The participant's only session, its events and trials.
   struct Stored {
@@ -235,22 +236,23 @@ TEST_F(SessionPtyTest, TheDatabaseIsFreeAtThePromptAndDuringTheRest) {
   // At the prompt: a participant added, another participant's session set up and quit.
   const std::string slb = kSlb + " ";
   auto add = [&](const std::string& id) {
-    return slb::testing::RunCommand(slb + "participant add --db " + db_path_ + " --id " + id + " --height 1.7 --mass 70");
+    return slb::testing::RunCommand(slb + "participant add --db " + db_path_ + " --id " + id +
+                                    " --height 1.7 --mass 70");
   };
   const slb::testing::CommandResult p02 = add("P02");
   EXPECT_EQ(p02.exit_code, 0) << p02.out;
   // ... but not a second session of the same participant (it would offer the same trials).
-  const slb::testing::CommandResult same = slb::testing::RunCommand(
-      "printf 'q\\n' | " + slb + "session run --db " + db_path_ + " --participant P01 --protocol " + protocol_path_ +
-      " --fast");
+  const slb::testing::CommandResult same =
+      slb::testing::RunCommand("printf 'q\\n' | " + slb + "session run --db " + db_path_ +
+                               " --participant P01 --protocol " + protocol_path_ + " --fast");
   EXPECT_EQ(same.exit_code, 2) << same.out;
   EXPECT_NE(same.out.find("participant 'P01' already has a session running on this database (pid " +
                           std::to_string(t.pid()) + " ("),
             std::string::npos)
       << same.out;
-  const slb::testing::CommandResult other = slb::testing::RunCommand(
-      "printf 'q\\n' | " + slb + "session run --db " + db_path_ + " --participant P02 --protocol " + protocol_path_ +
-      " --fast");
+  const slb::testing::CommandResult other =
+      slb::testing::RunCommand("printf 'q\\n' | " + slb + "session run --db " + db_path_ +
+                               " --participant P02 --protocol " + protocol_path_ + " --fast");
   EXPECT_EQ(other.exit_code, 0) << other.out;
   // During the rest.
   t.Type("\r");
@@ -267,7 +269,8 @@ TEST_F(SessionPtyTest, TheDatabaseIsFreeAtThePromptAndDuringTheRest) {
     EXPECT_EQ(refused.exit_code, 2) << refused.out;
     EXPECT_NE(refused.out.find("locked by another writer"), std::string::npos) << refused.out;
     EXPECT_NE(refused.out.find("pid " + std::to_string(::getpid()) + " ("), std::string::npos) << refused.out;
-    EXPECT_NE(refused.out.find("session_pty_test"), std::string::npos) << "the holder's command" << refused.out;
+    EXPECT_NE(refused.out.find("session_pty_test"), std::string::npos)
+        << "the holder's command" << refused.out;
     EXPECT_NE(refused.out.find("`slb participant add`"), std::string::npos) << refused.out;
     const std::size_t at = t.screen().size();
     t.Type("\r");
