@@ -8,7 +8,12 @@
 //   - Ctrl-C at the prompt quits with the session closed (session_end event, ended_utc set, exit 0);
 //   - Ctrl-C during the countdown starts nothing; during a trial it aborts the trial;
 //   - SIGTERM during the rest and SIGHUP during a trial end the run with the session closed
-//     (exit 128 + signal); a Ctrl-C or signal never leaves a trial 'running'.
+//     (exit 128 + signal); a Ctrl-C or signal never leaves a trial 'running';
+//   - the database is free while the session waits at its prompt or rests: another process adds
+//     a participant and sets up (and quits) another participant's session (a second session of
+//     the same participant is refused, naming the first's pid); while another writer
+//     holds it, Enter starts nothing and says who holds it (pid, command), and the refused writer
+//     is told the same and how to add a participant.
 #include <fcntl.h>
 #include <poll.h>
 #include <pty.h>
@@ -26,7 +31,10 @@
 #include <gtest/gtest.h>
 
 #include "store/database.h"
+#include "store/file_lock.h"
 #include "tests/protocol/fakes.h"
+#include "tests/support/pty_terminal.h"
+#include "tests/support/subprocess.h"
 
 namespace slb::protocol {
 namespace {
@@ -42,80 +50,11 @@ const char* const kProtocol =
     "[stop_rules]\nbutton_release = false\nfoot_lift = false\n"
     "[[tasks]]\nname = \"frontal_bow\"\n";
 
-class Terminal {
+// The terminal at 200 x 50 (tests/support/pty_terminal.h); screen(): everything written.
+class Terminal : public slb::testing::PtyTerminal {
  public:
-  explicit Terminal(const std::vector<std::string>& argv) {
-    winsize size{};
-    size.ws_col = 200;
-    size.ws_row = 50;
-    pid_ = ::forkpty(&master_, nullptr, nullptr, &size);
-    if (pid_ == 0) {
-      std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      ::execv(args[0], args.data());
-      ::_exit(127);
-    }
-  }
-  ~Terminal() {
-    if (pid_ > 0 && !exited_) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-    if (master_ >= 0) ::close(master_);
-  }
-  bool started() const { return pid_ > 0; }
-  pid_t pid() const { return pid_; }
-
-  // Reads the screen until `text` appears after `from` (a position in screen()), or `timeout_s`.
-  bool WaitFor(const std::string& text, double timeout_s = 10.0, std::size_t from = 0) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (screen_.find(text, from) == std::string::npos) {
-      if (std::chrono::steady_clock::now() > end) return false;
-      if (!Pump(50)) {
-        return screen_.find(text, from) != std::string::npos;
-      }
-    }
-    return true;
-  }
-  // Reads for `seconds`, whatever comes.
-  void Drain(double seconds) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < end && Pump(50)) {
-    }
-  }
-  void Type(const std::string& keys) { ASSERT_EQ(::write(master_, keys.data(), keys.size()), static_cast<ssize_t>(keys.size())); }
-  // Waits for the process to exit; its exit code (128 + signal when killed), -1 on timeout.
-  int Exit(double timeout_s = 10.0) {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (std::chrono::steady_clock::now() < end) {
-      Pump(20);
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        exited_ = true;
-        Drain(0.1);
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-    }
-    return -1;
-  }
-  const std::string& screen() const { return screen_; }
-
- private:
-  // False at end of output (the child closed the terminal).
-  bool Pump(int timeout_ms) {
-    pollfd p{master_, POLLIN, 0};
-    if (::poll(&p, 1, timeout_ms) <= 0) return true;
-    char buffer[4096];
-    const ssize_t n = ::read(master_, buffer, sizeof(buffer));
-    if (n <= 0) return false;
-    screen_.append(buffer, static_cast<std::size_t>(n));
-    return true;
-  }
-  int master_{-1};
-  pid_t pid_{-1};
-  bool exited_{false};
-  std::string screen_;
+  explicit Terminal(const std::vector<std::string>& argv) : PtyTerminal(argv, 200, 50) {}
+  const std::string& screen() const { return output(); }
 };
 
 class SessionPtyTest : public ::testing::Test {
@@ -128,7 +67,9 @@ class SessionPtyTest : public ::testing::Test {
     db.AddParticipant(testing::TestParticipant("P01"));
   }
   std::vector<std::string> Command() const {
-    return {kSlb, "session", "run", "--db", db_path_, "--participant", "P01", "--protocol", protocol_path_};
+    // Line mode: these tests read the console's lines (the fixed screen: session_screen_test.cc).
+    return {kSlb,  "session",    "run",          "--db",       db_path_, "--participant",
+            "P01", "--protocol", protocol_path_, "--line-mode"};
   }
   // The participant's only session, its events and trials.
   struct Stored {
@@ -287,6 +228,75 @@ TEST_F(SessionPtyTest, SigtermInTheRestAndSighupInATrialCloseTheSession) {
   ASSERT_FALSE(events.empty());
   EXPECT_EQ(events.back().kind, "session_end");
   EXPECT_NE(events.back().detail.find("ended by SIGHUP"), std::string::npos) << events.back().detail;
+}
+
+TEST_F(SessionPtyTest, TheDatabaseIsFreeAtThePromptAndDuringTheRest) {
+  Terminal t(Command());
+  ASSERT_TRUE(t.WaitFor("Enter = start trial 1")) << t.screen();
+  // At the prompt: a participant added, another participant's session set up and quit.
+  const std::string slb = kSlb + " ";
+  auto add = [&](const std::string& id) {
+    return slb::testing::RunCommand(slb + "participant add --db " + db_path_ + " --id " + id +
+                                    " --height 1.7 --mass 70");
+  };
+  const slb::testing::CommandResult p02 = add("P02");
+  EXPECT_EQ(p02.exit_code, 0) << p02.out;
+  // ... but not a second session of the same participant (it would offer the same trials).
+  const slb::testing::CommandResult same =
+      slb::testing::RunCommand("printf 'q\\n' | " + slb + "session run --db " + db_path_ +
+                               " --participant P01 --protocol " + protocol_path_ + " --fast");
+  EXPECT_EQ(same.exit_code, 2) << same.out;
+  EXPECT_NE(same.out.find("participant 'P01' already has a session running on this database (pid " +
+                          std::to_string(t.pid()) + " ("),
+            std::string::npos)
+      << same.out;
+  const slb::testing::CommandResult other =
+      slb::testing::RunCommand("printf 'q\\n' | " + slb + "session run --db " + db_path_ +
+                               " --participant P02 --protocol " + protocol_path_ + " --fast");
+  EXPECT_EQ(other.exit_code, 0) << other.out;
+  // During the rest.
+  t.Type("\r");
+  ASSERT_TRUE(t.WaitFor("rest 2 s")) << t.screen();
+  const slb::testing::CommandResult p03 = add("P03");
+  EXPECT_EQ(p03.exit_code, 0) << p03.out;
+  ASSERT_TRUE(t.WaitFor("Enter = start trial 2", 5)) << t.screen();
+  t.Drain(0.2);
+  // Another writer holds it (this test process): the refused writer is told who and what to do;
+  // Enter at the session's prompt starts nothing and says the same.
+  {
+    const store::FileLock held = store::FileLock::Acquire(db_path_, store::LockPathFor(db_path_));
+    const slb::testing::CommandResult refused = add("P04");
+    EXPECT_EQ(refused.exit_code, 2) << refused.out;
+    EXPECT_NE(refused.out.find("locked by another writer"), std::string::npos) << refused.out;
+    EXPECT_NE(refused.out.find("pid " + std::to_string(::getpid()) + " ("), std::string::npos) << refused.out;
+    EXPECT_NE(refused.out.find("session_pty_test"), std::string::npos)
+        << "the holder's command" << refused.out;
+    EXPECT_NE(refused.out.find("`slb participant add`"), std::string::npos) << refused.out;
+    const std::size_t at = t.screen().size();
+    t.Type("\r");
+    ASSERT_TRUE(t.WaitFor("nothing done: ", 10, at)) << t.screen();
+    EXPECT_TRUE(t.WaitFor("pid " + std::to_string(::getpid()), 2, at)) << t.screen();
+    EXPECT_EQ(t.screen().find("running trial 2", at), std::string::npos) << t.screen();
+  }
+  // Free again: Enter runs trial 2.
+  ASSERT_TRUE(t.WaitFor("Enter = start trial 2", 5, t.screen().rfind("nothing done: "))) << t.screen();
+  t.Drain(0.2);
+  t.Type("\r");
+  ASSERT_TRUE(t.WaitFor("running trial 2, attempt 1")) << t.screen();
+  ASSERT_TRUE(t.WaitFor("Enter = finish >")) << t.screen();
+  t.Drain(0.2);
+  t.Type("\r");
+  EXPECT_EQ(t.Exit(), 0) << t.screen();
+  store::OpenOptions ro;
+  ro.read_only = true;
+  store::Database db(db_path_, ro);
+  EXPECT_EQ(db.ListParticipants().size(), 3u);  // P01, P02, P03
+  const auto sessions = db.ListSessions("P01");
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_TRUE(sessions[0].ended_utc.has_value());
+  EXPECT_EQ(db.ListTrials(sessions[0].id).size(), 2u);
+  ASSERT_EQ(db.ListSessions("P02").size(), 1u);
+  EXPECT_TRUE(db.ListSessions("P02")[0].ended_utc.has_value());
 }
 
 }  // namespace
