@@ -67,7 +67,11 @@ int RunImportLcm(const std::vector<std::string>& args) {
   for (std::size_t i = 0; i < s.problems.size() && i < kShown; ++i)
     std::printf("  problem: %s\n", s.problems[i].c_str());
   if (s.problems.size() > kShown) std::printf("  ... and %zu more problems\n", s.problems.size() - kShown);
-  for (const std::int64_t id : s.trial_ids) std::printf("  trial %lld\n", static_cast<long long>(id));
+  for (const ingest::TrialImport& t : s.trials) {
+    std::printf("  trial %lld: %s%s%s\n", static_cast<long long>(t.trial_id),
+                std::string(model::TrialStatusName(t.status)).c_str(),
+                t.not_whole.empty() ? "" : ", not whole: ", t.not_whole.c_str());
+  }
   if (!s.damage.empty()) {  // --partial: what came before the damage is stored; the rest is not read
     std::fprintf(stderr, "slb import lcm: %s is damaged at %s; --partial: the events before it were imported\n",
                  logs[0].c_str(), s.damage.c_str());

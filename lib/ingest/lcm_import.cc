@@ -10,16 +10,17 @@
 #include <type_traits>
 
 #include "comm/channels.h"
-#include "comm/message_auth.h"
 #include "comm/lcm_log.h"
+#include "comm/message_auth.h"
 #include "comm/plausible.h"
 #include "comm/safe_decode.h"
 #include "comm/trial_wire.h"
 #include "common/error.h"
 #include "common/text.h"
-#include "model/study.h"
 #include "lab/wire_record.h"
+#include "model/study.h"
 #include "slb_lcm/trial_event_t.hpp"
+#include "store/completeness.h"
 #include "store/sample_io.h"
 
 namespace slb::ingest {
@@ -87,24 +88,41 @@ class Importer {
     }
   }
 
+  /// The sender of the event being handled: the lab key's sender id (0: no key, unknown).
+  void SetSender(std::uint64_t sender_id) { sender_ = comm::MessageOrigin{sender_id, 0}; }
+
+  // A sample of `stream`: refused (counted by the tally as the receiver's refusals are) when it does
+  // not decode or `convert` finds it implausible; `convert` calls Take before it stores anything.
   template <typename Message, typename Convert>
-  void OnSample(const comm::LcmLogEvent& e, Convert convert) {
+  void OnSample(const comm::LcmLogEvent& e, store::Stream stream, Convert convert) {
     if (!open_) return;
     Message m;
     std::string why;
-    if (!Decode(e, &m, &why)) return Malformed(e, why);
+    if (!Decode(e, &m, &why)) {
+      tally_.Refused(stream, lab::Refusal::kMalformed);
+      return Malformed(e, why);
+    }
     last_sample_utime_ = std::max(last_sample_utime_, m.utime);
     why_.clear();
-    if (!convert(m)) Malformed(e, why_.empty() ? "values out of range or not finite" : why_ + " (comm/plausible.h)");
+    if (!convert(m)) {
+      tally_.Refused(stream, why_.empty() ? lab::Refusal::kMalformed : lab::Refusal::kImplausible);
+      Malformed(e, why_.empty() ? "values out of range or not finite" : why_ + " (comm/plausible.h)");
+    }
+  }
+  // A checked message of `stream`, unit `index`, stamped `utime`: stored, or (a duplicate, a second
+  // sender's) counted by the tally and left out, as the live recorder does.
+  bool Take(store::Stream stream, int index, std::int64_t utime) {
+    return tally_.Arrived(stream, sender_, index, utime) == lab::StreamTally::Verdict::kRecord;
   }
 
   void OnMocap(const comm::LcmLogEvent& e) {
-    OnSample<slb_lcm::mocap_frame_t>(e, [&](const slb_lcm::mocap_frame_t& m) {
+    OnSample<slb_lcm::mocap_frame_t>(e, store::Stream::kMocap, [&](const slb_lcm::mocap_frame_t& m) {
       // The live recorder's bounds (comm/plausible.h) on the frame as sent.
       model::MarkerFrame frame(m.num_markers);
       for (int i = 0; i < m.num_markers; ++i) {
         frame.occluded[static_cast<std::size_t>(i)] = m.occluded[static_cast<std::size_t>(i)] ? 1 : 0;
-        for (int c = 0; c < 3; ++c) frame.position(c, i) = m.position[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)];
+        for (int c = 0; c < 3; ++c)
+          frame.position(c, i) = m.position[static_cast<std::size_t>(i)][static_cast<std::size_t>(c)];
       }
       if (!comm::PlausibleMarkers(frame, bounds_, &why_)) return false;
       const auto id = [&](const std::string& name) {
@@ -113,13 +131,14 @@ class Importer {
         return it->second;
       };
       if (!lab::ToSamples(m, open_->trial_id, m.utime, id, &mocap_rows_)) return false;
+      if (!Take(store::Stream::kMocap, 0, m.utime)) return true;
       for (const store::MocapSample& s : mocap_rows_) Insert(s, e.channel);
       return true;
     });
   }
   template <typename Message, typename Row>
-  void OnSimple(const comm::LcmLogEvent& e) {
-    OnSample<Message>(e, [&](const Message& m) {
+  void OnSimple(const comm::LcmLogEvent& e, store::Stream stream) {
+    OnSample<Message>(e, stream, [&](const Message& m) {
       Row row;
       if (!lab::ToSample(m, open_->trial_id, m.utime, &row)) return false;
       if constexpr (std::is_same_v<Row, store::ForcePlateSample>) {  // the live recorder's bounds
@@ -129,15 +148,22 @@ class Importer {
         r.origin_m = model::Vec3(row.origin_m[0], row.origin_m[1], row.origin_m[2]);
         if (!comm::PlausiblePlate(r, bounds_, &why_)) return false;
       }
+      int index = 0;  // the plate or arm (ToSample has checked its range)
+      if constexpr (std::is_same_v<Message, slb_lcm::force_plate_t>) index = m.plate;
+      if constexpr (std::is_same_v<Message, slb_lcm::arm_status_t> ||
+                    std::is_same_v<Message, slb_lcm::arm_command_t>)
+        index = m.arm;
+      if (!Take(stream, index, m.utime)) return true;
       Insert(row, e.channel);
       return true;
     });
   }
   void OnTreadmillStatus(const comm::LcmLogEvent& e) {
-    OnSample<slb_lcm::treadmill_t>(e, [&](const slb_lcm::treadmill_t& m) {
+    OnSample<slb_lcm::treadmill_t>(e, store::Stream::kTreadmill, [&](const slb_lcm::treadmill_t& m) {
       store::TreadmillSample row;
       if (!comm::PlausibleBelt(m.belt_speed, bounds_, &why_)) return false;
       if (!lab::ToSample(m, belt_command_mps_, open_->trial_id, m.utime, &row)) return false;
+      if (!Take(store::Stream::kTreadmill, 0, m.utime)) return true;
       Insert(row, e.channel);
       return true;
     });
@@ -204,6 +230,7 @@ class Importer {
                       std::to_string(spec.attempt) + " (lcm log)");
     writer_.emplace(db_);
     mocap_and_plate_rows_ = 0;
+    tally_.Begin(start.condition, options_.num_plates, options_.num_arms, t0);
   }
 
   void EndTrial(std::int64_t end_utime, std::optional<model::StopReason> reason, const std::string& problem) {
@@ -225,6 +252,16 @@ class Importer {
       add("no motion-capture or force-plate sample stored");
       reason.reset();
     }
+    // Each stream counted as live (stream_tally.h), against the rows now committed.
+    const std::int64_t trial_id = open_->trial_id;
+    const std::vector<store::StreamCompleteness> completeness = tally_.Finish(
+        duration_s.value_or(0.0), end_utime,
+        [&](store::Stream s) { return store::CountStoredMessages(db_, s, trial_id); }, options_.completeness);
+    std::string not_whole = store::NotWholeText(completeness);
+    if (!tally_.second_sender().empty())
+      not_whole +=
+          (not_whole.empty() ? "" : "; ") + std::string("a second sender of ") + tally_.second_sender();
+    if (!not_whole.empty()) add("not whole: " + not_whole);
     const model::StopReason r = reason.value_or(model::StopReason::kFault);
     char after[64];
     std::snprintf(after, sizeof after, "after %.3f s", duration_s.value_or(0.0));
@@ -234,7 +271,10 @@ class Importer {
       summary_->problems.push_back("trial " + std::to_string(open_->trial_id) + ": " + problems);
     }
     db_->AddEvent(summary_->session_id, open_->trial_id, end_utime, r, detail);
-    db_->FinishTrial(open_->trial_id, reason ? model::StatusFor(r) : model::TrialStatus::kIncomplete, r, duration_s);
+    const model::TrialStatus status =
+        reason ? model::StatusFor(r, not_whole.empty()) : model::TrialStatus::kIncomplete;
+    db_->FinishTrial(trial_id, status, r, duration_s, &completeness);
+    summary_->trials.push_back(TrialImport{trial_id, status, not_whole});
     mocap_and_plate_rows_ = 0;
     open_.reset();
   }
@@ -271,6 +311,8 @@ class Importer {
   std::int64_t last_sample_utime_{0};  // the latest message time stamp of the open trial
   long mocap_and_plate_rows_{0};       // of the open trial
   const comm::PlausibleBounds bounds_;
+  lab::StreamTally tally_;        // the open trial's streams, counted as the live runner counts them
+  comm::MessageOrigin sender_{};  // of the event being handled
   std::string why_;
 };
 
@@ -329,25 +371,26 @@ LcmImportSummary ImportLcmLog(const std::string& log_path, store::Database* db,
                                  " (the lab key refused it): left out");
       continue;
     }
+    importer.SetSender(auth ? auth->last_sender() : 0);
     const std::string& c = e.channel;
     if (c == comm::kTrialEventChannel)
       importer.OnTrialEvent(e);
     else if (c == comm::kMocapChannel)
       importer.OnMocap(e);
     else if (c == comm::kForcePlateChannel)
-      importer.OnSimple<slb_lcm::force_plate_t, store::ForcePlateSample>(e);
+      importer.OnSimple<slb_lcm::force_plate_t, store::ForcePlateSample>(e, store::Stream::kForcePlate);
     else if (c == comm::kTreadmillStatusChannel)
       importer.OnTreadmillStatus(e);
     else if (c == comm::kTreadmillCommandChannel)
       importer.OnTreadmillCommand(e);
     else if (c == comm::kButtonChannel)
-      importer.OnSimple<slb_lcm::button_t, store::ButtonSample>(e);
+      importer.OnSimple<slb_lcm::button_t, store::ButtonSample>(e, store::Stream::kButton);
     else if (c == comm::kArmStatusChannel)
-      importer.OnSimple<slb_lcm::arm_status_t, store::ArmStatusSample>(e);
+      importer.OnSimple<slb_lcm::arm_status_t, store::ArmStatusSample>(e, store::Stream::kArmStatus);
     else if (c == comm::kArmCommandChannel)
-      importer.OnSimple<slb_lcm::arm_command_t, store::ArmCommandSample>(e);
+      importer.OnSimple<slb_lcm::arm_command_t, store::ArmCommandSample>(e, store::Stream::kArmCommand);
     else if (c == comm::kControllerStatusChannel)
-      importer.OnSimple<slb_lcm::controller_status_t, store::ControllerSample>(e);
+      importer.OnSimple<slb_lcm::controller_status_t, store::ControllerSample>(e, store::Stream::kController);
   }
   summary.damage = log.damage();
   if (!summary.damage.empty()) summary.problems.push_back("the log is damaged at " + summary.damage);

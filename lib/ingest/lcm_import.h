@@ -28,6 +28,8 @@
 #include <vector>
 
 #include "comm/lab_key.h"
+#include "lab/stream_tally.h"
+#include "model/study.h"
 #include "store/database.h"
 
 namespace slb::ingest {
@@ -43,6 +45,19 @@ struct LcmImportOptions {
   // (MAC, replay) and its trailer removed before it is decoded; one that fails is counted, reported
   // and left out. None: the log's messages are taken as they are (an unauthenticated lab).
   std::optional<comm::LabKey> key;
+  // What makes a stream whole (lab/stream_tally.h: the live recorder's rules and defaults), and the
+  // units its expected counts are multiplied by: the lab's plates (sim::kNumPlates) and the
+  // backpack's arms (data/backpack.toml: two), as the live runner counts them.
+  lab::CompletenessRules completeness;
+  int num_plates{2};
+  int num_arms{2};
+};
+
+/// One imported trial: its status and, when a stream was not whole, what it missed.
+struct TrialImport {
+  std::int64_t trial_id{0};
+  model::TrialStatus status{model::TrialStatus::kIncomplete};
+  std::string not_whole;  // store::NotWholeText of its streams, and a second sender named; "" : whole
 };
 
 struct ChannelCount {
@@ -55,6 +70,7 @@ struct ChannelCount {
 struct LcmImportSummary {
   std::int64_t session_id{0};
   std::vector<std::int64_t> trial_ids;
+  std::vector<TrialImport> trials;  // in trial_ids' order
   long events{0};  // log events read
   std::map<std::string, ChannelCount> channels;
   long other_participant_trials{0};
@@ -73,6 +89,12 @@ struct LcmImportSummary {
 /// counted as malformed when outside the device's bounds); a trial with no motion-capture and no
 /// force-plate row, or an implausible duration (comm::PlausibleDuration), is stored incomplete
 /// (stop reason fault), never completed.
+/// Every stream of a trial is counted as the live runner counts it (lab::StreamTally, on the
+/// messages' own time stamps from treadmill_on to trial_end; the sender is the lab key's sender id
+/// with options.key, else unknown): its completeness rows are stored with the trial
+/// (store/completeness.h), and a trial with a stream that is not whole (too few messages, a gap,
+/// duplicates, a second sender) is stored incomplete with the reason, as live. A duplicate or a
+/// second sender's message is counted and not stored.
 LcmImportSummary ImportLcmLog(const std::string& log_path, store::Database* db,
                               const LcmImportOptions& options);
 

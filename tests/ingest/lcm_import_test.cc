@@ -4,7 +4,9 @@
 // whose marker-name length is INT32_MIN (the packet that made lcm-gen's decoder read 2 GB past its
 // buffer), a truncated force-plate payload, a trial_start whose detail is not JSON, an unknown stop
 // reason, non-finite samples, unknown channels, another participant's trial, a log cut in the middle
-// of an event; and files that are not logs at all get an error.
+// of an event; and files that are not logs at all get an error. Completeness (issue 22, as the
+// live recorder counts it): a log from which 1 s of one stream is deleted (the deleted messages
+// counted here, the reference) and a log with a second signed sender interleaved on one stream.
 #include "ingest/lcm_import.h"
 
 #include <gtest/gtest.h>
@@ -15,9 +17,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 
 #include "comm/channels.h"
+#include "comm/message_auth.h"
 #include "comm/trial_wire.h"
 #include "common/error.h"
 #include "model/study.h"
@@ -26,6 +30,7 @@
 #include "slb_lcm/mocap_frame_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
+#include "store/completeness.h"
 #include "store/sample_io.h"
 
 namespace slb::ingest {
@@ -40,6 +45,15 @@ class LogWriter {
   void Write(const std::string& channel, const Msg& m) {
     std::vector<unsigned char> buf(m.getEncodedSize());
     m.encode(buf.data(), 0, static_cast<int>(buf.size()));
+    Raw(channel, buf);
+  }
+  /// `m` on `channel` signed by `auth` (comm/message_auth.h: the payload and its trailer).
+  template <typename Msg>
+  void Signed(const std::string& channel, const Msg& m, comm::MessageAuth* auth) {
+    std::vector<unsigned char> buf = Encode(m);
+    const std::size_t n = buf.size();
+    buf.resize(n + comm::kAuthTrailerBytes);
+    auth->Sign(channel, buf.data(), n, buf.data() + n);
     Raw(channel, buf);
   }
   void Raw(const std::string& channel, std::vector<unsigned char> bytes) {
@@ -92,6 +106,56 @@ slb_lcm::mocap_frame_t Frame(std::int64_t utime) {
   m.position = {{0.0, 0.1, 0.9}, {0.0, -0.1, 0.9}};
   m.occluded = {0, 1};
   return m;
+}
+
+// One HOnly trial of `seconds` at the lab's rates (comm/channels.h: 100 Hz motion capture, plates,
+// belt and button), every message signed by `auth` when given; `drop(channel, t_us)` leaves a
+// message out (counted in `*dropped`); `extra` (when given) adds a second sender's motion capture,
+// 5 ms after each of the first's.
+struct TrialLog {
+  int trial{0};
+  std::int64_t t0{0};
+  double seconds{3.0};
+  comm::MessageAuth* auth{nullptr};
+  comm::MessageAuth* extra{nullptr};
+  std::function<bool(const std::string&, std::int64_t)> drop = [](const std::string&, std::int64_t) {
+    return false;
+  };
+};
+int WriteTrial(LogWriter* w, const TrialLog& t) {
+  int dropped = 0;
+  const auto put = [&](const std::string& channel, const auto& m, std::int64_t utime) {
+    if (t.drop(channel, utime - t.t0)) {
+      ++dropped;
+      return;
+    }
+    if (t.auth != nullptr)
+      w->Signed(channel, m, t.auth);
+    else
+      w->Write(channel, m);
+  };
+  put(comm::kTrialEventChannel, comm::ToMessage(t.t0 - 1000, Start(t.trial, "P01", model::Condition::kHOnly)),
+      t.t0 - 1000);
+  put(comm::kTrialEventChannel, comm::MakeEvent(t.t0, t.trial, comm::kEventTreadmillOn, ""), t.t0 - 1000);
+  const int n = static_cast<int>(std::lround(t.seconds * 100));
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t u = t.t0 + 10'000 * i;
+    put(comm::kMocapChannel, Frame(u), u);
+    if (t.extra != nullptr) w->Signed(comm::kMocapChannel, Frame(u + 5000), t.extra);
+    put(comm::kForcePlateChannel, Plate(u, 0, -400), u);
+    put(comm::kForcePlateChannel, Plate(u, 1, -300), u);
+    put(comm::kTreadmillStatusChannel, slb_lcm::treadmill_t{u, -0.039, 0.0, 0, 0, 0}, u);
+    put(comm::kButtonChannel, slb_lcm::button_t{u, true, 0, 0, 0, 0}, u);
+  }
+  const std::int64_t end = t.t0 + static_cast<std::int64_t>(std::llround(t.seconds * 1e6));
+  put(comm::kTrialEventChannel, comm::MakeEvent(end, t.trial, comm::kEventTrialEnd, "timeout"), t.t0 - 1000);
+  return dropped;
+}
+
+const store::StreamCompleteness& Of(const std::vector<store::StreamCompleteness>& rows, store::Stream s) {
+  for (const auto& r : rows)
+    if (r.stream == s) return r;
+  throw Error(std::string("no completeness row for ") + store::StreamTable(s));
 }
 
 class LcmImportTest : public ::testing::Test {
@@ -326,6 +390,113 @@ TEST_F(LcmImportTest, RefusesFilesThatAreNotLogsAndAbsentParticipants) {
     EXPECT_NE(std::string(e.what()).find("name: P09"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(db.ListParticipants().empty());  // nothing written
+}
+
+// 1 s of motion capture deleted from a 3 s trial (the frames from 1.0 s to 2.0 s, counted here as
+// they are left out): the trial is stored incomplete, its stop reason kept, naming the stream, how
+// many of how many arrived and the gap; a second trial of the same log, whole, is completed.
+TEST_F(LcmImportTest, ASecondOfOneStreamMissingIsNotWhole) {
+  const std::string log = Path("gap.lcm");
+  const std::int64_t t0 = 1'700'000'000'000'000;
+  int deleted = 0;
+  {
+    LogWriter w(log);
+    TrialLog t;
+    t.t0 = t0;
+    t.drop = [](const std::string& channel, std::int64_t t_us) {
+      return channel == comm::kMocapChannel && t_us >= 1'000'000 && t_us < 2'000'000;
+    };
+    deleted = WriteTrial(&w, t);
+    TrialLog whole;
+    whole.trial = 1;
+    whole.t0 = t0 + 10'000'000;
+    EXPECT_EQ(WriteTrial(&w, whole), 0);
+  }
+  ASSERT_EQ(deleted, 100);  // 1 s at 100 Hz
+  store::Database db(Path("gap.db"));
+  LcmImportOptions options;
+  options.participant = "P01";
+  const LcmImportSummary s = ImportLcmLog(log, &db, options);
+  ASSERT_EQ(s.trials.size(), 2u);
+
+  const store::Trial cut = db.GetTrial(s.trials[0].trial_id);
+  EXPECT_EQ(cut.status, model::TrialStatus::kIncomplete);
+  EXPECT_EQ(s.trials[0].status, model::TrialStatus::kIncomplete);
+  EXPECT_EQ(cut.stop_reason, model::StopReason::kTimeout);  // what the log says happened, kept
+  const auto rows = store::ReadCompleteness(&db, cut.id);
+  ASSERT_EQ(rows.size(), store::kNumStreams);
+  const store::StreamCompleteness& mocap = Of(rows, store::Stream::kMocap);
+  EXPECT_EQ(mocap.expected, 300);  // 3 s x 100 Hz
+  EXPECT_EQ(mocap.arrived, 300 - deleted);
+  EXPECT_EQ(mocap.stored, 300 - deleted);
+  EXPECT_EQ(mocap.gaps, 1);
+  EXPECT_NEAR(mocap.longest_gap_ms, 10.0 * (deleted + 1), 1e-9);  // 0.99 s to 2.00 s
+  EXPECT_NE(mocap.missing.find("200 of 300 expected messages arrived"), std::string::npos) << mocap.missing;
+  EXPECT_NE(mocap.missing.find("a gap of 1010 ms"), std::string::npos) << mocap.missing;
+  ASSERT_EQ(mocap.senders.size(), 1u);
+  EXPECT_EQ(mocap.senders[0].sender_id, 0u);  // no key: the sender is unknown
+  for (const auto& r : rows) {
+    if (r.stream != store::Stream::kMocap) {
+      EXPECT_EQ(r.missing, "") << store::StreamTable(r.stream);
+    }
+  }
+  EXPECT_EQ(Of(rows, store::Stream::kForcePlate).expected, 600);  // two plates
+  EXPECT_EQ(Of(rows, store::Stream::kForcePlate).arrived, 600);
+  EXPECT_EQ(Of(rows, store::Stream::kArmStatus).expected, 0);  // HOnly: no arms
+  const std::string named = std::string(store::StreamTable(store::Stream::kMocap)) + ": 200 of 300";
+  EXPECT_NE(s.trials[0].not_whole.find(named), std::string::npos) << s.trials[0].not_whole;
+  std::string all;
+  for (const std::string& p : s.problems) all += p + "\n";
+  EXPECT_NE(all.find("not whole: " + named), std::string::npos) << all;
+
+  const store::Trial whole = db.GetTrial(s.trials[1].trial_id);
+  EXPECT_EQ(whole.status, model::TrialStatus::kCompleted);
+  EXPECT_EQ(s.trials[1].not_whole, "");
+  const auto whole_rows = store::ReadCompleteness(&db, whole.id);
+  ASSERT_EQ(whole_rows.size(), store::kNumStreams);
+  EXPECT_EQ(Of(whole_rows, store::Stream::kMocap).arrived, 300);
+  EXPECT_EQ(store::NotWholeText(whole_rows), "");
+}
+
+// With the lab key, a second sender's motion capture interleaved with the lab's: counted, not
+// stored, and the trial is not whole, both senders named (their ids in the signed trailers).
+TEST_F(LcmImportTest, ASecondSenderOnOneStreamIsNotWhole) {
+  const std::string log = Path("two.lcm");
+  comm::LabKey key;
+  for (std::size_t i = 0; i < key.bytes.size(); ++i) key.bytes[i] = static_cast<std::uint8_t>(7 * i + 1);
+  constexpr std::uint64_t kLab = 0x1111222233334444, kOther = 0x5555666677778888;
+  comm::MessageAuth lab(key, kLab), other(key, kOther);
+  {
+    LogWriter w(log);
+    TrialLog t;
+    t.t0 = 1'700'000'000'000'000;
+    t.auth = &lab;
+    t.extra = &other;
+    WriteTrial(&w, t);
+  }
+  store::Database db(Path("two.db"));
+  LcmImportOptions options;
+  options.participant = "P01";
+  options.key = key;
+  const LcmImportSummary s = ImportLcmLog(log, &db, options);
+  ASSERT_EQ(s.trials.size(), 1u);
+  const store::Trial t = db.GetTrial(s.trials[0].trial_id);
+  EXPECT_EQ(t.status, model::TrialStatus::kIncomplete);
+  EXPECT_EQ(store::ReadMocapFrames(&db, t.id).size(), 300u);  // the lab's frames only
+  const auto rows = store::ReadCompleteness(&db, t.id);
+  const store::StreamCompleteness& mocap = Of(rows, store::Stream::kMocap);
+  ASSERT_EQ(mocap.senders.size(), 2u);
+  EXPECT_EQ(mocap.senders[0].sender_id, kLab);
+  EXPECT_EQ(mocap.senders[0].messages, 300);
+  EXPECT_EQ(mocap.senders[1].sender_id, kOther);
+  EXPECT_EQ(mocap.senders[1].messages, 300);
+  EXPECT_EQ(mocap.arrived, 300);
+  EXPECT_NE(mocap.missing.find("2 senders"), std::string::npos) << mocap.missing;
+  EXPECT_EQ(Of(rows, store::Stream::kForcePlate).senders.size(), 1u);
+  const std::string& why = s.trials[0].not_whole;
+  EXPECT_NE(why.find("sender 1111222233334444"), std::string::npos) << why;
+  EXPECT_NE(why.find("sender 5555666677778888"), std::string::npos) << why;
+  EXPECT_NE(why.find(comm::kMocapChannel), std::string::npos) << why;
 }
 
 }  // namespace
