@@ -5,6 +5,7 @@
 // imported trials must have the same tasks, conditions, stop reasons and durations, nearly the same
 // rows per stream (the logger and the runner see the trial's first and last messages in their own
 // order), and `slb export csv`'s CoM-SUP and CoP-SUP means (the report's metrics) must agree.
+// Each trial's completeness rows (stream_tally.h) agree with the live ones and every trial is whole.
 // `slb sway` then measures an imported trial. Bad input: a file that is no log, exit 2. Every
 // process signs with a fresh lab key: the log of the authenticated lab is imported with it (--key),
 // and under another key nothing is.
@@ -13,6 +14,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -22,6 +24,7 @@
 #include <string>
 
 #include "analysis/io/csv.h"
+#include "store/completeness.h"
 #include "store/database.h"
 #include "store/sample_io.h"
 #include "tests/support/lab_key_env.h"
@@ -140,6 +143,38 @@ TEST_F(LcmImportCliTest, LoggedSessionImportsLikeTheLiveRecording) {
       EXPECT_NEAR(ny, nx, std::max(30.0, 0.02 * nx)) << "stream " << static_cast<int>(s);
     }
   }
+  // Completeness (issue 22): the importer counts each stream as the live runner does (one
+  // StreamTally), so the imported trials' rows agree with the live recording's (expected from the
+  // durations above, arrived from the same bus, seen by the logger and the runner from their own
+  // edges) and every trial of this clean session is whole, as it was live.
+  for (std::size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE(model::ConditionName(live_trials[i].spec.condition));
+    const auto x = store::ReadCompleteness(&a, live_trials[i].id);
+    const auto y = store::ReadCompleteness(&b, imported_trials[i].id);
+    ASSERT_EQ(x.size(), store::kNumStreams);
+    ASSERT_EQ(y.size(), store::kNumStreams);
+    EXPECT_EQ(store::NotWholeText(x), "");
+    EXPECT_EQ(store::NotWholeText(y), "");
+    for (std::size_t k = 0; k < store::kNumStreams; ++k) {
+      SCOPED_TRACE(store::StreamTable(x[k].stream));
+      ASSERT_EQ(y[k].stream, x[k].stream);
+      const double ex = static_cast<double>(x[k].expected), ax = static_cast<double>(x[k].arrived);
+      EXPECT_NEAR(static_cast<double>(y[k].expected), ex, std::max(30.0, 0.02 * ex));
+      EXPECT_NEAR(static_cast<double>(y[k].arrived), ax, std::max(30.0, 0.02 * ax));
+      EXPECT_EQ(y[k].stored, y[k].arrived);
+      EXPECT_EQ(y[k].duplicates, 0);
+      ASSERT_EQ(y[k].senders.size(), x[k].senders.size());
+      // Both name the lab's processes by the sender ids in their signed trailers.
+      for (std::size_t j = 0; j < y[k].senders.size(); ++j)
+        EXPECT_EQ(y[k].senders[j].sender_id, x[k].senders[j].sender_id);
+    }
+  }
+  EXPECT_EQ(imp.out.find("not whole"), std::string::npos) << imp.out;
+  for (const store::Trial& t : imported_trials) {
+    const std::string line = "trial " + std::to_string(t.id) + ": completed";
+    EXPECT_NE(imp.out.find(line), std::string::npos) << imp.out;
+  }
+
   // Arms: in NoComp and Comp only; the controller's status in Comp only.
   EXPECT_EQ(store::CountSamples(&b, store::Stream::kArmStatus, imported_trials[0].id), 0);
   EXPECT_GT(store::CountSamples(&b, store::Stream::kArmStatus, imported_trials[1].id), 4000);
