@@ -5,8 +5,8 @@
 // refused by reason, and who sent them. `missing` says what makes the stream not whole ("" : whole);
 // a trial with a stream that is not whole is not `completed` (model::StatusFor). Written in the
 // transaction that ends the trial (Database::FinishTrial), read by `session status` and the analysis.
-// A trial without rows here was not counted at the source (an import, the in-process lab, a file
-// older than version 4).
+// A trial without rows here was not counted at the source (a C3D import, the in-process lab, a file
+// older than version 4); the live LCM runner and `slb import lcm` count every trial.
 #pragma once
 
 #include <cstdint>
