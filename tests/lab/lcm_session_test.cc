@@ -90,12 +90,32 @@ void WriteProtocol(const std::string& path, const std::string& conditions) {
        "[[tasks]]\nname = \"frontal_bow\"\nstance = \"feet side by side\"\ndescription = \"keep the button pressed\"\n";
 }
 
+// Starts `argv` with stderr into `err_file` (and stdout into `out_file`).
+pid_t SpawnWithStderr(const std::vector<std::string>& argv, const std::string& out_file,
+                      const std::string& err_file) {
+  std::string command = "exec";
+  for (const std::string& a : argv) command += " '" + a + "'";
+  return Spawn({"/bin/sh", "-c", command + " 2>'" + err_file + "'"}, out_file);
+}
+
 class LcmSession : public ::testing::Test {
  protected:
   void SetUp() override {
     db_path_ = dir_.File("study.db");
     store::Database db(db_path_);
     db.AddParticipant(testutil::TestParticipant("P01"));
+  }
+  // slb-lab --session on `url`, its stderr in `err` (its stdout in lab.out).
+  pid_t StartLab(const std::string& url, const std::string& err) {
+    return SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url}, dir_.File("lab.out"), err);
+  }
+  // `slb session run --lab lcm` of P01 on `url` with `protocol`, answered with one Enter (the
+  // trial; then the end of its input quits), its output in runner.out.
+  pid_t StartRunner(const std::string& url, const std::string& protocol) {
+    testutil::WriteBytes(dir_.File("enter.txt"), "\n");
+    return Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01", "--protocol",
+                  protocol, "--lab", "lcm", "--lcm-url", url},
+                 dir_.File("runner.out"), dir_.File("enter.txt"));
   }
   testutil::TempDir dir_;
   std::string db_path_;
@@ -230,14 +250,6 @@ TEST_F(LcmSession, RunsTheProtocolOverLcmAndRecordsEveryStream) {
   sqlite3_close(db);
 }
 
-// Starts `argv` with stderr into `err_file` (and stdout into `out_file`).
-pid_t SpawnWithStderr(const std::vector<std::string>& argv, const std::string& out_file,
-                      const std::string& err_file) {
-  std::string command = "exec";
-  for (const std::string& a : argv) command += " '" + a + "'";
-  return Spawn({"/bin/sh", "-c", command + " 2>'" + err_file + "'"}, out_file);
-}
-
 // Waits up to `seconds` for `text` in `file`.
 bool WaitForText(const std::string& file, const std::string& text, double seconds) {
   for (int i = 0; i < static_cast<int>(seconds * 50); ++i) {
@@ -269,15 +281,11 @@ TEST_F(LcmSession, AControllerStoppedMidTrialHoldsAndTheRunnerSaysTheBeltTheArms
   const std::string protocol = dir_.File("lcm_comp.toml");
   WriteProtocol(protocol, "\"Comp\"");
   const std::string lab_err = dir_.File("lab.err"), ctl_err = dir_.File("ctl.err");
-  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
-                                    dir_.File("lab.out"), lab_err);
+  const pid_t lab = StartLab(url, lab_err);
   const pid_t ctl = SpawnWithStderr({kApps + "slb-controller/slb-controller", "--session", "--lcm-url", url},
                                     dir_.File("ctl.out"), ctl_err);
   usleep(300000);
-  testutil::WriteBytes(dir_.File("enter.txt"), "\n");  // one Enter: the trial; then the end of input quits
-  const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
-                             dir_.File("runner.out"), dir_.File("enter.txt"));
+  const pid_t runner = StartRunner(url, protocol);  // one Enter: the trial; then the end of input quits
   ASSERT_TRUE(
       WaitForText(ctl_err,
                   "slb-controller: trial 1 (frontal_bow Comp, participant P01): the controller drives "
@@ -331,13 +339,9 @@ TEST_F(LcmSession, ALabStoppedMidTrialStopsTheBeltSaysSoAndExitsNonZero) {
   const std::string protocol = dir_.File("lcm_nocomp.toml");
   WriteProtocol(protocol, "\"NoComp\"");
   const std::string lab_err = dir_.File("lab.err");
-  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
-                                    dir_.File("lab.out"), lab_err);
+  const pid_t lab = StartLab(url, lab_err);
   usleep(300000);
-  testutil::WriteBytes(dir_.File("enter.txt"), "\n");
-  const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
-                             dir_.File("runner.out"), dir_.File("enter.txt"));
+  const pid_t runner = StartRunner(url, protocol);
   ASSERT_TRUE(WaitForText(lab_err, "slb-lab: trial 1 (frontal_bow NoComp, participant P01): on the belt", 10))
       << testutil::ReadBytes(lab_err);
   usleep(600000);
@@ -363,13 +367,9 @@ TEST_F(LcmSession, ARunnerFrozenPastTheTimeLimitIsNeverACompletedTrial) {
   const std::string protocol = dir_.File("lcm_frozen.toml");
   WriteProtocol(protocol, "\"HOnly\"");
   const std::string lab_err = dir_.File("lab.err");
-  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
-                                    dir_.File("lab.out"), lab_err);
+  const pid_t lab = StartLab(url, lab_err);
   usleep(300000);
-  testutil::WriteBytes(dir_.File("enter.txt"), "\n");
-  const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
-                             dir_.File("runner.out"), dir_.File("enter.txt"));
+  const pid_t runner = StartRunner(url, protocol);
   ASSERT_TRUE(WaitForText(lab_err, "slb-lab: trial 1 (frontal_bow HOnly, participant P01): on the belt", 10))
       << testutil::ReadBytes(lab_err);
   usleep(500000);
@@ -430,8 +430,7 @@ TEST_F(LcmSession, AFloodThatLosesRowsNeverLeavesACompletedTrial) {
   const std::string protocol = dir_.File("lcm_flood.toml");
   WriteProtocol(protocol, "\"HOnly\"");
   const std::string lab_err = dir_.File("lab.err");
-  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
-                                    dir_.File("lab.out"), lab_err);
+  const pid_t lab = StartLab(url, lab_err);
   usleep(300000);
   testutil::WriteBytes(dir_.File("enter.txt"), "\n");
   const pid_t runner =
@@ -508,15 +507,11 @@ TEST_F(LcmSession, ASecondLabOnTheBusEndsTheTrialNamingBothSenders) {
   const std::string protocol = dir_.File("lcm_two_labs.toml");
   WriteProtocol(protocol, "\"NoComp\"");
   const std::string lab_err = dir_.File("lab.err");
-  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
-                                    dir_.File("lab.out"), lab_err);
+  const pid_t lab = StartLab(url, lab_err);
   const pid_t second = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
                                        dir_.File("lab2.out"), dir_.File("lab2.err"));
   usleep(300000);
-  testutil::WriteBytes(dir_.File("enter.txt"), "\n");
-  const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
-                             dir_.File("runner.out"), dir_.File("enter.txt"));
+  const pid_t runner = StartRunner(url, protocol);
   EXPECT_GE(ExitWithin(runner, 30), 0);
   kill(lab, SIGTERM);
   kill(second, SIGTERM);
@@ -555,8 +550,7 @@ TEST_F(LcmSession, ASpoofedMocapStreamFromAProcessHoldingTheKeyEndsTheTrial) {
   const std::string protocol = dir_.File("lcm_spoof.toml");
   WriteProtocol(protocol, "\"HOnly\"");
   const std::string lab_err = dir_.File("lab.err");
-  const pid_t lab = SpawnWithStderr({kApps + "slb-lab/slb-lab", "--session", "--lcm-url", url},
-                                    dir_.File("lab.out"), lab_err);
+  const pid_t lab = StartLab(url, lab_err);
   comm::LabKeyChoice choice;
   comm::Bus spoofer(url, comm::ResolveLabKey(choice));
   ASSERT_NE(spoofer.auth(), nullptr) << "the spoofer holds the key";
@@ -571,10 +565,7 @@ TEST_F(LcmSession, ASpoofedMocapStreamFromAProcessHoldingTheKeyEndsTheTrial) {
     ++spoofed;
   });
   usleep(300000);
-  testutil::WriteBytes(dir_.File("enter.txt"), "\n");
-  const pid_t runner = Spawn({kApps + "slb/slb", "session", "run", "--db", db_path_, "--participant", "P01",
-                              "--protocol", protocol, "--lab", "lcm", "--lcm-url", url},
-                             dir_.File("runner.out"), dir_.File("enter.txt"));
+  const pid_t runner = StartRunner(url, protocol);
   ASSERT_TRUE(WaitForText(lab_err, "slb-lab: trial 1 (frontal_bow HOnly, participant P01): on the belt", 10))
       << testutil::ReadBytes(lab_err);
   const std::int64_t start = BusClockUs();
