@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "comm/channels.h"
-#include "comm/lab_key.h"
+#include "comm/bus_options.h"
 #include "common/data_file.h"
 #include "common/error.h"
 #include "common/numbers.h"
@@ -18,18 +18,10 @@ int main(int argc, char** argv) {
   return RunMain("slb-controller", [&] {
     lab::ControllerProcessOptions o;
     bool summary = false;
-    std::string lab_config, lab_key;
+    std::string lab_config;
     Options opts("slb-controller", "[options]", "The 1 kHz balance controller over LCM.");
-    opts.Value("lcm-url", &o.lcm_url, "URL", "LCM provider URL (empty: udpm://239.255.76.67:7667?ttl=0)")
-        .Flag("allow-lcm-ttl", &o.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
-        .Value("lab-key", &lab_key, "FILE", "the lab key file (slb lab keygen; mode 0600; empty: $SLB_LAB_KEY): signs and verifies every LCM message")
-        .Value("test-clock-offset", &o.test_clock_offset_us, "US",
-               "tests only: run this process's clock ahead by US microseconds, as another machine's (default 0)")
-        .Range(-1e12, 1e12)
-        .Value("test-clock-drift", &o.test_clock_drift_ppm, "PPM", "tests only: and drifting by PPM (default 0)")
-        .Range(-1000, 1000)
-        .Flag("insecure-no-lab-key", &o.lab_key.insecure, "run without a lab key: messages unauthenticated, anyone on the bus can command the lab (also SLB_INSECURE_NO_LAB_KEY=1)")
-        .Value("duration", &o.duration_s, "S", "seconds to run (0 = until SIGINT/SIGTERM; --session: 0 unless given, it serves until stopped)").Range(0, 1e7)
+    comm::AddBusOptions(opts, &o.bus, comm::BusRole::kLabProcess);
+    opts.Value("duration", &o.duration_s, "S", "seconds to run (0 = until SIGINT/SIGTERM; --session: 0 unless given, it serves until stopped)").Range(0, 1e7)
         .Value("height", &o.height_m, "M", "participant height, m (the controller's model)").Range(0.5, 2.5)
         .Value("mass", &o.mass_kg, "KG", "participant mass, kg").Range(20, 300)
         .Value("horizon", &o.horizon, "N", "MPC stages (0 = data/mpc.toml's)").Range(0, model::kMaxHorizon)
@@ -42,9 +34,7 @@ int main(int argc, char** argv) {
         .Flag("summary-json", &summary, "print a JSON summary at exit");
     if (!opts.Parse(std::vector<std::string>(argv + 1, argv + argc))) return 0;
     if (o.session && !opts.Given("duration")) o.duration_s = 0;  // a session's controller runs until stopped
-    o.lab_key.file = lab_key;
-    std::string key_words;
-    comm::ResolveLabKey(o.lab_key, &key_words);  // refused here, before the start-up line, when there is none
+    const std::string key_words = comm::ResolveBusKey(o.bus);  // refused here, before the start-up line, when there is none
     if (o.arm_backend != lab::ArmBackend::kKortex && opts.Given("lab-config")) {
       throw Error("--lab-config needs --arm-backend kortex");
     }
@@ -60,7 +50,7 @@ int main(int argc, char** argv) {
                  VersionText().c_str(), what.c_str(),
                  o.arm_backend == lab::ArmBackend::kKortex ? "driven here over Kortex" : "the lab's, over LCM",
                  horizon.c_str(), o.rt_priority,
-                 o.lcm_url.empty() ? comm::kDefaultLcmUrl : o.lcm_url.c_str(), key_words.c_str(), comm::kMocapChannel,
+                 o.bus.lcm_url.empty() ? comm::kDefaultLcmUrl : o.bus.lcm_url.c_str(), key_words.c_str(), comm::kMocapChannel,
                  comm::kArmStatusChannel, comm::kTrialEventChannel, comm::kArmCommandChannel,
                  comm::kControllerStatusChannel, DataDir().string().c_str(),
                  o.duration_s > 0 ? ("for " + FormatNumber(o.duration_s) + " s").c_str() : "until SIGINT/SIGTERM/SIGHUP");

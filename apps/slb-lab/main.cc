@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "comm/channels.h"
-#include "comm/lab_key.h"
+#include "comm/bus_options.h"
 #include "common/data_file.h"
 #include "common/error.h"
 #include "common/numbers.h"
@@ -21,18 +21,10 @@ int main(int argc, char** argv) {
     bool summary = false;
     std::optional<double> start_belt;
     lab::ArmBackend arms = lab::ArmBackend::kSim;
-    std::string lab_config, addresses, lab_key;
+    std::string lab_config, addresses;
     Options opts("slb-lab", "[options]", "The virtual lab in real time over LCM: one trial, or a session's lab (--session).");
-    opts.Value("lcm-url", &o.lcm_url, "URL", "LCM provider URL (empty: udpm://239.255.76.67:7667?ttl=0)")
-        .Flag("allow-lcm-ttl", &o.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
-        .Value("lab-key", &lab_key, "FILE", "the lab key file (slb lab keygen; mode 0600; empty: $SLB_LAB_KEY): signs and verifies every LCM message")
-        .Value("test-clock-offset", &o.test_clock_offset_us, "US",
-               "tests only: run this process's clock ahead by US microseconds, as another machine's (default 0)")
-        .Range(-1e12, 1e12)
-        .Value("test-clock-drift", &o.test_clock_drift_ppm, "PPM", "tests only: and drifting by PPM (default 0)")
-        .Range(-1000, 1000)
-        .Flag("insecure-no-lab-key", &o.lab_key.insecure, "run without a lab key: messages unauthenticated, anyone on the bus can command the lab (also SLB_INSECURE_NO_LAB_KEY=1)")
-        .Flag("session", &o.session, "serve `slb session run --lab lcm`: idle until the runner starts a trial")
+    comm::AddBusOptions(opts, &o.bus, comm::BusRole::kLabProcess);
+    opts.Flag("session", &o.session, "serve `slb session run --lab lcm`: idle until the runner starts a trial")
         .Value("duration", &o.duration_s, "S", "seconds to run (one trial: simulated time; --session: lifetime, 0 unless given; 0 = until a signal)")
         .Range(0, 1e7)
         .Choice("task", &o.task, model::kTasks, model::TaskName, "the bow (one trial)")
@@ -56,9 +48,7 @@ int main(int argc, char** argv) {
         .Flag("summary-json", &summary, "print a JSON summary at exit");
     if (!opts.Parse(std::vector<std::string>(argv + 1, argv + argc))) return 0;
     if (o.session && !opts.Given("duration")) o.duration_s = 0;  // a session's lab runs until stopped
-    o.lab_key.file = lab_key;
-    std::string key_words;
-    comm::ResolveLabKey(o.lab_key, &key_words);  // refused here, before the start-up line, when there is none
+    const std::string key_words = comm::ResolveBusKey(o.bus);  // refused here, before the start-up line, when there is none
     o.kortex_arms = arms == lab::ArmBackend::kKortex;
     if (!o.kortex_arms && (opts.Given("lab-config") || opts.Given("kortex-address"))) {
       throw Error("--lab-config and --kortex-address need --arms kortex");
@@ -82,7 +72,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "slb-lab (%s): %s; arms %s; LCM %s; %s; listens to %s, %s, %s; publishes %s, %s, %s, %s, %s, %s; data %s; %s\n",
                  VersionText().c_str(), what.c_str(),
-                 o.kortex_arms ? "served over Kortex" : "over LCM", o.lcm_url.empty() ? comm::kDefaultLcmUrl : o.lcm_url.c_str(),
+                 o.kortex_arms ? "served over Kortex" : "over LCM", o.bus.lcm_url.empty() ? comm::kDefaultLcmUrl : o.bus.lcm_url.c_str(),
                  key_words.c_str(),
                  comm::kTrialEventChannel, comm::kArmCommandChannel, comm::kTreadmillCommandChannel, comm::kMocapChannel,
                  comm::kForcePlateChannel, comm::kTreadmillStatusChannel, comm::kButtonChannel, comm::kArmStatusChannel,

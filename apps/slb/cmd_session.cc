@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "command.h"
+#include "comm/bus_options.h"
 #include "common/options.h"
 #include "protocol/session_commands.h"
 
@@ -18,7 +19,8 @@ constexpr const char* kUsage =
 
 int RunCommand(const std::vector<std::string>& args) {
   protocol::SessionRunRequest r;
-  std::string protocol_file, lab_key;
+  std::string protocol_file;
+  comm::BusOptions bus;
   Options o("slb session run", "--db FILE --participant ID [options]",
             "Runs the protocol's trials for the participant, resuming at the first trial that is not done\n"
             "(completed or skipped) in any earlier session of this protocol. Before each trial: Enter = start,\n"
@@ -38,12 +40,9 @@ int RunCommand(const std::vector<std::string>& args) {
       .Choice(
           "lab", &r.lab, lab::kLabKinds, lab::LabKindName,
           "sim: the virtual lab in this process; lcm: the lab's processes over LCM (slb-lab --session and "
-          "slb-controller --session, or the real lab's bridges); this process records every stream")
-      .Value("lcm-url", &r.lcm_url, "URL", "LCM URL of the lcm lab (empty: udpm://239.255.76.67:7667?ttl=0)")
-      .Flag("allow-lcm-ttl", &r.allow_lcm_ttl, "take an --lcm-url with ttl > 0 (refused otherwise: see README, Security and safety)")
-      .Value("lab-key", &lab_key, "FILE", "the lab key file (slb lab keygen; mode 0600; empty: $SLB_LAB_KEY): --lab lcm: signs and verifies every LCM message")
-      .Flag("insecure-no-lab-key", &r.lab_key.insecure, "run without a lab key: messages unauthenticated, anyone on the bus can command the lab (also SLB_INSECURE_NO_LAB_KEY=1)")
-      .Flag("line-mode", &r.line_mode,
+          "slb-controller --session, or the real lab's bridges); this process records every stream");
+  comm::AddBusOptions(o, &bus, comm::BusRole::kRunner);  // --lab lcm only
+  o.Flag("line-mode", &r.line_mode,
             "one line per event even on a terminal of 80 columns or more (the fixed screen is shown on a "
             "terminal of at least 80 x 24; line mode below that and off a terminal)")
       .Flag("fast", &r.fast, "do not pace the virtual lab, the countdown and the rest at real time")
@@ -54,7 +53,9 @@ int RunCommand(const std::vector<std::string>& args) {
       .Value("seed", &r.seed, "S", "random seed of the virtual lab, stored with the session");
   if (!o.Parse(args)) return 0;
   r.protocol_path = protocol_file;
-  r.lab_key.file = lab_key;
+  r.lcm_url = bus.lcm_url;
+  r.allow_lcm_ttl = bus.allow_lcm_ttl;
+  r.lab_key = bus.lab_key;
   const protocol::RunSummary s = protocol::RunSession(r, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   std::printf("\n%s\n", protocol::SummaryLine(s).c_str());
   return protocol::ExitCode(s);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -43,8 +44,8 @@ struct Unwrap<std::optional<T>> {
 
 template <typename T>
 T Convert(const std::string& text, const std::string& what, double lo, double hi) {
-  if constexpr (std::is_same_v<T, std::string>) {
-    return text;
+  if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, std::filesystem::path>) {
+    return T(text);
   } else if constexpr (std::is_same_v<T, double>) {
     return ParseNumber(text, what, lo, hi);
   } else if constexpr (std::is_unsigned_v<T>) {
@@ -63,6 +64,8 @@ template <typename T>
 std::string DefaultText(const T& v) {
   if constexpr (std::is_same_v<T, std::string>) {
     return v;
+  } else if constexpr (std::is_same_v<T, std::filesystem::path>) {
+    return v.string();
   } else if constexpr (std::is_floating_point_v<T>) {
     return FormatNumber(v);
   } else {
@@ -98,7 +101,7 @@ template <typename T>
 Options& Options::Value(const std::string& name, T* target, const std::string& value_name, const std::string& help) {
   using V = typename Unwrap<T>::type;
   Spec& s = Add(name, value_name, help);
-  s.numeric = !std::is_same_v<V, std::string>;
+  s.numeric = !std::is_same_v<V, std::string> && !std::is_same_v<V, std::filesystem::path>;
   if constexpr (Unwrap<T>::optional) {
     if (target->has_value()) s.default_text = DefaultText(**target);
   } else {
@@ -112,6 +115,7 @@ Options& Options::Value(const std::string& name, T* target, const std::string& v
 }
 
 template Options& Options::Value(const std::string&, std::string*, const std::string&, const std::string&);
+template Options& Options::Value(const std::string&, std::filesystem::path*, const std::string&, const std::string&);
 template Options& Options::Value(const std::string&, double*, const std::string&, const std::string&);
 template Options& Options::Value(const std::string&, int*, const std::string&, const std::string&);
 template Options& Options::Value(const std::string&, long*, const std::string&, const std::string&);

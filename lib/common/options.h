@@ -44,7 +44,7 @@ class Options {
 
   /// --name without a value; sets *target true when given.
   Options& Flag(const std::string& name, bool* target, const std::string& help);
-  /// --name VALUE. T: std::string, double, int, std::int64_t, std::uint64_t, or std::optional of one
+  /// --name VALUE. T: std::string, std::filesystem::path, double, int, std::int64_t, std::uint64_t, or std::optional of one
   /// of them (left empty when not given). The target's value before Parse is the default.
   template <typename T>
   Options& Value(const std::string& name, T* target, const std::string& value_name, const std::string& help);

@@ -340,8 +340,8 @@ class KortexArmsIo final : public ArmsIo {
 
 // The URL, refused when its ttl lets the lab's packets leave the machine (comm::CheckLcmUrl).
 std::string CheckedUrl(const ControllerProcessOptions& o) {
-  const std::string url = o.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : o.lcm_url;
-  const std::string ttl_warning = comm::CheckLcmUrl(url, o.allow_lcm_ttl);
+  const std::string url = o.bus.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : o.bus.lcm_url;
+  const std::string ttl_warning = comm::CheckLcmUrl(url, o.bus.allow_lcm_ttl);
   if (!ttl_warning.empty()) Say("%s", ttl_warning.c_str());
   return url;
 }
@@ -426,7 +426,7 @@ ControllerProcess::ControllerProcess(const ControllerProcessOptions& o)
       sys_(model::PaperModel(table_, o.height_m, o.mass_kg, backpack_)),
       cfg_(control::ControllerConfig::Load(dir_)),
       capacity_(static_cast<std::size_t>((o.duration_s > 0 ? o.duration_s : 600.0) * 1000) + 16),
-      bus_(CheckedUrl(o), comm::ResolveLabKey(o.lab_key)),
+      bus_(CheckedUrl(o), comm::ResolveLabKey(o.bus.lab_key)),
       subs_(&bus_, "slb-controller"),
       commands_(&bus_, &stamp_),
       status_pub_(&bus_, comm::kControllerStatusChannel, slb_lcm::controller_status_t{}) {
@@ -691,8 +691,8 @@ ControllerProcessSummary ControllerProcess::Summary(double seconds) const {
 }  // namespace
 
 ControllerProcessSummary RunControllerProcess(const ControllerProcessOptions& options) {
-  if (options.test_clock_offset_us != 0 || options.test_clock_drift_ppm != 0) {
-    SetBusClockSkewForTest(options.test_clock_offset_us, options.test_clock_drift_ppm);
+  if (options.bus.test_clock_offset_us != 0 || options.bus.test_clock_drift_ppm != 0) {
+    SetBusClockSkewForTest(options.bus.test_clock_offset_us, options.bus.test_clock_drift_ppm);
   }
   return ControllerProcess(options).Run();
 }

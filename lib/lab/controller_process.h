@@ -39,18 +39,13 @@
 #include <filesystem>
 #include <string>
 
-#include "comm/lab_key.h"
+#include "comm/bus_options.h"
 #include "lab/controller_summary.h"
 
 namespace slb::lab {
 
 struct ControllerProcessOptions {
-  std::string lcm_url;             // empty: comm::kDefaultLcmUrl
-  bool allow_lcm_ttl{false};       // take a udpm URL with ttl > 0 (with a warning); else refused
-  comm::LabKeyChoice lab_key;      // --lab-key / --insecure-no-lab-key (comm/lab_key.h)
-  // Tests only: this process's clock as another machine's, ahead by the offset and drifting
-  // (common/clock.h SetBusClockSkewForTest; --test-clock-offset, --test-clock-drift).
-  double test_clock_offset_us{0}, test_clock_drift_ppm{0};
+  comm::BusOptions bus;            // --lcm-url, the lab key, the test clock skew (comm/bus_options.h)
   std::filesystem::path data_dir;  // empty: slb::DataDir()
   double duration_s{10};           // 0 = until SIGINT/SIGTERM
   double height_m{1.74}, mass_kg{73.7};  // the participant (one-trial mode)

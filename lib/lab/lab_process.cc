@@ -387,7 +387,7 @@ class LabProcess {
         data_dir_(o.data_dir.empty() ? DataDir() : o.data_dir),
         res_(sim::LabResources::Load(data_dir_)),
         rack_(o.kortex_arms ? MakeKortexRack(o, res_, data_dir_) : nullptr),
-        bus_(CheckedUrl(o), comm::ResolveLabKey(o.lab_key)),
+        bus_(CheckedUrl(o), comm::ResolveLabKey(o.bus.lab_key)),
         subs_(&bus_, "slb-lab") {
     h_.session = o.session;
     if (!rack_) subs_.Add<slb_lcm::arm_command_t>(comm::kArmCommandChannel, [this](const auto& m) { h_.OnArm(m); });
@@ -405,7 +405,7 @@ class LabProcess {
         clock_errors_us_.push_back(static_cast<float>(std::abs(h_.clock.sync().OffsetAt(arrival) - truth)));
       }
     });
-    if (o.test_clock_offset_us != 0 || o.test_clock_drift_ppm != 0) clock_errors_us_.reserve(1 << 16);
+    if (o.bus.test_clock_offset_us != 0 || o.bus.test_clock_drift_ppm != 0) clock_errors_us_.reserve(1 << 16);
     if (o.start_belt_mps) h_.belt_command = *o.start_belt_mps;
   }
 
@@ -430,8 +430,8 @@ class LabProcess {
  private:
   // The URL, refused when its ttl lets the lab's packets leave the machine (comm::CheckLcmUrl).
   static std::string CheckedUrl(const LabProcessOptions& o) {
-    const std::string url = o.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : o.lcm_url;
-    const std::string ttl_warning = comm::CheckLcmUrl(url, o.allow_lcm_ttl);
+    const std::string url = o.bus.lcm_url.empty() ? std::string(comm::kDefaultLcmUrl) : o.bus.lcm_url;
+    const std::string ttl_warning = comm::CheckLcmUrl(url, o.bus.allow_lcm_ttl);
     if (!ttl_warning.empty()) std::fprintf(stderr, "slb-lab: %s\n", ttl_warning.c_str());
     return url;
   }
@@ -559,8 +559,8 @@ class LabProcess {
 }  // namespace
 
 LabProcessSummary RunLabProcess(const LabProcessOptions& o) {
-  if (o.test_clock_offset_us != 0 || o.test_clock_drift_ppm != 0) {
-    SetBusClockSkewForTest(o.test_clock_offset_us, o.test_clock_drift_ppm);
+  if (o.bus.test_clock_offset_us != 0 || o.bus.test_clock_drift_ppm != 0) {
+    SetBusClockSkewForTest(o.bus.test_clock_offset_us, o.bus.test_clock_drift_ppm);
   }
   return LabProcess(o).Run();
 }

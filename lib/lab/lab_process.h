@@ -32,19 +32,14 @@
 #include <nlohmann/json.hpp>
 
 #include "comm/bus_trust.h"
-#include "comm/lab_key.h"
+#include "comm/bus_options.h"
 #include "comm/lcm_datagram.h"
 #include "model/study.h"
 
 namespace slb::lab {
 
 struct LabProcessOptions {
-  std::string lcm_url;             // empty: comm::kDefaultLcmUrl
-  bool allow_lcm_ttl{false};       // take a udpm URL with ttl > 0 (with a warning); else refused
-  comm::LabKeyChoice lab_key;      // --lab-key / --insecure-no-lab-key (comm/lab_key.h)
-  // Tests only: this process's clock as another machine's, ahead by the offset and drifting
-  // (common/clock.h SetBusClockSkewForTest; --test-clock-offset, --test-clock-drift).
-  double test_clock_offset_us{0}, test_clock_drift_ppm{0};
+  comm::BusOptions bus;            // --lcm-url, the lab key, the test clock skew (comm/bus_options.h)
   std::filesystem::path data_dir;  // empty: slb::DataDir()
   bool session{false};
   double duration_s{10};           // one trial: simulated time; session: lifetime (0 = until a signal)

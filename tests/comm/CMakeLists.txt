@@ -2,6 +2,9 @@ slb_add_test(NAME comm_test SOURCES translate_test.cc DEPS slb_comm LABELS unit)
 # Real processes over LCM (needs the two executables built first).
 slb_add_test(NAME comm_multiprocess_test SOURCES multiprocess_test.cc DEPS slb_common slb_comm slb_lcm_msgs nlohmann_json::nlohmann_json
              LABELS integration NEEDS slb-lab slb-controller)
+# The bus options declared once (comm/bus_options.h), and the three processes refusing alike.
+slb_add_test(NAME comm_bus_options_test SOURCES bus_options_test.cc DEPS slb_comm
+             LABELS integration NEEDS slb-lab slb-controller slb)
 # The allocation-free LCM publisher of the 1 kHz loops (counts every malloc).
 slb_add_test(NAME comm_publisher_test SOURCES publisher_test.cc ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cc
              DEPS slb_comm LABELS unit)
