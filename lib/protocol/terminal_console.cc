@@ -94,6 +94,7 @@ void TerminalConsole::Print(const std::string& text) {
 
 void TerminalConsole::Ask(const std::string& text) {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
+  Quiet(false);  // the answer is echoed
   std::string q;
   for (const std::string& line : MessageLines(text)) {
     if (line == ">") continue;
@@ -147,8 +148,12 @@ void TerminalConsole::Draw() {
 }
 
 void TerminalConsole::EnterScreen() {
+  echo_off_.Leave();  // the screen's mode has echo off too, and saves the terminal's own modes
   screen_mode_.Enter(in_fd_, out_);
-  if (!screen()) return;
+  if (!screen()) {
+    Quiet(quiet_);
+    return;
+  }
   status_shown_ = false;
   Draw();
 }
@@ -159,10 +164,21 @@ void TerminalConsole::LeaveScreen() {
   std::lock_guard<std::recursive_mutex> lock(mutex_);
   if (!screen()) return;
   screen_mode_.Leave();
+  Quiet(quiet_);  // a trial running when the terminal shrank below 80 columns: echo stays off
   for (std::size_t i = logged_; i < model_.messages.size(); ++i)
     std::fprintf(out_, "  %s\n", model_.messages[i].c_str());
   logged_ = model_.messages.size();
   std::fflush(out_);
+}
+
+void TerminalConsole::Quiet(bool on) {
+  std::lock_guard<std::recursive_mutex> lock(mutex_);
+  quiet_ = on;
+  if (on && tty_in_ && !screen()) {
+    echo_off_.Enter(in_fd_);
+  } else {
+    echo_off_.Leave();
+  }
 }
 
 void TerminalConsole::UpdateTrials(const OperatorPrompt& p) {
@@ -470,6 +486,7 @@ OperatorAction TerminalConsole::AskAboutTrial(const OperatorPrompt& p) {
 }
 
 void TerminalConsole::OnCountdown(const lab::TrialPlan&, int left) {
+  Quiet(true);
   {
     std::lock_guard<std::recursive_mutex> lock(mutex_);
     model_.state = ScreenState::kCountdown;
@@ -494,6 +511,7 @@ void TerminalConsole::OnRest(const lab::TrialPlan* next, int left) {
     resting_ = false;
     return;
   }
+  Quiet(true);
   if (!resting_) {
     DiscardTypeAhead();  // an Enter typed during the trial does not end the rest
     resting_ = true;
@@ -528,6 +546,7 @@ bool TerminalConsole::RestEndRequested() {
 }
 
 void TerminalConsole::OnTrialStarted(const lab::TrialPlan& plan, std::int64_t trial_id, int attempt) {
+  Quiet(true);
   EndStatus();
   announced_ = false;
   limit_s_ = plan.max_duration_s;

@@ -15,7 +15,8 @@
 //     columns switches to line mode (and back at 80 or more);
 //   - line mode, everywhere else: one line per event; the live line, countdown and rest redrawn
 //     in place (\r, erase to end of line, clipped to the terminal's width so it never wraps) only
-//     on a terminal; off a terminal (a log file, a pipe) the live line is left out and the
+//     on a terminal, where keys typed from the countdown to the next prompt are not echoed (tty.h
+//     EchoOff, restored like the screen); off a terminal (a log file, a pipe) the live line is left out and the
 //     countdown and rest are one line each.
 // On leaving the screen the messages it showed are printed on the normal screen, so the log of
 // the run stays in the terminal's history.
@@ -92,6 +93,10 @@ class TerminalConsole : public OperatorConsole {
   void Draw();  // the screen's frame, now (mutex_ held)
   void EnterScreen();
   void LeaveScreen();
+  /// Line mode, stdin a terminal: echo off (`on`) from the countdown to the next prompt, so keys
+  /// typed during the countdown, the trial and the rest never show in the live line (they are
+  /// discarded before the prompt anyway); back on (`!on`) for the prompt's answer.
+  void Quiet(bool on);
   void UpdateTrials(const OperatorPrompt& p);
 
   const Protocol& protocol_;
@@ -112,6 +117,8 @@ class TerminalConsole : public OperatorConsole {
   // The fixed screen.
   std::recursive_mutex mutex_;  // the model and the drawing (OnLive may come from the executor's thread)
   ScreenMode screen_mode_;
+  EchoOff echo_off_;    // line mode's echo off (Quiet)
+  bool quiet_{false};   // between the countdown and the next prompt
   ScreenModel model_;
   std::string title_;
   int cols_{0}, rows_{0};

@@ -15,9 +15,11 @@ namespace {
 std::atomic<bool> g_resized{false};
 void OnResize(int) { g_resized.store(true); }
 
-// What the one screen mode changed, for the restore at exit (atexit, std::terminate).
+// What the one terminal mode (the screen's, or line mode's echo off) changed, for the restore at
+// exit (atexit, std::terminate).
 struct Saved {
   bool active{false};
+  bool screen{false};  // the alternate screen was entered on out_fd
   int in_fd{-1};
   int out_fd{-1};
   termios modes{};
@@ -28,8 +30,10 @@ std::terminate_handler g_previous_terminate = nullptr;
 void Restore() {
   if (!g_saved.active) return;
   g_saved.active = false;
-  static const char kLeave[] = "\033[0m\033[?25h\033[?1049l";  // colours off, cursor shown, normal screen
-  [[maybe_unused]] const ssize_t n = ::write(g_saved.out_fd, kLeave, sizeof(kLeave) - 1);
+  if (g_saved.screen) {
+    static const char kLeave[] = "\033[0m\033[?25h\033[?1049l";  // colours off, cursor shown, normal screen
+    [[maybe_unused]] const ssize_t n = ::write(g_saved.out_fd, kLeave, sizeof(kLeave) - 1);
+  }
   ::tcsetattr(g_saved.in_fd, TCSADRAIN, &g_saved.modes);
 }
 
@@ -37,6 +41,29 @@ void RestoreAndTerminate() {
   Restore();
   if (g_previous_terminate != nullptr) g_previous_terminate();
   std::abort();
+}
+
+// Saves in_fd's modes for Restore (registered once with atexit and std::terminate) and turns
+// `off` (local mode flags) off; false when in_fd is not a terminal or another mode is held.
+bool Change(int in_fd, int out_fd, tcflag_t off, bool screen) {
+  static const bool registered = [] {
+    std::atexit(Restore);
+    g_previous_terminate = std::set_terminate(RestoreAndTerminate);
+    return true;
+  }();
+  (void)registered;
+  if (g_saved.active) return false;
+  termios modes{};
+  if (::tcgetattr(in_fd, &modes) != 0) return false;
+  g_saved = Saved{true, screen, in_fd, out_fd, modes};
+  termios changed = modes;
+  changed.c_lflag &= ~off;
+  if ((off & ICANON) != 0) {  // keys read one by one
+    changed.c_cc[VMIN] = 1;
+    changed.c_cc[VTIME] = 0;
+  }
+  ::tcsetattr(in_fd, TCSADRAIN, &changed);
+  return true;
 }
 
 }  // namespace
@@ -65,20 +92,8 @@ bool TakeResize() { return g_resized.exchange(false); }
 
 void ScreenMode::Enter(int in_fd, std::FILE* out) {
   if (entered_) return;
-  static const bool registered = [] {
-    std::atexit(Restore);
-    g_previous_terminate = std::set_terminate(RestoreAndTerminate);
-    return true;
-  }();
-  (void)registered;
-  termios modes{};
-  if (::tcgetattr(in_fd, &modes) != 0) return;
-  g_saved = Saved{true, in_fd, ::fileno(out), modes};
-  termios raw = modes;
-  raw.c_lflag &= ~static_cast<tcflag_t>(ICANON | ECHO);  // keys read one by one, never echoed
-  raw.c_cc[VMIN] = 1;
-  raw.c_cc[VTIME] = 0;
-  ::tcsetattr(in_fd, TCSADRAIN, &raw);
+  // Keys read one by one, never echoed.
+  if (!Change(in_fd, ::fileno(out), static_cast<tcflag_t>(ICANON | ECHO), /*screen=*/true)) return;
   std::fflush(out);
   std::fputs("\033[?1049h\033[H\033[2J", out);  // the alternate screen, cleared
   std::fflush(out);
@@ -90,6 +105,19 @@ void ScreenMode::Leave() {
   if (!entered_) return;
   entered_ = false;
   std::fflush(out_);
+  Restore();
+}
+
+void EchoOff::Enter(int in_fd) {
+  if (entered_) return;
+  // Line editing kept (Enter still ends a line, tcflush still discards), nothing echoed, not even
+  // the newline (ECHONL).
+  entered_ = Change(in_fd, -1, static_cast<tcflag_t>(ECHO | ECHONL), /*screen=*/false);
+}
+
+void EchoOff::Leave() {
+  if (!entered_) return;
+  entered_ = false;
   Restore();
 }
 

@@ -344,6 +344,48 @@ TEST_F(SessionScreenTest, LineModeAt70Columns) {
   EXPECT_GT(redraws, 10) << "the live line, the countdown and the rest are redrawn in place";
 }
 
+// Line mode on a terminal (--line-mode at 100 columns): keys typed during the countdown and the
+// trial are not echoed into the live line (the terminal's echo is off from the countdown to the
+// next prompt, and on again for the prompt's answer), they answer no prompt (the type-ahead
+// discard), and the echo is on after the run whether it quit at a prompt or ended by SIGTERM in a
+// trial. The pty's echo is the kernel's line discipline: with ECHO on, the keys would be in the output.
+TEST_F(SessionScreenTest, LineModeOnATerminalDoesNotEchoKeysTypedDuringATrial) {
+  for (const bool sigterm : {false, true}) {
+    SCOPED_TRACE(sigterm ? "SIGTERM in a trial" : "quit at the prompt");
+    PtyTerminal t(Command({"--lab", "sim", "--line-mode"}), 100, 30);
+    ASSERT_TRUE(t.WaitFor("Enter = start trial")) << t.output();  // 1, then 2 (the second run resumes)
+    t.Drain(0.2);
+    EXPECT_TRUE(t.Modes().c_lflag & ECHO) << "echo at the prompt";
+    ASSERT_TRUE(t.Type("\r"));
+    ASSERT_TRUE(t.WaitFor("starting in")) << t.output();
+    ASSERT_TRUE(t.Type("QJQJ"));  // during the countdown
+    ASSERT_TRUE(t.WaitFor("running trial")) << t.output();
+    ASSERT_TRUE(t.WaitFor("t 1.")) << t.output();
+    EXPECT_FALSE(t.Modes().c_lflag & ECHO) << "echo in the trial";
+    EXPECT_TRUE(t.Modes().c_lflag & ICANON) << "line editing kept";
+    ASSERT_TRUE(t.Type("ZKZK s\r"));  // during the trial: would skip trial 2 if it were read
+    t.Drain(0.3);
+    if (sigterm) {
+      ::kill(t.pid(), SIGTERM);
+      EXPECT_EQ(t.Exit(), 128 + SIGTERM) << t.output();
+    } else {
+      ASSERT_TRUE(t.WaitFor("Enter = start trial 2", 15)) << t.output();  // the rest not ended by the Enter
+      t.Drain(0.2);
+      EXPECT_TRUE(t.Modes().c_lflag & ECHO) << "echo at the next prompt";
+      ASSERT_TRUE(t.Type("q\r"));
+      EXPECT_EQ(t.Exit(), 0) << t.output();
+      EXPECT_EQ(t.output().find("  skipped frontal_bow"), std::string::npos)
+          << "a key typed in the trial answered" << t.output();
+    }
+    EXPECT_EQ(t.output().find("\033[?1049h"), std::string::npos) << "line mode, not the screen";
+    EXPECT_EQ(t.output().find("QJQJ"), std::string::npos) << "echoed in the countdown: " << t.output();
+    EXPECT_EQ(t.output().find("ZKZK"), std::string::npos) << "echoed in the trial: " << t.output();
+    const termios modes = t.Modes();
+    EXPECT_TRUE(modes.c_lflag & ECHO) << "echo restored at exit";
+    EXPECT_TRUE(modes.c_lflag & ICANON);
+  }
+}
+
 TEST_F(SessionScreenTest, LineModeWhenPiped) {
   const slb::testing::CommandResult r =
       slb::testing::RunCommand("printf '\\nq\\n' | " + kSlb + " session run --db " + db_path_ +
