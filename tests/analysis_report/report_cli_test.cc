@@ -15,6 +15,8 @@
 #include <sqlite3.h>
 
 #include "analysis/io/csv.h"
+#include "tests/support/small_disk.h"
+#include "tests/support/test_files.h"
 #include "tests/analysis_report/report_fixture.h"
 
 namespace {
@@ -218,8 +220,7 @@ TEST_F(ReportCliTest, ALinkedSubfolderInsideOutIsRefusedAndItsTargetUntouched) {
 // `unshare -m`, so nothing is mounted outside this test): exit 3, "disk full", and no figure and no
 // 0-byte file left in the output folder.
 TEST_F(ReportCliTest, ADiskThatFillsDuringTheFiguresSaysDiskFullAndLeavesNoFigure) {
-  if (::geteuid() != 0 || std::system("unshare -m true 2>/dev/null") != 0)
-    GTEST_SKIP() << "needs root and unshare -m";
+  if (!slb::testing::SmallDiskPossible()) GTEST_SKIP() << "needs root and unshare -m";
   Result r = RunSlb("report --db " + Db() + " --out " + Path("full_sizes"));
   ASSERT_EQ(r.code, 0) << r.out;
   const auto stats = std::filesystem::file_size(std::filesystem::path(Path("full_sizes")) / "stats.json");
@@ -227,17 +228,14 @@ TEST_F(ReportCliTest, ADiskThatFillsDuringTheFiguresSaysDiskFullAndLeavesNoFigur
   const std::string mnt = Path("full_mnt"), seen = Path("full_seen");
   std::filesystem::create_directories(mnt);
   std::filesystem::create_directories(seen);
-  const std::string script = "mount -t tmpfs -o size=" + std::to_string(room_kib) + "k tmpfs " + mnt +
-                             " && " + std::string(SLB_CLI_PATH) + " report --db " + Db() + " --out " + mnt +
-                             "/rep > " + seen + "/out.txt 2>&1; echo \\$? > " + seen + "/rc; find " + mnt +
-                             "/rep -type f -size 0 > " + seen + "/empty; find " + mnt +
-                             "/rep/figures -name '*.png' -o -name '*.svg' > " + seen +
-                             "/figures 2>/dev/null; true";
-  ASSERT_EQ(std::system(("unshare -m sh -c \"" + script + "\"").c_str()), 0);
-  auto read = [&](const char* name) {
-    std::ifstream in(seen + "/" + name);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
+  ASSERT_EQ(slb::testing::RunOnSmallDisk(
+                mnt, static_cast<long>(room_kib),
+                std::string(SLB_CLI_PATH) + " report --db " + Db() + " --out " + mnt + "/rep > " + seen +
+                    "/out.txt 2>&1; echo \\$? > " + seen + "/rc; find " + mnt + "/rep -type f -size 0 > " + seen +
+                    "/empty; find " + mnt + "/rep/figures -name '*.png' -o -name '*.svg' > " + seen +
+                    "/figures 2>/dev/null; true"),
+            0);
+  auto read = [&](const char* name) { return slb::testutil::ReadBytes(seen + "/" + name); };
   const std::string out = read("out.txt");
   EXPECT_EQ(read("rc"), "3\n") << out;
   EXPECT_NE(out.find("disk full"), std::string::npos) << out;

@@ -24,6 +24,7 @@
 #include <iterator>
 #include <map>
 
+#include "tests/support/small_disk.h"
 #include "tests/support/subprocess.h"
 #include "analysis/filter/butterworth.h"
 #include "analysis/io/c3d/c3d_reader.h"
@@ -501,22 +502,19 @@ TEST_F(C3dImportCliTest, AbsurdEmptyOrCutFilesAreRefused) {
 // trial. On a tmpfs too small for the file's rows (a mount namespace of its own, `unshare -m`):
 // exit 3, "disk full", and the database as it was: no session, no trial, integrity ok.
 TEST_F(C3dImportCliTest, ADiskThatFillsLeavesNoSessionAndNoRunningTrial) {
-  if (::geteuid() != 0 || std::system("unshare -m true 2>/dev/null") != 0)
-    GTEST_SKIP() << "needs root and unshare -m";
+  if (!slb::testing::SmallDiskPossible()) GTEST_SKIP() << "needs root and unshare -m";
   const std::string mnt = (dir_ / "mnt").string(), seen = (dir_ / "seen").string();
   fs::create_directories(mnt);
   fs::create_directories(seen);
   const std::string db = mnt + "/study.db";
-  const std::string script =
-      "mount -t tmpfs -o size=600k tmpfs " + mnt + " && " + kSlb + " participant add --db " + db +
-      " --id P01 --height 1.75 --mass 70 > /dev/null && " + kSlb + " import c3d " + kFile + " --db " + db +
-      " --participant P01 --task frontal_bow --condition HOnly --map " + kMap + " > " + seen +
-      "/out.txt 2>&1; echo \\$? > " + seen + "/rc; cp " + db + "* " + seen + "/; true";
-  ASSERT_EQ(std::system(("unshare -m sh -c \"" + script + "\"").c_str()), 0);
-  auto read = [&](const char* name) {
-    std::ifstream in(seen + "/" + name);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
+  ASSERT_EQ(slb::testing::RunOnSmallDisk(
+                mnt, 600,
+                kSlb + " participant add --db " + db + " --id P01 --height 1.75 --mass 70 > /dev/null && " + kSlb +
+                    " import c3d " + kFile + " --db " + db + " --participant P01 --task frontal_bow --condition HOnly "
+                    "--map " + kMap + " > " + seen + "/out.txt 2>&1; echo \\$? > " + seen + "/rc; cp " + db + "* " +
+                    seen + "/; true"),
+            0);
+  auto read = [&](const char* name) { return slb::testutil::ReadBytes(seen + "/" + name); };
   const std::string out = read("out.txt");
   EXPECT_EQ(read("rc"), "3\n") << out;
   EXPECT_NE(out.find("disk full"), std::string::npos) << out;
