@@ -28,6 +28,7 @@
 #include "common/clock.h"
 #include "slb_lcm/mocap_frame_t.hpp"
 #include "store/database.h"
+#include "tests/support/sql_query.h"
 #include "tests/support/lab_key_env.h"
 #include "tests/support/participant.h"
 #include "tests/support/subprocess.h"
@@ -58,25 +59,8 @@ using slb::testing::Spawn;
 
 CommandResult Slb(const std::string& args) { return slb::testing::RunCommand(kApps + "slb/slb " + args); }
 
-double Scalar(sqlite3* db, const std::string& sql) {
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
-  double v = -1;
-  if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_double(st, 0);
-  sqlite3_finalize(st);
-  return v;
-}
-
-std::string Text(sqlite3* db, const std::string& sql) {
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
-  std::string v;
-  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0) != nullptr) {
-    v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-  }
-  sqlite3_finalize(st);
-  return v;
-}
+double Scalar(sqlite3* db, const std::string& sql) { return slb::testing::QueryDouble(db, sql, -1); }
+std::string Text(sqlite3* db, const std::string& sql) { return slb::testing::QueryText(db, sql); }
 
 void WriteProtocol(const std::string& path, const std::string& conditions) {
   std::ofstream f(path);

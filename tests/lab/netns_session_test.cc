@@ -25,6 +25,7 @@
 #include <nlohmann/json.hpp>
 
 #include "store/database.h"
+#include "tests/support/sql_query.h"
 #include "tests/support/lab_key_env.h"
 #include "tests/support/participant.h"
 #include "tests/support/subprocess.h"
@@ -41,24 +42,8 @@ using slb::testing::Spawn;
 const std::string kApps = std::string(SLB_BINARY_DIR) + "/apps/";
 const std::string kIp = "/usr/sbin/ip";
 
-double Scalar(sqlite3* db, const std::string& sql) {
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
-  double v = std::nan("");
-  if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_double(st, 0);
-  sqlite3_finalize(st);
-  return v;
-}
-std::string Text(sqlite3* db, const std::string& sql) {
-  sqlite3_stmt* st = nullptr;
-  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
-  std::string v;
-  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0) != nullptr) {
-    v = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-  }
-  sqlite3_finalize(st);
-  return v;
-}
+double Scalar(sqlite3* db, const std::string& sql) { return slb::testing::QueryDouble(db, sql, std::nan("")); }
+std::string Text(sqlite3* db, const std::string& sql) { return slb::testing::QueryText(db, sql); }
 
 class TwoMachines : public ::testing::Test {
  protected:
