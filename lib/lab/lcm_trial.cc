@@ -716,10 +716,7 @@ std::unique_lock<std::mutex> LcmTrialExecutor::BusTurn() {
 void LcmTrialExecutor::AnswerClock(const slb_lcm::clock_sync_t& request) {
   const std::int64_t now = BusClockUs(), age = bus_->arrival_age_us();
   if (age > comm::ClockClient::kRequestPeriodUs) {
-    if (now - last_stale_answer_us_ < kStaleAnswerGapUs) {
-      ++stale_clock_requests_;
-      return;
-    }
+    if (now - last_stale_answer_us_ < kStaleAnswerGapUs) return;
     last_stale_answer_us_ = now;
   }
   slb_lcm::clock_sync_t answer;

@@ -77,8 +77,6 @@ class LcmTrialExecutor final : public TrialExecutor {
   std::string Preflight(const TrialPlan* next) override;
   /// Messages the lab key refused so far (0 without a key; comm/message_auth.h).
   std::uint64_t Unauthentic() const;
-  /// Clock requests of a backlog left unanswered (AnswerClock).
-  long stale_clock_requests() const { return stale_clock_requests_; }
 
   struct Receiver;  // the subscriptions and the open trial's state (lcm_trial.cc)
   class Trial;      // one run of a plan: announce, wait, run, stop (lcm_trial.cc)
@@ -102,7 +100,6 @@ class LcmTrialExecutor final : public TrialExecutor {
   model::BackpackModel backpack_;
   model::AnthropometricTable anthropometrics_;
   std::unique_ptr<Receiver> receiver_;
-  long stale_clock_requests_{0};
   static constexpr std::int64_t kStaleAnswerGapUs = 10000;
   std::int64_t last_stale_answer_us_{0};
   std::uint64_t dropped_before_{0}, refused_before_{0}, unauthentic_before_{0};  // the counts before this trial (its share is the rest)
