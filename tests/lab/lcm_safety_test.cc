@@ -26,9 +26,12 @@
 #include <nlohmann/json.hpp>
 
 #include "comm/bus_trust.h"
+#include "comm/channels.h"
+#include "comm/clock_exchange.h"
 #include "comm/trial_wire.h"
 #include "slb_lcm/arm_status_t.hpp"
 #include "slb_lcm/button_t.hpp"
+#include "slb_lcm/clock_sync_t.hpp"
 #include "slb_lcm/mocap_frame_t.hpp"
 #include "slb_lcm/treadmill_t.hpp"
 #include "slb_lcm/trial_event_t.hpp"
@@ -374,6 +377,64 @@ TEST(LcmSafety, AnLcmUrlWithTtlAboveZeroIsRefused) {
     EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.out;
     EXPECT_NE(r.out.find("ttl=1"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("--allow-lcm-ttl"), std::string::npos) << r.out;
+  }
+}
+
+
+// A driving controller is live only on the runner's timeline (comm/clock_exchange.h). Given a Comp
+// trial by a runner (this test) that never answers its clock requests, slb-controller --session
+// holds and, after its 2 s wait, ends the trial with a fault saying why; the same runner answering
+// them gets no such fault.
+TEST(LcmSafety, AControllerThatDoesNotKnowItsClockDoesNotDrive) {
+  for (const bool answered : {false, true}) {
+    SCOPED_TRACE(answered ? "clock requests answered" : "clock requests not answered");
+    const std::string url = slb::testing::SafetyUrl(13000, 3);
+    testutil::TempDir dir;
+    const pid_t ctl = Spawn({AppsDir() + "slb-controller/slb-controller", "--session", "--lcm-url", url,
+                             "--duration", "0"},
+                            dir.File("ctl.out"));
+    lcm::LCM bus(url);
+    ASSERT_TRUE(bus.good());
+    RawListener listen(&bus);
+    comm::Stamp runner{comm::NewNonce(), comm::NewNonce(), 0};
+    std::string fault;
+    listen.On(comm::kClockChannel, [&](const lcm::ReceiveBuffer& rb, std::int64_t arrival) {
+      slb_lcm::clock_sync_t request{}, answer{};
+      if (!answered || request.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
+      if (comm::ClockAnswerTo(request, arrival, NowUs(), &answer)) bus.publish(comm::kClockChannel, &answer);
+    });
+    listen.On(comm::kTrialEventChannel, [&](const lcm::ReceiveBuffer& rb, std::int64_t) {
+      slb_lcm::trial_event_t m{};
+      if (m.decode(rb.data, 0, static_cast<int>(rb.data_size)) < 0) return;
+      if (m.sender == static_cast<std::int8_t>(comm::Sender::kController) && m.nonce == runner.nonce &&
+          m.kind == comm::kEventFault && fault.empty())
+        fault = m.detail;
+    });
+    listen.Pump(800);  // the controller starts (and, answered, learns its clock)
+    comm::TrialStart start;
+    start.condition = model::Condition::kComp;
+    start.participant = "P01";
+    start.height_m = 1.74;
+    start.mass_kg = 73.7;
+    start.max_duration_s = 10;
+    start.session = runner.session;
+    start.nonce = runner.nonce;
+    const slb_lcm::trial_event_t announce = comm::ToMessage(NowUs(), start, &runner);
+    bus.publish(comm::kTrialEventChannel, &announce);
+    for (int i = 0; i < 150; ++i) {  // 3 s of the runner's heartbeat
+      const slb_lcm::trial_event_t alive =
+          comm::MakeEvent(NowUs(), 0, comm::kEventRunnerAlive, "", comm::Sender::kRunner, &runner);
+      bus.publish(comm::kTrialEventChannel, &alive);
+      listen.Pump(20);
+    }
+    Stop(ctl, SIGTERM);
+    const std::string said = testutil::ReadBytes(dir.File("ctl.out"));
+    if (!answered) {
+      EXPECT_NE(fault.find("not live, its stamps cannot be put on the runner's timeline"), std::string::npos)
+          << "fault: '" << fault << "'\n" << said;
+    } else {
+      EXPECT_EQ(fault.find("not live"), std::string::npos) << fault;
+    }
   }
 }
 
